@@ -293,7 +293,7 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
         .unwrap_or(2);
     let mut pngs = frames_dir
         .as_ref()
-        .map(|d| PngSequence::new(d, w, h, threads));
+        .map(|d| PngSequence::new(d, w, h, renderer.pad.padded as usize, threads));
     let total = range.end - range.start;
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -316,21 +316,12 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
         &Style::default(),
         |_, _| {},
         |k, rows, pad| {
-            match pngs.as_mut() {
-                Some(p) => {
-                    let mut rgb = p.buffer();
-                    pad.unpad_rgb(rows, &mut rgb);
-                    if let Some(v) = video.as_mut() {
-                        v.push(&rgb)?;
-                    }
-                    p.push(k, rgb)?;
-                }
-                None => {
-                    pad.unpad_rgb(rows, &mut scratch);
-                    if let Some(v) = video.as_mut() {
-                        v.push(&scratch)?;
-                    }
-                }
+            if let Some(p) = pngs.as_mut() {
+                p.push(k, rows)?;
+            }
+            if let Some(v) = video.as_mut() {
+                pad.unpad_rgb(rows, &mut scratch);
+                v.push(&scratch)?;
             }
             Ok(())
         },

@@ -9,6 +9,7 @@ use std::thread::JoinHandle;
 use crossbeam_channel::{bounded, Receiver, Sender};
 
 use super::dir::write_atomic;
+use super::png_fast::FrameEncoder;
 use crate::error::{Error, Result};
 
 /// The file name of frame k: `frame_000042.png`.
@@ -16,28 +17,17 @@ pub fn frame_name(k: usize) -> String {
     format!("frame_{k:06}.png")
 }
 
-/// Encodes 8-bit RGB rows as PNG. `Fast` is fdeflate with the Up filter: about as fast
-/// as storing and, on these mostly flat frames, about 10× smaller than raw (measured
-/// trade-off in README's Performance section).
-pub fn encode_rgb(width: u32, height: u32, rgb: &[u8], out: &mut Vec<u8>) -> Result<()> {
-    out.clear();
-    let mut enc = png::Encoder::new(&mut *out, width, height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Fast);
-    let res = enc.write_header().and_then(|mut w| w.write_image_data(rgb));
-    res.map_err(|e| Error::Runtime(format!("PNG encoding failed: {e}")))
-}
-
 struct Job {
     path: PathBuf,
-    rgb: Vec<u8>,
+    /// RGBA rows, `stride` bytes apart (the readback buffer's padded layout).
+    rows: Vec<u8>,
 }
 
 /// A pool of PNG encoders. Buffers travel back to the producer for reuse.
 pub struct PngSequence {
     width: u32,
     height: u32,
+    stride: usize,
     dir: PathBuf,
     jobs: Option<Sender<Job>>,
     spare_rx: Receiver<Vec<u8>>,
@@ -50,7 +40,8 @@ pub struct PngSequence {
 
 impl PngSequence {
     /// Starts `threads` encoders writing into `dir`; at most `2 × threads` frames wait.
-    pub fn new(dir: &Path, width: u32, height: u32, threads: usize) -> PngSequence {
+    /// Frames arrive as RGBA rows `stride` bytes apart.
+    pub fn new(dir: &Path, width: u32, height: u32, stride: usize, threads: usize) -> PngSequence {
         let threads = threads.max(1);
         let (tx, rx) = bounded::<Job>(threads * 2);
         let (spare_tx, spare_rx) = bounded::<Vec<u8>>(threads * 3 + 2);
@@ -64,8 +55,10 @@ impl PngSequence {
                 let bytes_acc = bytes_acc.clone();
                 std::thread::spawn(move || {
                     let mut png = Vec::new();
+                    let mut encoder = FrameEncoder::new();
                     for job in rx {
-                        let res = encode_rgb(width, height, &job.rgb, &mut png)
+                        let res = encoder
+                            .encode_rgba(width, height, &job.rows, stride, &mut png)
                             .and_then(|_| write_atomic(&job.path, &png));
                         match res {
                             Ok(()) => {
@@ -79,7 +72,7 @@ impl PngSequence {
                                 }
                             }
                         }
-                        let _ = spare_tx.try_send(job.rgb);
+                        let _ = spare_tx.try_send(job.rows);
                     }
                 })
             })
@@ -87,6 +80,7 @@ impl PngSequence {
         PngSequence {
             width,
             height,
+            stride,
             dir: dir.to_path_buf(),
             jobs: Some(tx),
             spare_rx,
@@ -96,11 +90,6 @@ impl PngSequence {
             bytes: 0,
             bytes_acc,
         }
-    }
-
-    /// An empty buffer to fill with the next frame's RGB rows (reused when possible).
-    pub fn buffer(&self) -> Vec<u8> {
-        self.spare_rx.try_recv().unwrap_or_default()
     }
 
     fn check(&self) -> Result<()> {
@@ -113,15 +102,26 @@ impl PngSequence {
         }
     }
 
-    /// Queues frame `k` (blocks while the queue is full).
-    pub fn push(&mut self, k: usize, rgb: Vec<u8>) -> Result<()> {
+    /// Queues frame `k`, copying its RGBA rows (blocks while the queue is full). The
+    /// copy lets the readback buffer go back to the GPU at once; it reuses the buffers
+    /// of frames already written.
+    pub fn push(&mut self, k: usize, rows: &[u8]) -> Result<()> {
         self.check()?;
-        debug_assert_eq!(rgb.len(), (self.width * self.height * 3) as usize);
+        let need = self.stride * (self.height as usize - 1) + self.width as usize * 4;
+        if rows.len() < need {
+            return Err(Error::Runtime(format!(
+                "frame {k}: {} bytes of rows, {need} needed",
+                rows.len()
+            )));
+        }
+        let mut buf = self.spare_rx.try_recv().unwrap_or_default();
+        buf.clear();
+        buf.extend_from_slice(&rows[..need]);
         let path = self.dir.join(frame_name(k));
         self.jobs
             .as_ref()
             .ok_or_else(|| Error::Runtime("PNG writer already finished".into()))?
-            .send(Job { path, rgb })
+            .send(Job { path, rows: buf })
             .map_err(|_| Error::Runtime("PNG writer threads stopped".into()))?;
         self.written += 1;
         Ok(())

@@ -25,7 +25,13 @@ use text::Atlas;
 /// drawing k − 1 and copying k − 2.
 const IN_FLIGHT: usize = 3;
 
-const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+fn fmt() -> wgpu::TextureFormat {
+    if std::env::var("FS_FORMAT").is_ok() {
+        wgpu::TextureFormat::Rgba8Unorm
+    } else {
+        wgpu::TextureFormat::Rgba8UnormSrgb
+    }
+}
 
 struct Slot {
     buffer: wgpu::Buffer,
@@ -92,7 +98,7 @@ impl Renderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: FORMAT,
+                format: fmt(),
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
@@ -223,8 +229,8 @@ impl Renderer {
                         entry_point: Some(fs),
                         compilation_options: Default::default(),
                         targets: &[Some(wgpu::ColorTargetState {
-                            format: FORMAT,
-                            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                            format: fmt(),
+                            blend: if std::env::var("FS_BLEND").is_ok() { None } else { Some(wgpu::BlendState::ALPHA_BLENDING) },
                             write_mask: wgpu::ColorWrites::ALL,
                         })],
                     }),

@@ -1,0 +1,70 @@
+//! PNG encoders on real frames: `cargo run --release --example png_cost -- FRAME.png...`
+//! prints ms/frame and KiB/frame for the png crate's presets and for FrameEncoder.
+use formation_sim::output::png_fast::FrameEncoder;
+use std::time::Instant;
+
+fn main() {
+    let frames: Vec<(u32, u32, Vec<u8>)> = std::env::args()
+        .skip(1)
+        .map(|p| {
+            let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&p).unwrap()));
+            let mut r = dec.read_info().unwrap();
+            let mut buf = vec![0; r.output_buffer_size().unwrap()];
+            let info = r.next_frame(&mut buf).unwrap();
+            buf.truncate(info.buffer_size());
+            // to RGBA like the readback
+            let rgba: Vec<u8> = buf
+                .chunks_exact(3)
+                .flat_map(|p| [p[0], p[1], p[2], 255])
+                .collect();
+            (info.width, info.height, rgba)
+        })
+        .collect();
+    let reps = 20;
+    let mut out = Vec::new();
+    let mut enc = FrameEncoder::new();
+    let names: Vec<String> = std::env::var("ENC")
+        .map(|s| s.split(",").map(String::from).collect())
+        .unwrap_or(vec![
+            "png Fast (adaptive)".into(),
+            "png Fastest (Up)".into(),
+            "png Fast+Sub".into(),
+            "FrameEncoder (rgba in)".into(),
+        ]);
+    for name in names.iter().map(String::as_str) {
+        let t = Instant::now();
+        let mut bytes = 0;
+        for _ in 0..reps {
+            for (w, h, rgba) in &frames {
+                if name.starts_with("FrameEncoder") {
+                    enc.encode_rgba(*w, *h, rgba, *w as usize * 4, &mut out)
+                        .unwrap();
+                } else {
+                    let rgb: Vec<u8> = rgba
+                        .chunks_exact(4)
+                        .flat_map(|p| [p[0], p[1], p[2]])
+                        .collect();
+                    out.clear();
+                    let mut e = png::Encoder::new(&mut out, *w, *h);
+                    e.set_color(png::ColorType::Rgb);
+                    match name {
+                        "png Fast (adaptive)" => e.set_compression(png::Compression::Fast),
+                        "png Fastest (Up)" => e.set_compression(png::Compression::Fastest),
+                        _ => {
+                            e.set_compression(png::Compression::Fast);
+                            e.set_filter(png::Filter::Sub);
+                        }
+                    }
+                    e.write_header().unwrap().write_image_data(&rgb).unwrap();
+                }
+                bytes += out.len();
+            }
+        }
+        let n = (reps * frames.len()) as f64;
+        println!(
+            "{name:>24}: {:.2} ms/frame, {:.0} KiB/frame",
+            1e3 * t.elapsed().as_secs_f64() / n,
+            bytes as f64 / n / 1024.0
+        );
+    }
+}
