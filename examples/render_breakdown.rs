@@ -65,10 +65,10 @@ fn main() {
             |_, rows, pad| {
                 if mode == "+copy" {
                     rgb.clear();
-                    rgb.extend_from_slice(rows);
+                    rgb.extend_from_slice(&rows);
                 }
                 if mode == "+png" {
-                    enc.encode_rgba(w, h, rows, pad.padded as usize, &mut png)?;
+                    enc.encode_rgba(w, h, &rows, pad.padded as usize, &mut png)?;
                     bytes += png.len();
                 }
                 Ok(())

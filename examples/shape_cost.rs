@@ -20,7 +20,7 @@ fn main() {
         ("empty", vec![]),
         (
             "fullscreen rect a=1",
-            vec![ShapeInstance::rect(
+            vec![ShapeInstance::fill(
                 0.0,
                 0.0,
                 1280.0,
@@ -30,7 +30,7 @@ fn main() {
         ),
         (
             "fullscreen rect a=.5",
-            vec![ShapeInstance::rect(0.0, 0.0, 1280.0, 720.0, c)],
+            vec![ShapeInstance::fill(0.0, 0.0, 1280.0, 720.0, c)],
         ),
         (
             "fullscreen disc a=.5",
@@ -70,7 +70,7 @@ fn main() {
             "40 hlines 1px",
             (0..40)
                 .map(|i| {
-                    ShapeInstance::rect(
+                    ShapeInstance::fill(
                         0.0,
                         10.0 + 17.0 * i as f32,
                         1280.0,
@@ -84,7 +84,7 @@ fn main() {
             "40 vlines 1px",
             (0..40)
                 .map(|i| {
-                    ShapeInstance::rect(
+                    ShapeInstance::fill(
                         10.0 + 31.0 * i as f32,
                         0.0,
                         11.0 + 31.0 * i as f32,
@@ -105,7 +105,7 @@ fn main() {
             glyphs: vec![],
             layer_counts: [0; 9],
         };
-        let mut done = |_: u64, _: &[u8]| Ok(());
+        let mut done = |_: formation_sim::render::Readback| Ok(());
         for k in 0..20 {
             r.submit(&scene, k, &mut done).unwrap();
         }

@@ -218,9 +218,10 @@ fn fs_triangle(in: VsOut) -> @location(0) vec4<f32> {
 }
 
 @fragment
-fn fs_rect(in: VsOut) -> @location(0) vec4<f32> {
-    // A pixel-aligned rectangle (its bounding box), no anti-aliasing needed.
-    return in.color;
+fn fs_flat(in: VsOut) -> @location(0) vec4<f32> {
+    // Opaque pixel-aligned rectangles (grid lines, panel interiors): no anti-aliasing,
+    // and drawn without blending.
+    return vec4<f32>(in.color.rgb, 1.0);
 }
 
 @fragment

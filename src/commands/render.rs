@@ -15,7 +15,7 @@ use crate::render::camera::{self, CameraPlan};
 use crate::render::readback::RowPadding;
 use crate::render::scene::{self, HudInfo, Scene, Trails};
 use crate::render::style::Style;
-use crate::render::Renderer;
+use crate::render::{Readback, Renderer};
 use crate::scenario::{self, Scenario};
 use crate::sim::{Sim, Summary, V2};
 
@@ -171,7 +171,8 @@ pub fn run_bounds(scn: &Scenario) -> (V2, V2) {
 }
 
 /// Renders frames `range` of the scenario, handing each frame's padded RGBA rows to
-/// `sink(k, rows, padding)` in order. Also writes telemetry if given. This is the one
+/// `sink(k, rows, padding)` in order. The rows stay in the GPU's staging buffer; a sink
+/// may keep them (send them to another thread) for a while, as the PNG writers do. Also writes telemetry if given. This is the one
 /// path both `render` and the golden-image tests use.
 ///
 /// `tweak` may edit each drawn frame before it becomes a scene (the golden tests use it
@@ -185,7 +186,7 @@ pub fn render_frames(
     telemetry: Option<&mut Telemetry>,
     style: &Style,
     mut tweak: impl FnMut(&mut crate::frame::Frame, &crate::render::camera::View),
-    mut sink: impl FnMut(usize, &[u8], &RowPadding) -> Result<()>,
+    mut sink: impl FnMut(usize, Readback, &RowPadding) -> Result<()>,
     mut progress: impl FnMut(usize),
 ) -> Result<Summary> {
     let (w, h) = (scn.render.width, scn.render.height);
@@ -194,7 +195,7 @@ pub fn render_frames(
     let last_frame = frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps).len() - 1;
     let mut scene = Scene::default();
     let pad = renderer.pad;
-    let mut done = |k: u64, rows: &[u8]| sink(k as usize, rows, &pad);
+    let mut done = |frame: Readback| sink(frame.tag as usize, frame, &pad);
     let mut at_frame = |k: usize, frame: &mut crate::frame::Frame| {
         trails.push(frame);
         if k < range.start || k >= range.end {
@@ -269,7 +270,17 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
     let (w, h) = (scn.render.width, scn.render.height);
     // The GPU and ffmpeg come before any file, so a machine without them is left
     // untouched.
-    let mut renderer = Renderer::new(w, h, &Style::default())?;
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2);
+    // The PNG writers hold frames in their queue and while they encode them; give them
+    // staging buffers of their own so drawing does not wait on them.
+    let spare = if opts.no_frames {
+        0
+    } else {
+        PngSequence::frames_held(threads)
+    };
+    let mut renderer = Renderer::with_spare_readbacks(w, h, &Style::default(), spare)?;
     let mut video = match &opts.video {
         Some(v) => {
             if let Some(parent) = v.parent().filter(|p| !p.as_os_str().is_empty()) {
@@ -288,9 +299,6 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
     };
     let start = Instant::now();
     let mut tel = Telemetry::create(&dir.join("telemetry.csv"), opts.telemetry_every)?;
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(2);
     let mut pngs = frames_dir
         .as_ref()
         .map(|d| PngSequence::new(d, w, h, renderer.pad.padded as usize, threads));
@@ -316,12 +324,12 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
         &Style::default(),
         |_, _| {},
         |k, rows, pad| {
+            if let Some(v) = video.as_mut() {
+                pad.unpad_rgb(&rows, &mut scratch);
+                v.push(&scratch)?;
+            }
             if let Some(p) = pngs.as_mut() {
                 p.push(k, rows)?;
-            }
-            if let Some(v) = video.as_mut() {
-                pad.unpad_rgb(rows, &mut scratch);
-                v.push(&scratch)?;
             }
             Ok(())
         },

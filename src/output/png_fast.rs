@@ -20,7 +20,10 @@ const FILTER_UP: u8 = 2;
 /// Reusable scratch rows, so encoding a frame allocates nothing once warm.
 #[derive(Default)]
 pub struct FrameEncoder {
-    filtered: Vec<u8>,
+    /// One filtered row: the filter byte, then the RGB residuals.
+    row: Vec<u8>,
+    /// The compressed stream, kept for its capacity.
+    idat: Vec<u8>,
 }
 
 /// How many 16-byte blocks (four RGBA pixels) differ between `a` and `b`: about where
@@ -112,10 +115,15 @@ impl FrameEncoder {
             )));
         }
         let row = w * 3;
-        self.filtered.clear();
-        self.filtered.resize((row + 1) * h, 0);
+        let fail = |e: std::io::Error| Error::Runtime(format!("PNG encoding failed: {e}"));
+        // Each filtered row goes to the compressor while it is still in L1: on a machine
+        // with little memory bandwidth, a frame-sized filtered buffer costs more than
+        // the filtering.
+        let mut z = fdeflate::Compressor::new(std::mem::take(&mut self.idat)).map_err(fail)?;
+        self.row.resize(row + 1, 0);
+        let dst = &mut self.row[..];
         let mut prev: &[u8] = &[];
-        for (y, dst) in self.filtered.chunks_exact_mut(row + 1).enumerate() {
+        for y in 0..h {
             let cur = &rgba[y * stride..y * stride + row_in];
             // Alpha lanes are equal everywhere, so the counts see only RGB. The first
             // row has no row above (Up would be the raw row), so it takes Sub.
@@ -130,25 +138,21 @@ impl FrameEncoder {
                 )
             };
             let (filter, body) = dst.split_at_mut(1);
-            if up_cost <= sub_cost {
+            if up_cost == 0 {
                 filter[0] = FILTER_UP;
-                // A row equal to the one above leaves all zeros, as `filtered` already is.
-                if up_cost > 0 {
-                    residual_rgb(cur, prev, body);
-                }
+                body.fill(0);
+            } else if up_cost <= sub_cost {
+                filter[0] = FILTER_UP;
+                residual_rgb(cur, prev, body);
             } else {
                 filter[0] = FILTER_SUB;
                 // The first pixel has nothing to its left: its residual is itself.
                 body[..3].copy_from_slice(&cur[..3]);
                 residual_rgb(&cur[4..], &cur[..row_in - 4], &mut body[3..]);
             }
+            z.write_data(dst).map_err(fail)?;
             prev = cur;
         }
-
-        let fail = |e: std::io::Error| Error::Runtime(format!("PNG encoding failed: {e}"));
-        let mut z =
-            fdeflate::Compressor::new(Vec::with_capacity(self.filtered.len() / 8)).map_err(fail)?;
-        z.write_data(&self.filtered).map_err(fail)?;
         let idat = z.finish().map_err(fail)?;
 
         out.clear();
@@ -162,6 +166,8 @@ impl FrameEncoder {
         chunk(out, b"IHDR", &ihdr);
         chunk(out, b"IDAT", &idat);
         chunk(out, b"IEND", &[]);
+        self.idat = idat;
+        self.idat.clear();
         Ok(())
     }
 }

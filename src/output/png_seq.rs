@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use crossbeam_channel::{bounded, Receiver, Sender};
+use crossbeam_channel::{bounded, Sender};
 
 use super::dir::write_atomic;
 use super::png_fast::FrameEncoder;
@@ -17,20 +17,22 @@ pub fn frame_name(k: usize) -> String {
     format!("frame_{k:06}.png")
 }
 
+/// RGBA rows, `stride` bytes apart (the readback buffer's padded layout), wherever
+/// they live: a GPU staging buffer is encoded in place.
+pub type Rows = Box<dyn AsRef<[u8]> + Send>;
+
 struct Job {
     path: PathBuf,
-    /// RGBA rows, `stride` bytes apart (the readback buffer's padded layout).
-    rows: Vec<u8>,
+    rows: Rows,
 }
 
-/// A pool of PNG encoders. Buffers travel back to the producer for reuse.
+/// A pool of PNG encoders, each reading the frame where it lies (a GPU staging buffer).
 pub struct PngSequence {
     width: u32,
     height: u32,
     stride: usize,
     dir: PathBuf,
     jobs: Option<Sender<Job>>,
-    spare_rx: Receiver<Vec<u8>>,
     workers: Vec<JoinHandle<()>>,
     error: Arc<Mutex<Option<Error>>>,
     pub written: usize,
@@ -39,18 +41,22 @@ pub struct PngSequence {
 }
 
 impl PngSequence {
+    /// How many frames `threads` writers hold at most: those waiting in the queue and
+    /// one each being encoded.
+    pub fn frames_held(threads: usize) -> usize {
+        3 * threads.max(1)
+    }
+
     /// Starts `threads` encoders writing into `dir`; at most `2 × threads` frames wait.
     /// Frames arrive as RGBA rows `stride` bytes apart.
     pub fn new(dir: &Path, width: u32, height: u32, stride: usize, threads: usize) -> PngSequence {
         let threads = threads.max(1);
         let (tx, rx) = bounded::<Job>(threads * 2);
-        let (spare_tx, spare_rx) = bounded::<Vec<u8>>(threads * 3 + 2);
         let error = Arc::new(Mutex::new(None));
         let bytes_acc = Arc::new(Mutex::new(0u64));
         let workers = (0..threads)
             .map(|_| {
                 let rx = rx.clone();
-                let spare_tx = spare_tx.clone();
                 let error = error.clone();
                 let bytes_acc = bytes_acc.clone();
                 std::thread::spawn(move || {
@@ -58,7 +64,7 @@ impl PngSequence {
                     let mut encoder = FrameEncoder::new();
                     for job in rx {
                         let res = encoder
-                            .encode_rgba(width, height, &job.rows, stride, &mut png)
+                            .encode_rgba(width, height, (*job.rows).as_ref(), stride, &mut png)
                             .and_then(|_| write_atomic(&job.path, &png));
                         match res {
                             Ok(()) => {
@@ -72,7 +78,6 @@ impl PngSequence {
                                 }
                             }
                         }
-                        let _ = spare_tx.try_send(job.rows);
                     }
                 })
             })
@@ -83,7 +88,6 @@ impl PngSequence {
             stride,
             dir: dir.to_path_buf(),
             jobs: Some(tx),
-            spare_rx,
             workers,
             error,
             written: 0,
@@ -102,26 +106,25 @@ impl PngSequence {
         }
     }
 
-    /// Queues frame `k`, copying its RGBA rows (blocks while the queue is full). The
-    /// copy lets the readback buffer go back to the GPU at once; it reuses the buffers
-    /// of frames already written.
-    pub fn push(&mut self, k: usize, rows: &[u8]) -> Result<()> {
+    /// Queues frame `k` (blocks while the queue is full). The rows are dropped, and a
+    /// staging buffer they live in is released, as soon as the frame is encoded.
+    pub fn push(&mut self, k: usize, rows: impl AsRef<[u8]> + Send + 'static) -> Result<()> {
         self.check()?;
         let need = self.stride * (self.height as usize - 1) + self.width as usize * 4;
-        if rows.len() < need {
+        let have = rows.as_ref().len();
+        if have < need {
             return Err(Error::Runtime(format!(
-                "frame {k}: {} bytes of rows, {need} needed",
-                rows.len()
+                "frame {k}: {have} bytes of rows, {need} needed"
             )));
         }
-        let mut buf = self.spare_rx.try_recv().unwrap_or_default();
-        buf.clear();
-        buf.extend_from_slice(&rows[..need]);
         let path = self.dir.join(frame_name(k));
         self.jobs
             .as_ref()
             .ok_or_else(|| Error::Runtime("PNG writer already finished".into()))?
-            .send(Job { path, rows: buf })
+            .send(Job {
+                path,
+                rows: Box::new(rows),
+            })
             .map_err(|_| Error::Runtime("PNG writer threads stopped".into()))?;
         self.written += 1;
         Ok(())

@@ -22,20 +22,44 @@ use style::Style;
 use text::Atlas;
 
 /// Readback buffers in flight: while the CPU builds frame k, the GPU may still be
-/// drawing k − 1 and copying k − 2.
+/// drawing k − 1 and copying k − 2. [`Renderer::with_spare_readbacks`] adds more for
+/// consumers that hold on to [`Readback`]s (the PNG writers).
 const IN_FLIGHT: usize = 3;
+/// Frames still drawing when one is handed out: frame k − 2 comes out after frame k
+/// is submitted.
+const GPU_DEPTH: usize = IN_FLIGHT - 1;
 
-fn fmt() -> wgpu::TextureFormat {
-    if std::env::var("FS_FORMAT").is_ok() {
-        wgpu::TextureFormat::Rgba8Unorm
-    } else {
-        wgpu::TextureFormat::Rgba8UnormSrgb
-    }
-}
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 struct Slot {
     buffer: wgpu::Buffer,
     pending: Option<Pending>,
+    /// Disconnects when the [`Readback`] handed out from this buffer is dropped.
+    lease: Option<mpsc::Receiver<()>>,
+}
+
+/// One frame's pixels, read straight from the mapped staging buffer: padded RGBA rows
+/// (see [`RowPadding`]). It may be sent to another thread and read there, so the
+/// pixels are never copied on the CPU; the renderer reuses the buffer only once this
+/// is dropped.
+pub struct Readback {
+    pub tag: u64,
+    // Field order matters: the view must be gone before the lease ends.
+    view: wgpu::BufferView,
+    _lease: mpsc::Sender<()>,
+}
+
+impl std::ops::Deref for Readback {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        &self.view
+    }
+}
+
+impl AsRef<[u8]> for Readback {
+    fn as_ref(&self) -> &[u8] {
+        &self.view
+    }
 }
 
 struct Pending {
@@ -64,6 +88,31 @@ pub struct Renderer {
     pub atlas: Atlas,
 }
 
+impl Slot {
+    fn new(device: &wgpu::Device, pad: &RowPadding, i: usize) -> Slot {
+        Slot {
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&format!("readback {i}")),
+                size: pad.buffer_size(),
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            }),
+            pending: None,
+            lease: None,
+        }
+    }
+
+    /// Waits until the frame last read from this buffer is no longer in use, and
+    /// unmaps it.
+    fn reclaim(&mut self) {
+        if let Some(lease) = self.lease.take() {
+            // Err(Disconnected) is the signal: the Readback was dropped.
+            let _ = lease.recv();
+            self.buffer.unmap();
+        }
+    }
+}
+
 fn instance_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
@@ -75,6 +124,18 @@ fn instance_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buff
 
 impl Renderer {
     pub fn new(width: u32, height: u32, style: &Style) -> Result<Renderer> {
+        Self::with_spare_readbacks(width, height, style, 0)
+    }
+
+    /// A renderer with `spare` staging buffers beyond the few the GPU pipeline needs,
+    /// for consumers that keep several [`Readback`]s alive at once (the PNG writers'
+    /// queue): with too few, drawing waits for encoding.
+    pub fn with_spare_readbacks(
+        width: u32,
+        height: u32,
+        style: &Style,
+        spare: usize,
+    ) -> Result<Renderer> {
         let gpu = Gpu::new()?;
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width > max || height > max {
@@ -98,7 +159,7 @@ impl Renderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: fmt(),
+                format: FORMAT,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
@@ -199,7 +260,8 @@ impl Renderer {
                             (vs, fs): (&str, &str),
                             layout: &wgpu::BindGroupLayout,
                             stride: usize,
-                            attrs: &[wgpu::VertexAttribute]| {
+                            attrs: &[wgpu::VertexAttribute],
+                            blend: bool| {
                 let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some(label),
                     bind_group_layouts: &[Some(layout)],
@@ -229,8 +291,8 @@ impl Renderer {
                         entry_point: Some(fs),
                         compilation_options: Default::default(),
                         targets: &[Some(wgpu::ColorTargetState {
-                            format: fmt(),
-                            blend: if std::env::var("FS_BLEND").is_ok() { None } else { Some(wgpu::BlendState::ALPHA_BLENDING) },
+                            format: FORMAT,
+                            blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
                             write_mask: wgpu::ColorWrites::ALL,
                         })],
                     }),
@@ -248,6 +310,7 @@ impl Renderer {
                         &shapes_layout,
                         std::mem::size_of::<ShapeInstance>(),
                         &shape_attrs,
+                        k.blends(),
                     )
                 })
                 .collect();
@@ -258,20 +321,13 @@ impl Renderer {
                 &text_layout,
                 std::mem::size_of::<GlyphInstance>(),
                 &glyph_attrs,
+                true,
             );
             (shapes, text, shapes_bind, text_bind, target)
         })?;
         let target_view = target.create_view(&wgpu::TextureViewDescriptor::default());
-        let slots = (0..IN_FLIGHT)
-            .map(|i| Slot {
-                buffer: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(&format!("readback {i}")),
-                    size: pad.buffer_size(),
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                }),
-                pending: None,
-            })
+        let slots = (0..IN_FLIGHT + spare)
+            .map(|i| Slot::new(device, &pad, i))
             .collect();
         let bg = style.background;
         // The clear colour is given in linear space for an sRGB target.
@@ -332,8 +388,8 @@ impl Renderer {
         self.gpu.queue.write_buffer(buf, 0, bytes);
     }
 
-    /// Waits for the frame in slot `i` and hands its padded RGBA rows to `done`.
-    fn collect(&mut self, i: usize, done: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
+    /// Waits for the frame in slot `i` and hands it to `done`.
+    fn collect(&mut self, i: usize, done: &mut dyn FnMut(Readback) -> Result<()>) -> Result<()> {
         let Some(p) = self.slots[i].pending.take() else {
             return Ok(());
         };
@@ -354,16 +410,21 @@ impl Renderer {
                 )))
             }
         }
-        let buffer = &self.slots[i].buffer;
-        let res = {
-            let view = buffer
-                .slice(..)
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(format!("reading back frame {}: {e}", p.tag)))?;
-            done(p.tag, &view)
+        let slot = &mut self.slots[i];
+        let view = match slot.buffer.slice(..).get_mapped_range() {
+            Ok(v) => v,
+            Err(e) => {
+                slot.buffer.unmap();
+                return Err(Error::Gpu(format!("reading back frame {}: {e}", p.tag)));
+            }
         };
-        buffer.unmap();
-        res
+        let (tx, rx) = mpsc::channel();
+        slot.lease = Some(rx);
+        done(Readback {
+            tag: p.tag,
+            view,
+            _lease: tx,
+        })
     }
 
     /// Draws `scene` as frame `tag`. When a readback slot must be reused, the frame that
@@ -372,11 +433,15 @@ impl Renderer {
         &mut self,
         scene: &Scene,
         tag: u64,
-        done: &mut dyn FnMut(u64, &[u8]) -> Result<()>,
+        done: &mut dyn FnMut(Readback) -> Result<()>,
     ) -> Result<()> {
+        let n = self.slots.len();
         let i = self.next;
-        self.next = (self.next + 1) % self.slots.len();
+        self.next = (self.next + 1) % n;
+        // The frame this buffer held was normally handed out already; wait until its
+        // consumer is done with it.
         self.collect(i, done)?;
+        self.slots[i].reclaim();
         self.upload(0, &scene.shapes);
         self.upload(1, &scene.glyphs);
         let mut enc = self
@@ -455,11 +520,14 @@ impl Renderer {
             index,
             mapped: rx,
         });
-        self.gpu.take_error()
+        self.gpu.take_error()?;
+        // Hand out the frame submitted GPU_DEPTH frames ago, so that its consumer works
+        // on it while later frames draw, and has the spare buffers' worth of slack.
+        self.collect((i + n - GPU_DEPTH) % n, done)
     }
 
     /// Finishes every frame still in flight, in order.
-    pub fn flush(&mut self, done: &mut dyn FnMut(u64, &[u8]) -> Result<()>) -> Result<()> {
+    pub fn flush(&mut self, done: &mut dyn FnMut(Readback) -> Result<()>) -> Result<()> {
         let n = self.slots.len();
         let mut order: Vec<(u64, usize)> = (0..n)
             .filter_map(|i| self.slots[i].pending.as_ref().map(|p| (p.tag, i)))
@@ -475,8 +543,8 @@ impl Renderer {
     pub fn render_rgba(&mut self, scene: &Scene) -> Result<Vec<u8>> {
         let mut out = Vec::new();
         let pad = self.pad;
-        let mut done = |_: u64, data: &[u8]| {
-            pad.unpad_rgba(data, &mut out);
+        let mut done = |frame: Readback| {
+            pad.unpad_rgba(&frame, &mut out);
             Ok(())
         };
         self.flush(&mut done)?;

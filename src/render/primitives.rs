@@ -25,7 +25,9 @@ pub enum Kind {
     DashedRing = 5,
     Box = 6,
     Segment = 7,
-    Rect = 8,
+    /// An opaque pixel-aligned rectangle, drawn without blending (grid lines, panel
+    /// interiors).
+    Fill = 8,
     /// A ring small enough that its bounding box beats the 96-triangle strip.
     SmallRing = 9,
 }
@@ -40,7 +42,7 @@ impl Kind {
         Kind::DashedRing,
         Kind::Box,
         Kind::Segment,
-        Kind::Rect,
+        Kind::Fill,
         Kind::SmallRing,
     ];
 
@@ -55,9 +57,16 @@ impl Kind {
             Kind::DashedRing => ("vs_ring", "fs_dashed_ring"),
             Kind::Box => ("vs_box", "fs_box"),
             Kind::Segment => ("vs_line", "fs_segment"),
-            Kind::Rect => ("vs_box", "fs_rect"),
+            Kind::Fill => ("vs_box", "fs_flat"),
             Kind::SmallRing => ("vs_box", "fs_ring"),
         }
+    }
+
+    /// Whether the kind blends over what is below. The opaque kinds overwrite: on a
+    /// software rasteriser with an sRGB target, blending (read, decode, mix, encode)
+    /// costs as much as the rest of the pixel.
+    pub fn blends(self) -> bool {
+        self != Kind::Fill
     }
 
     /// Vertices of the covering strip: keep in sync with RING_SEGMENTS and
@@ -217,16 +226,51 @@ impl ShapeInstance {
         )
     }
 
-    /// A hard-edged rectangle snapped to whole pixels (grid lines): no AA margin.
-    pub fn rect(x0: f32, y0: f32, x1: f32, y1: f32, color: [f32; 4]) -> Self {
+    /// An opaque rectangle snapped to whole pixels, no AA margin; alpha is ignored.
+    pub fn fill(x0: f32, y0: f32, x1: f32, y1: f32, color: [f32; 4]) -> Self {
         ShapeInstance {
             bbox: [x0.round(), y0.round(), x1.round(), y1.round()],
             p: [0.0; 4],
             q: [0.0; 4],
             color,
-            kind: Kind::Rect as u32,
+            kind: Kind::Fill as u32,
             _pad: [0; 3],
         }
+    }
+
+    /// An opaque rounded panel from its top-left corner and size, as up to five
+    /// instances that tile its pixels exactly once: four anti-aliased border strips
+    /// (rounded-box SDF, blended) around an interior [`Kind::Fill`] (not blended), which
+    /// is most of its area. `color` must be opaque; small panels fall back to one
+    /// blended rounded box.
+    pub fn panel(
+        x0: f32,
+        y0: f32,
+        w: f32,
+        h: f32,
+        radius: f32,
+        color: [f32; 4],
+        out: &mut Vec<ShapeInstance>,
+    ) {
+        let full = Self::rounded_box(x0, y0, w, h, radius, color);
+        // Whole-pixel bounds, so the five covering quads share edges between pixel
+        // centres: no pixel is drawn twice, none is missed.
+        let [bx0, by0, bx1, by1] = full.bbox.map(f32::floor);
+        let (bx1, by1) = (bx1 + 1.0, by1 + 1.0);
+        // The interior starts where the SDF is at most -1 (coverage 1, corners cleared).
+        let t = (radius + AA).ceil() + 1.0;
+        if bx1 - bx0 <= 2.0 * t || by1 - by0 <= 2.0 * t {
+            out.push(full);
+            return;
+        }
+        let strip = |bbox: [f32; 4]| ShapeInstance { bbox, ..full };
+        out.extend([
+            strip([bx0, by0, bx1, by0 + t]),
+            strip([bx0, by1 - t, bx1, by1]),
+            strip([bx0, by0 + t, bx0 + t, by1 - t]),
+            strip([bx1 - t, by0 + t, bx1, by1 - t]),
+            Self::fill(bx0 + t, by0 + t, bx1 - t, by1 - t, color),
+        ]);
     }
 
     /// A rounded rectangle from its top-left corner and size.
@@ -270,5 +314,47 @@ mod tests {
         assert_eq!(d.bbox, [3.5, 13.5, 16.5, 26.5]);
         let c = ShapeInstance::capsule([0.0, 0.0], [10.0, -4.0], 2.0, [1.0; 4]);
         assert_eq!(c.bbox, [-2.5, -6.5, 12.5, 2.5]);
+    }
+
+    /// The rounded-box SDF of fs_box, restated: negative inside.
+    fn box_sdf(i: &ShapeInstance, x: f32, y: f32) -> f32 {
+        let r = i.q[0];
+        let kx = (x - i.p[0]).abs() - i.p[2] + r;
+        let ky = (y - i.p[1]).abs() - i.p[3] + r;
+        (kx.max(0.0).hypot(ky.max(0.0))) + kx.max(ky).min(0.0) - r
+    }
+
+    #[test]
+    fn a_panel_tiles_its_pixels_once_with_an_opaque_interior_of_full_coverage() {
+        for (x0, y0, w, h, r) in [(10.0, 12.0, 300.0, 80.0, 7.0), (3.3, 4.7, 41.5, 19.2, 5.0)] {
+            let mut v = Vec::new();
+            ShapeInstance::panel(x0, y0, w, h, r, [0.1, 0.2, 0.3, 1.0], &mut v);
+            assert_eq!(v.len(), 5);
+            assert_eq!(v.iter().filter(|i| i.kind == Kind::Fill as u32).count(), 1);
+            let full = ShapeInstance::rounded_box(x0, y0, w, h, r, [1.0; 4]);
+            // Every pixel centre the full box's covering quad reaches is covered once.
+            let (px0, py0) = (full.bbox[0].floor() as i32, full.bbox[1].floor() as i32);
+            let (px1, py1) = (full.bbox[2].ceil() as i32, full.bbox[3].ceil() as i32);
+            for py in py0..py1 {
+                for px in px0..px1 {
+                    let (cx, cy) = (px as f32 + 0.5, py as f32 + 0.5);
+                    let inside = |b: &[f32; 4]| cx > b[0] && cx < b[2] && cy > b[1] && cy < b[3];
+                    let hits: Vec<&ShapeInstance> = v.iter().filter(|i| inside(&i.bbox)).collect();
+                    let visible = box_sdf(&full, cx, cy) < 0.5;
+                    assert!(
+                        hits.len() <= 1,
+                        "pixel ({px}, {py}) drawn {} times",
+                        hits.len()
+                    );
+                    assert!(!visible || hits.len() == 1, "pixel ({px}, {py}) missed");
+                    if hits.first().is_some_and(|i| i.kind == Kind::Fill as u32) {
+                        assert!(
+                            box_sdf(&full, cx, cy) <= -0.5,
+                            "interior pixel ({px}, {py}) is on the edge"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

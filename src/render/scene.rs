@@ -289,9 +289,6 @@ pub fn build(
     let start = out.shapes.len();
     if layers.0[8] {
         hud_panels(frame, view, style, atlas, hud, k, out);
-        // Legend samples never overlap one another except a disc under its arrow or
-        // inside its ring: a stable sort by kind keeps that order and makes few draws.
-        out.shapes[start + 2..].sort_by_key(|s| s.kind);
     }
     mark(out, 8, start);
 }
@@ -380,14 +377,14 @@ fn grid(view: &View, style: &Style, atlas: &Atlas, k: f32, top: f32, out: &mut S
     while x <= hi.x {
         let px = view.to_px(x, 0.0)[0].floor();
         out.shapes
-            .push(ShapeInstance::rect(px, 0.0, px + 1.0, h, line(is_major(x))));
+            .push(ShapeInstance::fill(px, 0.0, px + 1.0, h, line(is_major(x))));
         x += step;
     }
     let mut y = (lo.y / step).ceil() * step;
     while y <= hi.y {
         let py = view.to_px(0.0, y)[1].floor();
         out.shapes
-            .push(ShapeInstance::rect(0.0, py, w, py + 1.0, line(is_major(y))));
+            .push(ShapeInstance::fill(0.0, py, w, py + 1.0, line(is_major(y))));
         y += step;
     }
     // Axis labels in metres along the bottom and left edges.
@@ -490,14 +487,15 @@ fn hud_panels(
         .fold(0.0, f32::max);
     let (x0, y0) = (pad, pad);
     let panel_h = pad * 2.0 + big.line_height * lines.len() as f32;
-    out.shapes.push(ShapeInstance::rounded_box(
+    ShapeInstance::panel(
         x0,
         y0,
         text_w + 2.0 * pad,
         panel_h,
         pad * 0.6,
         style.hud_panel,
-    ));
+        &mut out.shapes,
+    );
     for (row, (text, color)) in lines.iter().enumerate() {
         let baseline = y0 + pad + big.ascent + row as f32 * big.line_height;
         atlas.layout(0, text, x0 + pad, baseline, *color, &mut out.glyphs);
@@ -542,15 +540,17 @@ fn hud_panels(
     let lh = row_h * rows.len() as f32 + pad;
     let lx0 = view.width as f32 - pad - legend_w - pad * 2.0;
     let ly0 = view.height as f32 - pad - lh - small.line_height * 1.4;
-    out.shapes.push(ShapeInstance::rounded_box(
+    ShapeInstance::panel(
         lx0,
         ly0,
         legend_w + pad * 2.0,
         lh,
         pad * 0.6,
         style.hud_panel,
-    ));
+        &mut out.shapes,
+    );
     let colour = style.robot(0, 1.0);
+    let samples = out.shapes.len();
     for (r, row) in rows.iter().enumerate() {
         let mut x = lx0 + pad;
         let cy = ly0 + pad * 0.5 + row_h * (r as f32 + 0.5);
@@ -633,6 +633,9 @@ fn hud_panels(
             x += widths[i] + gap;
         }
     }
+    // Legend samples never overlap one another except a disc under its arrow or inside
+    // its ring: a stable sort by kind keeps that order and makes few draws.
+    out.shapes[samples..].sort_by_key(|s| s.kind);
 }
 
 #[cfg(test)]

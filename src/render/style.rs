@@ -70,7 +70,8 @@ impl Default for Style {
             robot_outline: srgb(0x05070A, 1.0),
             avoid_outline: srgb(0xFF2D55, 1.0),
             arrow: srgb(0x0E1117, 0.9),
-            hud_panel: srgb(0x0A0D12, 0.78),
+            // Opaque: panels draw their interior without blending (see ShapeInstance::panel).
+            hud_panel: srgb(0x0A0D12, 1.0),
             hud_text: srgb(0xE6EAF2, 1.0),
             hud_dim: srgb(0x9AA3B5, 1.0),
             sensor_alpha: [0.06, 0.17],

@@ -96,7 +96,7 @@ fn render_at(
         tweak,
         |_, rows, pad| {
             let mut data = Vec::new();
-            pad.unpad_rgb(rows, &mut data);
+            pad.unpad_rgb(&rows, &mut data);
             out = Some(Rgb {
                 width: WIDTH,
                 height: HEIGHT,
