@@ -101,6 +101,7 @@ fn main() {
     }
     for (name, shapes) in scenes {
         let scene = Scene {
+            backdrop: Default::default(),
             shapes,
             glyphs: vec![],
             layer_counts: [0; 9],

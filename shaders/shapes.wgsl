@@ -42,7 +42,7 @@ const PI: f32 = 3.141592653589793;
 const AA: f32 = 1.5;
 // Segments of the ring and sector strips (vertex counts 2 × (N + 1) in primitives.rs).
 const RING_SEGMENTS: u32 = 48u;
-const SECTOR_SEGMENTS: u32 = 16u;
+const SECTOR_SEGMENTS: u32 = 4u;
 
 fn out_at(px: vec2<f32>, inst: ShapeIn) -> VsOut {
     var out: VsOut;

@@ -190,6 +190,10 @@ pub fn render_frames(
     mut progress: impl FnMut(usize),
 ) -> Result<Summary> {
     let (w, h) = (scn.render.width, scn.render.height);
+    let style = &Style {
+        sensor_fill: scn.render.sensor_fill,
+        ..style.clone()
+    };
     let plan: CameraPlan = camera::plan(scn, w, h, || run_bounds(scn));
     let mut trails = Trails::new(scn.render.trail, scn.render.fps);
     let last_frame = frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps).len() - 1;

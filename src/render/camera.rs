@@ -31,9 +31,14 @@ impl View {
 
     /// World (m) → pixel (px, y down, origin top-left, pixel centres at .5).
     pub fn to_px(&self, x: f64, y: f64) -> [f32; 2] {
+        self.to_px_f64(x, y).map(|v| v as f32)
+    }
+
+    /// [`View::to_px`] in full precision (for positions far outside the frame).
+    pub fn to_px_f64(&self, x: f64, y: f64) -> [f64; 2] {
         [
-            (self.width as f64 / 2.0 + (x - self.center.x) * self.scale) as f32,
-            (self.height as f64 / 2.0 - (y - self.center.y) * self.scale) as f32,
+            self.width as f64 / 2.0 + (x - self.center.x) * self.scale,
+            self.height as f64 / 2.0 - (y - self.center.y) * self.scale,
         ]
     }
 
@@ -118,16 +123,34 @@ pub fn plan(
     height: u32,
     bounds: impl FnOnce() -> (V2, V2),
 ) -> CameraPlan {
+    let still = |v: View| {
+        CameraPlan::Still(View {
+            scale: whole_pixels_per_metre(v.scale),
+            ..v
+        })
+    };
     match &s.render.camera {
         Camera::Follow => CameraPlan::Follow {
-            scale: follow_scale(s, width, height),
+            scale: whole_pixels_per_metre(follow_scale(s, width, height)),
         },
-        Camera::Fixed([lo, hi]) => CameraPlan::Still(View::fitting(*lo, *hi, width, height)),
+        Camera::Fixed([lo, hi]) => still(View::fitting(*lo, *hi, width, height)),
         Camera::Fit => {
             let (lo, hi) = bounds();
             let m = V2::new(s.sensor_range + 0.5, s.sensor_range + 0.5);
-            CameraPlan::Still(View::fitting(lo - m, hi + m, width, height))
+            still(View::fitting(lo - m, hi + m, width, height))
         }
+    }
+}
+
+/// Rounds a scale of at least 16 px/m down to whole pixels per metre (at most 6 %
+/// smaller, so what had to fit still fits): the metre grid then repeats every whole
+/// number of pixels and comes from one cached texture (see
+/// [`super::scene::GridTile`]). Smaller scales, for huge swarms, are left alone.
+pub fn whole_pixels_per_metre(scale: f64) -> f64 {
+    if scale >= 16.0 {
+        scale.floor()
+    } else {
+        scale
     }
 }
 
@@ -146,6 +169,14 @@ mod tests {
         assert!(up[1] < down[1], "larger y must be higher in the image");
         let w = v.to_world(up[0], up[1]);
         assert!((w.x - 8.0).abs() < 1e-9 && (w.y - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn scales_snap_down_to_whole_pixels_per_metre() {
+        assert_eq!(whole_pixels_per_metre(103.4), 103.0);
+        assert_eq!(whole_pixels_per_metre(16.9), 16.0);
+        // Huge swarms keep their scale: rounding would change it too much.
+        assert_eq!(whole_pixels_per_metre(3.7), 3.7);
     }
 
     #[test]

@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use gpu::Gpu;
 use primitives::{Globals, GlyphInstance, Kind, ShapeInstance};
 use readback::RowPadding;
-use scene::Scene;
+use scene::{Backdrop, GridTile, Scene};
 use style::Style;
 use text::Atlas;
 
@@ -86,6 +86,10 @@ pub struct Renderer {
     next: usize,
     clear: wgpu::Color,
     pub atlas: Atlas,
+    /// The grid tile texture of the last [`Backdrop::Grid`], or `None` where the
+    /// adapter cannot hold it (the grid is then drawn as lines).
+    grid: Option<(GridTile, Option<wgpu::Texture>)>,
+    grid_lines: Vec<ShapeInstance>,
 }
 
 impl Slot {
@@ -160,7 +164,9 @@ impl Renderer {
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             });
             let globals = Globals {
@@ -355,6 +361,8 @@ impl Renderer {
             next: 0,
             clear,
             atlas,
+            grid: None,
+            grid_lines: Vec::new(),
         })
     }
 
@@ -427,6 +435,37 @@ impl Renderer {
         })
     }
 
+    /// The texture of a grid tile, or `None` where it exceeds the adapter's limit.
+    fn grid_texture(&self, tile: &GridTile) -> Result<Option<wgpu::Texture>> {
+        let (tw, th, pixels) = tile.texture(self.pad.width, self.pad.height);
+        let max = self.gpu.device.limits().max_texture_dimension_2d;
+        if tw > max || th > max {
+            return Ok(None);
+        }
+        let texture = self.gpu.scoped("creating the grid texture", |device| {
+            device.create_texture_with_data(
+                &self.gpu.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("grid tile"),
+                    size: wgpu::Extent3d {
+                        width: tw,
+                        height: th,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: FORMAT,
+                    usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &pixels,
+            )
+        })?;
+        Ok(Some(texture))
+    }
+
     /// Draws `scene` as frame `tag`. When a readback slot must be reused, the frame that
     /// held it is finished first and passed to `done` (frames come out in order).
     pub fn submit(
@@ -442,14 +481,57 @@ impl Renderer {
         // consumer is done with it.
         self.collect(i, done)?;
         self.slots[i].reclaim();
-        self.upload(0, &scene.shapes);
-        self.upload(1, &scene.glyphs);
         let mut enc = self
             .gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        // The backdrop: a window of the cached grid texture, copied (cheaper than a
+        // clear on a software rasteriser), else a clear (and the grid as lines).
+        let mut load = wgpu::LoadOp::Clear(self.clear);
+        self.grid_lines.clear();
+        if let Backdrop::Grid(tile) = scene.backdrop {
+            let (w, h) = (self.pad.width, self.pad.height);
+            if !self
+                .grid
+                .as_ref()
+                .is_some_and(|(t, _)| t.same_texture(&tile))
+            {
+                self.grid = Some((tile, self.grid_texture(&tile)?));
+            }
+            match self.grid.as_ref().and_then(|(_, t)| t.as_ref()) {
+                Some(texture) => {
+                    let [ox, oy] = tile.offset();
+                    enc.copy_texture_to_texture(
+                        wgpu::TexelCopyTextureInfo {
+                            texture,
+                            mip_level: 0,
+                            origin: wgpu::Origin3d { x: ox, y: oy, z: 0 },
+                            aspect: wgpu::TextureAspect::All,
+                        },
+                        self.target.as_image_copy(),
+                        wgpu::Extent3d {
+                            width: w,
+                            height: h,
+                            depth_or_array_layers: 1,
+                        },
+                    );
+                    load = wgpu::LoadOp::Load;
+                }
+                None => self.grid_lines = tile.lines(w, h),
+            }
+        }
+        // Fallback grid lines go first, under everything.
+        let shapes: std::borrow::Cow<[ShapeInstance]> = if self.grid_lines.is_empty() {
+            std::borrow::Cow::Borrowed(&scene.shapes)
+        } else {
+            let mut all = std::mem::take(&mut self.grid_lines);
+            all.extend_from_slice(&scene.shapes);
+            std::borrow::Cow::Owned(all)
+        };
+        self.upload(0, &shapes);
+        self.upload(1, &scene.glyphs);
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("frame"),
@@ -458,7 +540,7 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(self.clear),
+                        load,
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -467,15 +549,15 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if !scene.shapes.is_empty() {
+            if !shapes.is_empty() {
                 pass.set_bind_group(0, &self.shapes_bind, &[]);
                 pass.set_vertex_buffer(0, self.shape_buf.slice(..));
                 // Back to front: one draw per run of instances of the same kind.
                 let mut start = 0;
-                while start < scene.shapes.len() {
-                    let kind = scene.shapes[start].kind;
+                while start < shapes.len() {
+                    let kind = shapes[start].kind;
                     let mut end = start + 1;
-                    while end < scene.shapes.len() && scene.shapes[end].kind == kind {
+                    while end < shapes.len() && shapes[end].kind == kind {
                         end += 1;
                     }
                     let k = Kind::ALL[kind as usize];

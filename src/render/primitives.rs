@@ -74,7 +74,7 @@ impl Kind {
     pub fn vertex_count(self) -> u32 {
         match self {
             Kind::Ring | Kind::DashedRing => 2 * (48 + 1),
-            Kind::Sector => 2 * (16 + 1),
+            Kind::Sector => 2 * (4 + 1),
             _ => 4,
         }
     }
@@ -253,23 +253,28 @@ impl ShapeInstance {
         out: &mut Vec<ShapeInstance>,
     ) {
         let full = Self::rounded_box(x0, y0, w, h, radius, color);
-        // Whole-pixel bounds, so the five covering quads share edges between pixel
-        // centres: no pixel is drawn twice, none is missed.
-        let [bx0, by0, bx1, by1] = full.bbox.map(f32::floor);
-        let (bx1, by1) = (bx1 + 1.0, by1 + 1.0);
-        // The interior starts where the SDF is at most -1 (coverage 1, corners cleared).
-        let t = (radius + AA).ceil() + 1.0;
-        if bx1 - bx0 <= 2.0 * t || by1 - by0 <= 2.0 * t {
+        // Bounds on the 4-px grid of the rasteriser's pixel blocks: the five covering
+        // quads share edges between pixel centres (no pixel is drawn twice, none is
+        // missed), and no 4×4 block is shaded by two of them.
+        let down = |v: f32| (v / 4.0).floor() * 4.0;
+        let up = |v: f32| (v / 4.0).ceil() * 4.0;
+        let (bx0, by0) = (down(full.bbox[0]), down(full.bbox[1]));
+        let (bx1, by1) = (up(full.bbox[2]), up(full.bbox[3]));
+        // The interior keeps a pixel clear of the rounded corners, so there the SDF is
+        // at most -1 (coverage 1).
+        let (ix0, iy0) = (up(x0 + radius + 1.0), up(y0 + radius + 1.0));
+        let (ix1, iy1) = (down(x0 + w - radius - 1.0), down(y0 + h - radius - 1.0));
+        if ix1 <= ix0 || iy1 <= iy0 {
             out.push(full);
             return;
         }
         let strip = |bbox: [f32; 4]| ShapeInstance { bbox, ..full };
         out.extend([
-            strip([bx0, by0, bx1, by0 + t]),
-            strip([bx0, by1 - t, bx1, by1]),
-            strip([bx0, by0 + t, bx0 + t, by1 - t]),
-            strip([bx1 - t, by0 + t, bx1, by1 - t]),
-            Self::fill(bx0 + t, by0 + t, bx1 - t, by1 - t, color),
+            strip([bx0, by0, bx1, iy0]),
+            strip([bx0, iy1, bx1, by1]),
+            strip([bx0, iy0, ix0, iy1]),
+            strip([ix1, iy0, bx1, iy1]),
+            Self::fill(ix0, iy0, ix1, iy1, color),
         ]);
     }
 

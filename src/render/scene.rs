@@ -5,10 +5,11 @@ use std::collections::VecDeque;
 
 use super::camera::View;
 use super::primitives::{GlyphInstance, ShapeInstance};
-use super::style::Style;
+use super::style::{to_srgb8, Style};
 use super::text::Atlas;
 use crate::frame::{Frame, Mode};
-use crate::scenario::Layers;
+use crate::scenario::{Layers, SensorFill};
+use crate::sim::V2;
 
 /// Above this many robots the scene switches to level of detail.
 pub const LOD_ROBOTS: usize = 2000;
@@ -64,10 +65,158 @@ impl Trails {
 /// Everything one frame draws.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
+    /// What the frame starts from, under every shape.
+    pub backdrop: Backdrop,
     pub shapes: Vec<ShapeInstance>,
     pub glyphs: Vec<GlyphInstance>,
     /// How many shapes each layer produced, in [`crate::scenario::LAYER_NAMES`] order.
     pub layer_counts: [usize; 9],
+}
+
+/// What a frame starts from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Backdrop {
+    /// The background colour (a grid, if any, is among the shapes).
+    #[default]
+    Clear,
+    /// The background with a metre grid, copied from a cached texture.
+    Grid(GridTile),
+}
+
+/// A metre grid whose lines are a whole number of pixels apart, so that every frame's
+/// grid is a window into one periodic texture: the renderer draws that texture once and
+/// copies the window into each frame, which on a software rasteriser costs less than
+/// clearing the frame, let alone drawing its lines.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridTile {
+    /// Pixels between lines, and between labels (see [`GridTile::line_at`]); the
+    /// pattern repeats every `period()`.
+    pub minor: u32,
+    pub major: u32,
+    /// The pixel column and row of world (0, 0) (lines pass through it), possibly
+    /// outside the frame.
+    pub origin: [i64; 2],
+    pub background: [f32; 4],
+    pub minor_color: [f32; 4],
+    pub major_color: [f32; 4],
+}
+
+/// Longest pattern period a [`GridTile`] may have, px.
+const MAX_TILE_PERIOD: u32 = 1024;
+
+impl GridTile {
+    /// The tile for a grid with lines every `step` m and major lines every `major` m
+    /// (both whole metres), when the view's scale makes both whole pixels.
+    fn for_view(view: &View, step: f64, major: f64, style: &Style) -> Option<GridTile> {
+        let whole = |m: f64| {
+            let px = m * view.scale;
+            (px >= 1.0 && (px - px.round()).abs() < 1e-9 && px <= MAX_TILE_PERIOD as f64)
+                .then_some(px.round() as u32)
+        };
+        let tile = GridTile {
+            minor: whole(step)?,
+            major: whole(major)?,
+            origin: {
+                let o = view.to_px_f64(0.0, 0.0);
+                [o[0].floor() as i64, o[1].floor() as i64]
+            },
+            background: style.background,
+            minor_color: style.grid_minor,
+            major_color: style.grid_major,
+        };
+        (tile.period() <= MAX_TILE_PERIOD).then_some(tile)
+    }
+
+    /// Pixels after which the pattern (minor and major lines) repeats.
+    pub fn period(&self) -> u32 {
+        let gcd = |mut a: u32, mut b: u32| {
+            while b != 0 {
+                (a, b) = (b, a % b);
+            }
+            a
+        };
+        self.minor / gcd(self.minor, self.major) * self.major
+    }
+
+    /// Where frame pixel (0, 0) lies in a tile texture whose lines are at multiples of
+    /// `minor` (majors at multiples of `major`) from its top-left corner.
+    pub fn offset(&self) -> [u32; 2] {
+        let q = self.period() as i64;
+        [
+            (-self.origin[0]).rem_euclid(q) as u32,
+            (-self.origin[1]).rem_euclid(q) as u32,
+        ]
+    }
+
+    /// Whether pixel column (or row) `u` of the tile texture is on a line: 0 off, 1
+    /// minor, 2 major. Lines are every `minor` px; a line is major where it also falls
+    /// on a multiple of `major` (as a 2 m grid with labels every 5 m has major lines
+    /// every 10 m).
+    pub fn line_at(&self, u: u32) -> u8 {
+        if u % self.minor != 0 {
+            0
+        } else if u % self.major == 0 {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// Whether two tiles make the same texture (they may differ in origin).
+    pub fn same_texture(&self, other: &GridTile) -> bool {
+        GridTile {
+            origin: [0, 0],
+            ..*self
+        } == GridTile {
+            origin: [0, 0],
+            ..*other
+        }
+    }
+
+    /// The tile texture for frames `width` × `height`: that size plus one period each
+    /// way, as sRGB RGBA8 rows. Rows are drawn over columns, as the line shapes are.
+    pub fn texture(&self, width: u32, height: u32) -> (u32, u32, Vec<u8>) {
+        let q = self.period();
+        let (tw, th) = (width + q, height + q);
+        let colors = [self.background, self.minor_color, self.major_color].map(to_srgb8);
+        let mut px = Vec::with_capacity(tw as usize * th as usize * 4);
+        for v in 0..th {
+            let row = self.line_at(v);
+            for u in 0..tw {
+                let c = if row > 0 { row } else { self.line_at(u) };
+                px.extend_from_slice(&colors[c as usize]);
+            }
+        }
+        (tw, th, px)
+    }
+
+    /// The same grid as 1-px opaque rectangles, for an adapter that cannot hold the
+    /// tile texture.
+    pub fn lines(&self, width: u32, height: u32) -> Vec<ShapeInstance> {
+        let mut out = Vec::new();
+        let first = |o: i64| o.rem_euclid(self.minor as i64);
+        let color = |p: i64, o: i64| {
+            if (p - o).rem_euclid(self.major as i64) == 0 {
+                self.major_color
+            } else {
+                self.minor_color
+            }
+        };
+        let (w, h) = (width as f32, height as f32);
+        let mut x = first(self.origin[0]);
+        while x < width as i64 {
+            let c = color(x, self.origin[0]);
+            out.push(ShapeInstance::fill(x as f32, 0.0, x as f32 + 1.0, h, c));
+            x += self.minor as i64;
+        }
+        let mut y = first(self.origin[1]);
+        while y < height as i64 {
+            let c = color(y, self.origin[1]);
+            out.push(ShapeInstance::fill(0.0, y as f32, w, y as f32 + 1.0, c));
+            y += self.minor as i64;
+        }
+        out
+    }
 }
 
 /// Font sizes the atlas must hold for a frame height: HUD text, small labels.
@@ -92,6 +241,7 @@ pub fn build(
     out.shapes.clear();
     out.glyphs.clear();
     out.layer_counts = [0; 9];
+    out.backdrop = Backdrop::Clear;
     // Widths scale with the frame so small goldens and big videos look alike.
     let k = (view.height as f32 / 720.0).max(0.35);
     let raw_body = (frame.body_radius * view.scale) as f32;
@@ -147,25 +297,42 @@ pub fn build(
     }
     mark(out, 2, start);
 
-    // 3: sensor sectors.
+    // 3: sensor sectors: the arc at range r_s across the field of view, and the whole
+    // sector filled while the sensor sees an obstacle (or always, with
+    // `render.sensor_fill = "always"`). A filled sector is the largest translucent
+    // area of a frame, which is what a software rasteriser pays for.
     let start = out.shapes.len();
     if layers.0[3] {
         let r = (frame.sensor_range * view.scale) as f32;
+        let arc_w = (1.5 * k).max(1.0);
         for (i, rb) in frame.robots.iter().enumerate() {
             if lod && !rb.sensing {
                 continue;
             }
-            let a = style.sensor_alpha[usize::from(rb.sensing)];
+            let lit = usize::from(rb.sensing);
             // Pixel y is down, so a world angle θ points along (cos θ, −sin θ).
             let dir = [rb.theta.cos() as f32, -(rb.theta.sin() as f32)];
-            out.shapes.push(ShapeInstance::sector(
-                view.to_px(rb.x, rb.y),
-                0.0,
-                r,
-                dir,
-                frame.sensor_half_fov as f32,
-                style.robot(i, a),
-            ));
+            let (c, half) = (view.to_px(rb.x, rb.y), frame.sensor_half_fov as f32);
+            if rb.sensing || style.sensor_fill == SensorFill::Always {
+                out.shapes.push(ShapeInstance::sector(
+                    c,
+                    0.0,
+                    r - arc_w,
+                    dir,
+                    half,
+                    style.robot(i, style.sensor_alpha[lit]),
+                ));
+            }
+            if !lod {
+                out.shapes.push(ShapeInstance::sector(
+                    c,
+                    r - arc_w,
+                    r,
+                    dir,
+                    half,
+                    style.robot(i, style.sensor_arc_alpha[lit]),
+                ));
+            }
         }
     }
     mark(out, 3, start);
@@ -363,7 +530,6 @@ fn grid(view: &View, style: &Style, atlas: &Atlas, k: f32, top: f32, out: &mut S
     // Lines every metre unless that is under 12 px apart; labels at least 70 px apart.
     let step = nice_step(12.0 / view.scale);
     let label_step = nice_step(70.0 * k as f64 / view.scale).max(step);
-    let (w, h) = (view.width as f32, view.height as f32);
     let line = |major: bool| {
         if major {
             style.grid_major
@@ -373,6 +539,25 @@ fn grid(view: &View, style: &Style, atlas: &Atlas, k: f32, top: f32, out: &mut S
     };
     let is_major =
         |v: f64| ((v / label_step).round() * label_step - v).abs() < 1e-6 * label_step.max(1.0);
+    if let Some(tile) = GridTile::for_view(view, step, label_step, style) {
+        out.backdrop = Backdrop::Grid(tile);
+    } else {
+        grid_lines(view, lo, hi, step, &line, &is_major, out);
+    }
+    axis_labels(view, style, atlas, k, top, lo, hi, label_step, out);
+}
+
+/// The grid as one opaque 1-px rectangle per line.
+fn grid_lines(
+    view: &View,
+    lo: V2,
+    hi: V2,
+    step: f64,
+    line: &dyn Fn(bool) -> [f32; 4],
+    is_major: &dyn Fn(f64) -> bool,
+    out: &mut Scene,
+) {
+    let (w, h) = (view.width as f32, view.height as f32);
     let mut x = (lo.x / step).ceil() * step;
     while x <= hi.x {
         let px = view.to_px(x, 0.0)[0].floor();
@@ -387,7 +572,23 @@ fn grid(view: &View, style: &Style, atlas: &Atlas, k: f32, top: f32, out: &mut S
             .push(ShapeInstance::fill(0.0, py, w, py + 1.0, line(is_major(y))));
         y += step;
     }
-    // Axis labels in metres along the bottom and left edges.
+}
+
+/// Axis labels in metres along the bottom and left edges, clear of the status panel
+/// (whose bottom edge is `top`).
+#[allow(clippy::too_many_arguments)]
+fn axis_labels(
+    view: &View,
+    style: &Style,
+    atlas: &Atlas,
+    k: f32,
+    top: f32,
+    lo: V2,
+    hi: V2,
+    label_step: f64,
+    out: &mut Scene,
+) {
+    let (w, h) = (view.width as f32, view.height as f32);
     let size = 1;
     let m = atlas.sizes[size];
     let mut x = (lo.x / label_step).ceil() * label_step;
@@ -697,6 +898,10 @@ mod tests {
     }
 
     fn built(layers: Layers) -> Scene {
+        built_with(layers, &Style::default())
+    }
+
+    fn built_with(layers: Layers, style: &Style) -> Scene {
         let atlas = Atlas::new(&font_sizes(360)).unwrap();
         let mut trails = Trails::new(1.0, 10.0);
         let f = frame();
@@ -709,16 +914,7 @@ mod tests {
             frame: 3,
             last_frame: 10,
         };
-        build(
-            &f,
-            &view(),
-            &trails,
-            layers,
-            &Style::default(),
-            &atlas,
-            &hud,
-            &mut s,
-        );
+        build(&f, &view(), &trails, layers, style, &atlas, &hud, &mut s);
         s
     }
 
@@ -728,12 +924,20 @@ mod tests {
         let c = s.layer_counts;
         assert_eq!(c[1], 3 * 3, "trails: 3 robots × (4 samples − 1) segments");
         assert_eq!(c[2], 2, "one capsule per edge");
-        assert_eq!(c[3], 3, "one sector per robot");
+        assert_eq!(
+            c[3], 4,
+            "an arc per robot, and robot 2's sector, filled: it senses"
+        );
         assert_eq!(c[4], 3, "fill, outline and clearance ring");
         assert_eq!(c[5], 3, "one slot ring per robot");
         assert_eq!(c[6], 6, "two strokes per target cross");
         assert_eq!(c[7], 9, "outline, body and arrow per robot");
-        assert!(c[0] > 10 && c[8] > 5);
+        assert_eq!(
+            c[0], 0,
+            "at whole pixels per metre the grid is the backdrop"
+        );
+        assert!(matches!(s.backdrop, Backdrop::Grid(_)));
+        assert!(c[8] > 5);
         assert_eq!(c.iter().sum::<usize>(), s.shapes.len());
         assert!(!s.glyphs.is_empty());
     }
@@ -759,14 +963,91 @@ mod tests {
             .iter()
             .filter(|i| i.kind() == Kind::Sector as u32)
             .collect();
+        // Robot 1 (idle): its arc only; robot 2 (sensing): the filled sector, then its arc.
+        let (arc1, fill2, arc2) = (sectors[0], sectors[1], sectors[2]);
         // Robot 2 heads +y (world), i.e. up the image: direction (0, −1) in pixels.
-        assert!((sectors[1].q[0]).abs() < 1e-6 && (sectors[1].q[1] + 1.0).abs() < 1e-6);
+        for s in [fill2, arc2] {
+            assert!(s.q[0].abs() < 1e-6 && (s.q[1] + 1.0).abs() < 1e-6);
+        }
         // Half-angle 90°: cos = 0, sin = 1.
-        assert!(sectors[0].q[2].abs() < 1e-6 && (sectors[0].q[3] - 1.0).abs() < 1e-6);
-        // The sensing robot's sector is brighter.
-        assert!(sectors[1].color[3] > sectors[0].color[3]);
-        // Radius r_s in pixels.
-        assert_eq!(sectors[0].p[3], 60.0);
+        assert!(arc1.q[2].abs() < 1e-6 && (arc1.q[3] - 1.0).abs() < 1e-6);
+        // The arcs end at r_s in pixels; the fill runs from the centre to the arc.
+        assert_eq!((arc1.p[3], arc2.p[3]), (60.0, 60.0));
+        assert!(arc1.p[2] > 55.0, "an idle sensor is drawn as a thin arc");
+        assert_eq!((fill2.p[2], fill2.p[3]), (0.0, arc2.p[2]));
+        // The sensing robot's arc is brighter.
+        assert!(arc2.color[3] > arc1.color[3]);
+    }
+
+    #[test]
+    fn always_filled_sectors_on_request() {
+        let st = Style {
+            sensor_fill: SensorFill::Always,
+            ..Style::default()
+        };
+        let s = built_with(Layers(std::array::from_fn(|i| i == 3)), &st);
+        let fills: Vec<&ShapeInstance> = s.shapes.iter().filter(|i| i.p[2] == 0.0).collect();
+        assert_eq!(fills.len(), 3, "every robot's sector is filled");
+        assert!(
+            fills[1].color[3] > fills[0].color[3],
+            "brighter while sensing"
+        );
+    }
+
+    #[test]
+    fn the_grid_tile_window_is_the_grid_drawn_as_lines() {
+        let st = Style::default();
+        let (w, h) = (200u32, 120u32);
+        for origin in [[-37i64, 413i64], [0, 0], [199, -1], [1013, 57]] {
+            let tile = GridTile {
+                minor: 20,
+                major: 50,
+                origin,
+                background: st.background,
+                minor_color: st.grid_minor,
+                major_color: st.grid_major,
+            };
+            assert_eq!(tile.period(), 100);
+            // The lines, rasterised by hand in drawing order (columns, then rows).
+            let mut want = vec![to_srgb8(st.background); (w * h) as usize];
+            for l in tile.lines(w, h) {
+                let [x0, y0, x1, y1] = l.bbox.map(|v| v as u32);
+                for y in y0..y1.min(h) {
+                    for x in x0..x1.min(w) {
+                        want[(y * w + x) as usize] = to_srgb8(l.color);
+                    }
+                }
+            }
+            let (tw, th, px) = tile.texture(w, h);
+            let [ox, oy] = tile.offset();
+            assert!(ox + w <= tw && oy + h <= th);
+            for y in 0..h {
+                for x in 0..w {
+                    let i = (((oy + y) * tw + ox + x) * 4) as usize;
+                    assert_eq!(
+                        px[i..i + 4],
+                        want[(y * w + x) as usize],
+                        "pixel ({x}, {y}) with world (0, 0) at {origin:?}"
+                    );
+                }
+            }
+            // World (0, 0) is on a major line both ways.
+            let o = [origin[0].rem_euclid(100), origin[1].rem_euclid(100)];
+            let at = |x: i64, y: i64| want[(y * w as i64 + x) as usize];
+            if o[0] < w as i64 && o[1] < h as i64 {
+                assert_eq!(at(o[0], o[1]), to_srgb8(st.grid_major));
+            }
+        }
+    }
+
+    #[test]
+    fn the_grid_is_a_tile_only_at_whole_pixels_per_metre() {
+        let st = Style::default();
+        let v = |scale: f64| View { scale, ..view() };
+        assert!(GridTile::for_view(&v(40.0), 1.0, 2.0, &st).is_some());
+        assert!(GridTile::for_view(&v(40.5), 1.0, 2.0, &st).is_none());
+        // A pattern longer than the limit is drawn as lines.
+        assert!(GridTile::for_view(&v(300.0), 1.0, 5.0, &st).is_none());
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Colours and sizes of everything drawn. Colours are given in sRGB hex, as a designer
 //! would, and converted to linear RGB for the sRGB render target.
 
+use crate::scenario::SensorFill;
+
 /// sRGB hex (0xRRGGBB) and alpha → linear RGBA with straight alpha.
 pub fn srgb(hex: u32, alpha: f32) -> [f32; 4] {
     let c = |v: u32| {
@@ -16,6 +18,25 @@ pub fn srgb(hex: u32, alpha: f32) -> [f32; 4] {
         c((hex >> 8) & 0xff),
         c(hex & 0xff),
         alpha,
+    ]
+}
+
+/// Linear RGBA → 8-bit sRGB with alpha, as an sRGB render target stores it.
+pub fn to_srgb8(c: [f32; 4]) -> [u8; 4] {
+    let e = |v: f32| {
+        let v = v.clamp(0.0, 1.0);
+        let s = if v <= 0.003_130_8 {
+            v * 12.92
+        } else {
+            1.055 * v.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0).round() as u8
+    };
+    [
+        e(c[0]),
+        e(c[1]),
+        e(c[2]),
+        (c[3].clamp(0.0, 1.0) * 255.0).round() as u8,
     ]
 }
 
@@ -48,8 +69,12 @@ pub struct Style {
     pub hud_panel: [f32; 4],
     pub hud_text: [f32; 4],
     pub hud_dim: [f32; 4],
-    /// Sensor sector alpha while idle and while it sees an obstacle.
+    /// Sensor sector fill alpha while idle and while it sees an obstacle.
     pub sensor_alpha: [f32; 2],
+    /// Alpha of the arc at range r_s, idle and sensing.
+    pub sensor_arc_alpha: [f32; 2],
+    /// When sectors are filled (the scenario's `render.sensor_fill`).
+    pub sensor_fill: SensorFill,
     /// Line widths in pixels at 720 px frame height (scaled with the frame).
     pub edge_width: f32,
     pub trail_width: f32,
@@ -74,7 +99,9 @@ impl Default for Style {
             hud_panel: srgb(0x0A0D12, 1.0),
             hud_text: srgb(0xE6EAF2, 1.0),
             hud_dim: srgb(0x9AA3B5, 1.0),
-            sensor_alpha: [0.06, 0.17],
+            sensor_alpha: [0.06, 0.2],
+            sensor_arc_alpha: [0.45, 0.9],
+            sensor_fill: SensorFill::Sensing,
             edge_width: 1.6,
             trail_width: 2.0,
             marker_width: 1.6,

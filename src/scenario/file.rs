@@ -99,4 +99,5 @@ pub struct RenderSection {
     pub view: Option<Vec<Vec<f64>>>,
     pub trail: Option<f64>,
     pub layers: Option<Vec<String>>,
+    pub sensor_fill: Option<String>,
 }

@@ -97,6 +97,19 @@ pub struct RenderSettings {
     /// Seconds of trail drawn behind each robot (default 10).
     pub trail: f64,
     pub layers: Layers,
+    /// When sensor sectors are filled (default: while they see an obstacle).
+    pub sensor_fill: SensorFill,
+}
+
+/// When a sensor's sector is filled; otherwise only its arc at range r_s is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SensorFill {
+    /// While the sensor sees an obstacle ("sensing"): the sectors light up.
+    #[default]
+    Sensing,
+    /// Always, brighter while sensing ("always"): shows coverage, at a cost in
+    /// rendering time (each filled sector is a large translucent area).
+    Always,
 }
 
 /// A validated scenario: every value in range, initial poses resolved.

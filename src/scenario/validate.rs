@@ -7,7 +7,9 @@ use std::path::Path;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 use super::file::{FormationSection, ScenarioFile};
-use super::{Camera, InitialMode, Layers, RenderSettings, RobotParams, Scenario, LAYER_NAMES};
+use super::{
+    Camera, InitialMode, Layers, RenderSettings, RobotParams, Scenario, SensorFill, LAYER_NAMES,
+};
 use crate::error::{Error, Result};
 use crate::sim::graph::components_of;
 use crate::sim::{AvoidLaw, Disc, Pose, TravelMode, V2};
@@ -526,6 +528,17 @@ fn render(p: &mut Problems, r: &super::file::RenderSection) -> RenderSettings {
             Layers(on)
         }
     };
+    let sensor_fill = match r.sensor_fill.as_deref() {
+        None | Some("sensing") => SensorFill::Sensing,
+        Some("always") => SensorFill::Always,
+        Some(other) => {
+            p.add(
+                "render.sensor_fill",
+                format!("must be \"sensing\" or \"always\" (got {other:?})"),
+            );
+            SensorFill::Sensing
+        }
+    };
     RenderSettings {
         width,
         height,
@@ -533,6 +546,7 @@ fn render(p: &mut Problems, r: &super::file::RenderSection) -> RenderSettings {
         camera,
         trail,
         layers,
+        sensor_fill,
     }
 }
 
