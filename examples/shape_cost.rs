@@ -101,10 +101,8 @@ fn main() {
     }
     for (name, shapes) in scenes {
         let scene = Scene {
-            backdrop: Default::default(),
             shapes,
-            glyphs: vec![],
-            layer_counts: [0; 9],
+            ..Default::default()
         };
         let mut done = |_: formation_sim::render::Readback| Ok(());
         for k in 0..20 {

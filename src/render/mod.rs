@@ -90,6 +90,11 @@ pub struct Renderer {
     /// adapter cannot hold it (the grid is then drawn as lines).
     grid: Option<(GridTile, Option<wgpu::Texture>)>,
     grid_lines: Vec<ShapeInstance>,
+    /// The HUD's fixed layer: its texture and what was last drawn into it.
+    hud_tex: Option<wgpu::Texture>,
+    hud_view: Option<wgpu::TextureView>,
+    hud_drawn: Option<(Vec<ShapeInstance>, Vec<GlyphInstance>)>,
+    glyph_scratch: Vec<GlyphInstance>,
 }
 
 impl Slot {
@@ -363,6 +368,10 @@ impl Renderer {
             atlas,
             grid: None,
             grid_lines: Vec::new(),
+            hud_tex: None,
+            hud_view: None,
+            hud_drawn: None,
+            glyph_scratch: Vec::new(),
         })
     }
 
@@ -466,6 +475,101 @@ impl Renderer {
         Ok(Some(texture))
     }
 
+    /// Records one render pass into `view`: `shapes` (already uploaded at the start of
+    /// the shape buffer) back to front, one draw per run of a kind, then the glyphs
+    /// `glyphs` of the glyph buffer.
+    fn record_pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        load: wgpu::LoadOp<wgpu::Color>,
+        shapes: &[ShapeInstance],
+        glyphs: std::ops::Range<u32>,
+    ) {
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if !shapes.is_empty() {
+            pass.set_bind_group(0, &self.shapes_bind, &[]);
+            pass.set_vertex_buffer(0, self.shape_buf.slice(..));
+            let mut start = 0;
+            while start < shapes.len() {
+                let kind = shapes[start].kind;
+                let mut end = start + 1;
+                while end < shapes.len() && shapes[end].kind == kind {
+                    end += 1;
+                }
+                let k = Kind::ALL[kind as usize];
+                pass.set_pipeline(&self.shapes[kind as usize]);
+                pass.draw(0..k.vertex_count(), start as u32..end as u32);
+                start = end;
+            }
+        }
+        if !glyphs.is_empty() {
+            pass.set_pipeline(&self.text);
+            pass.set_bind_group(0, &self.text_bind, &[]);
+            pass.set_vertex_buffer(0, self.glyph_buf.slice(..));
+            pass.draw(0..4, glyphs);
+        }
+    }
+
+    /// Draws the HUD's fixed layer into its frame-sized texture (created on first use),
+    /// as a submission of its own ahead of the frame's.
+    fn draw_fixed_hud(&mut self, shapes: &[ShapeInstance], glyphs: &[GlyphInstance]) -> Result<()> {
+        if self.hud_tex.is_none() {
+            let texture = self.gpu.scoped("creating the HUD texture", |device| {
+                device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("hud"),
+                    size: wgpu::Extent3d {
+                        width: self.pad.width,
+                        height: self.pad.height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: FORMAT,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                })
+            })?;
+            self.hud_view = Some(texture.create_view(&wgpu::TextureViewDescriptor::default()));
+            self.hud_tex = Some(texture);
+        }
+        self.upload(0, shapes);
+        self.upload(1, glyphs);
+        let mut enc = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
+        if let Some(view) = &self.hud_view {
+            let n = glyphs.len() as u32;
+            self.record_pass(
+                &mut enc,
+                view,
+                wgpu::LoadOp::Clear(self.clear),
+                shapes,
+                0..n,
+            );
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        self.hud_drawn = Some((shapes.to_vec(), glyphs.to_vec()));
+        self.gpu.take_error()
+    }
+
     /// Draws `scene` as frame `tag`. When a readback slot must be reused, the frame that
     /// held it is finished first and passed to `done` (frames come out in order).
     pub fn submit(
@@ -530,49 +634,53 @@ impl Renderer {
             all.extend_from_slice(&scene.shapes);
             std::borrow::Cow::Owned(all)
         };
-        self.upload(0, &shapes);
-        self.upload(1, &scene.glyphs);
+        // The HUD's fixed layer, drawn again only when it changes (normally once).
+        let hud = &scene.hud;
+        if !hud.copies.is_empty()
+            && self
+                .hud_drawn
+                .as_ref()
+                .is_none_or(|(s, g)| *s != hud.fixed_shapes || *g != hud.fixed_glyphs)
         {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("frame"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.target_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load,
-                        store: wgpu::StoreOp::Store,
+            self.draw_fixed_hud(&hud.fixed_shapes, &hud.fixed_glyphs)?;
+        }
+        let mut glyphs = std::mem::take(&mut self.glyph_scratch);
+        glyphs.clear();
+        glyphs.extend_from_slice(&scene.glyphs);
+        glyphs.extend_from_slice(&hud.glyphs);
+        self.upload(0, &shapes);
+        self.upload(1, &glyphs);
+        let n1 = scene.glyphs.len() as u32;
+        self.record_pass(&mut enc, &self.target_view, load, &shapes, 0..n1);
+        if let Some(fixed) = &self.hud_tex {
+            for &[x0, y0, x1, y1] in &hud.copies {
+                let at = wgpu::Origin3d { x: x0, y: y0, z: 0 };
+                enc.copy_texture_to_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: fixed,
+                        mip_level: 0,
+                        origin: at,
+                        aspect: wgpu::TextureAspect::All,
                     },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            if !shapes.is_empty() {
-                pass.set_bind_group(0, &self.shapes_bind, &[]);
-                pass.set_vertex_buffer(0, self.shape_buf.slice(..));
-                // Back to front: one draw per run of instances of the same kind.
-                let mut start = 0;
-                while start < shapes.len() {
-                    let kind = shapes[start].kind;
-                    let mut end = start + 1;
-                    while end < shapes.len() && shapes[end].kind == kind {
-                        end += 1;
-                    }
-                    let k = Kind::ALL[kind as usize];
-                    pass.set_pipeline(&self.shapes[kind as usize]);
-                    pass.draw(0..k.vertex_count(), start as u32..end as u32);
-                    start = end;
-                }
-            }
-            if !scene.glyphs.is_empty() {
-                pass.set_pipeline(&self.text);
-                pass.set_bind_group(0, &self.text_bind, &[]);
-                pass.set_vertex_buffer(0, self.glyph_buf.slice(..));
-                pass.draw(0..4, 0..scene.glyphs.len() as u32);
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &self.target,
+                        mip_level: 0,
+                        origin: at,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::Extent3d {
+                        width: x1 - x0,
+                        height: y1 - y0,
+                        depth_or_array_layers: 1,
+                    },
+                );
             }
         }
+        if !hud.glyphs.is_empty() {
+            let n = glyphs.len() as u32;
+            self.record_pass(&mut enc, &self.target_view, wgpu::LoadOp::Load, &[], n1..n);
+        }
+        self.glyph_scratch = glyphs;
         let slot = &mut self.slots[i];
         enc.copy_texture_to_buffer(
             self.target.as_image_copy(),

@@ -238,46 +238,6 @@ impl ShapeInstance {
         }
     }
 
-    /// An opaque rounded panel from its top-left corner and size, as up to five
-    /// instances that tile its pixels exactly once: four anti-aliased border strips
-    /// (rounded-box SDF, blended) around an interior [`Kind::Fill`] (not blended), which
-    /// is most of its area. `color` must be opaque; small panels fall back to one
-    /// blended rounded box.
-    pub fn panel(
-        x0: f32,
-        y0: f32,
-        w: f32,
-        h: f32,
-        radius: f32,
-        color: [f32; 4],
-        out: &mut Vec<ShapeInstance>,
-    ) {
-        let full = Self::rounded_box(x0, y0, w, h, radius, color);
-        // Bounds on the 4-px grid of the rasteriser's pixel blocks: the five covering
-        // quads share edges between pixel centres (no pixel is drawn twice, none is
-        // missed), and no 4×4 block is shaded by two of them.
-        let down = |v: f32| (v / 4.0).floor() * 4.0;
-        let up = |v: f32| (v / 4.0).ceil() * 4.0;
-        let (bx0, by0) = (down(full.bbox[0]), down(full.bbox[1]));
-        let (bx1, by1) = (up(full.bbox[2]), up(full.bbox[3]));
-        // The interior keeps a pixel clear of the rounded corners, so there the SDF is
-        // at most -1 (coverage 1).
-        let (ix0, iy0) = (up(x0 + radius + 1.0), up(y0 + radius + 1.0));
-        let (ix1, iy1) = (down(x0 + w - radius - 1.0), down(y0 + h - radius - 1.0));
-        if ix1 <= ix0 || iy1 <= iy0 {
-            out.push(full);
-            return;
-        }
-        let strip = |bbox: [f32; 4]| ShapeInstance { bbox, ..full };
-        out.extend([
-            strip([bx0, by0, bx1, iy0]),
-            strip([bx0, iy1, bx1, by1]),
-            strip([bx0, iy0, ix0, iy1]),
-            strip([ix1, iy0, bx1, iy1]),
-            Self::fill(ix0, iy0, ix1, iy1, color),
-        ]);
-    }
-
     /// A rounded rectangle from its top-left corner and size.
     pub fn rounded_box(x0: f32, y0: f32, w: f32, h: f32, radius: f32, color: [f32; 4]) -> Self {
         Self::new(
@@ -319,47 +279,5 @@ mod tests {
         assert_eq!(d.bbox, [3.5, 13.5, 16.5, 26.5]);
         let c = ShapeInstance::capsule([0.0, 0.0], [10.0, -4.0], 2.0, [1.0; 4]);
         assert_eq!(c.bbox, [-2.5, -6.5, 12.5, 2.5]);
-    }
-
-    /// The rounded-box SDF of fs_box, restated: negative inside.
-    fn box_sdf(i: &ShapeInstance, x: f32, y: f32) -> f32 {
-        let r = i.q[0];
-        let kx = (x - i.p[0]).abs() - i.p[2] + r;
-        let ky = (y - i.p[1]).abs() - i.p[3] + r;
-        (kx.max(0.0).hypot(ky.max(0.0))) + kx.max(ky).min(0.0) - r
-    }
-
-    #[test]
-    fn a_panel_tiles_its_pixels_once_with_an_opaque_interior_of_full_coverage() {
-        for (x0, y0, w, h, r) in [(10.0, 12.0, 300.0, 80.0, 7.0), (3.3, 4.7, 41.5, 19.2, 5.0)] {
-            let mut v = Vec::new();
-            ShapeInstance::panel(x0, y0, w, h, r, [0.1, 0.2, 0.3, 1.0], &mut v);
-            assert_eq!(v.len(), 5);
-            assert_eq!(v.iter().filter(|i| i.kind == Kind::Fill as u32).count(), 1);
-            let full = ShapeInstance::rounded_box(x0, y0, w, h, r, [1.0; 4]);
-            // Every pixel centre the full box's covering quad reaches is covered once.
-            let (px0, py0) = (full.bbox[0].floor() as i32, full.bbox[1].floor() as i32);
-            let (px1, py1) = (full.bbox[2].ceil() as i32, full.bbox[3].ceil() as i32);
-            for py in py0..py1 {
-                for px in px0..px1 {
-                    let (cx, cy) = (px as f32 + 0.5, py as f32 + 0.5);
-                    let inside = |b: &[f32; 4]| cx > b[0] && cx < b[2] && cy > b[1] && cy < b[3];
-                    let hits: Vec<&ShapeInstance> = v.iter().filter(|i| inside(&i.bbox)).collect();
-                    let visible = box_sdf(&full, cx, cy) < 0.5;
-                    assert!(
-                        hits.len() <= 1,
-                        "pixel ({px}, {py}) drawn {} times",
-                        hits.len()
-                    );
-                    assert!(!visible || hits.len() == 1, "pixel ({px}, {py}) missed");
-                    if hits.first().is_some_and(|i| i.kind == Kind::Fill as u32) {
-                        assert!(
-                            box_sdf(&full, cx, cy) <= -0.5,
-                            "interior pixel ({px}, {py}) is on the edge"
-                        );
-                    }
-                }
-            }
-        }
     }
 }

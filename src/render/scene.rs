@@ -69,8 +69,51 @@ pub struct Scene {
     pub backdrop: Backdrop,
     pub shapes: Vec<ShapeInstance>,
     pub glyphs: Vec<GlyphInstance>,
-    /// How many shapes each layer produced, in [`crate::scenario::LAYER_NAMES`] order.
+    /// Over all of that: the HUD.
+    pub hud: HudLayer,
+    /// How many shapes each layer produced, in [`crate::scenario::LAYER_NAMES`] order
+    /// (the HUD's are its fixed shapes).
     pub layer_counts: [usize; 9],
+}
+
+/// The HUD, drawn over the scene in two parts: opaque panels with everything that
+/// stays the same from frame to frame (the legend with its samples and labels) are
+/// drawn once into a frame-sized texture, and rectangles of it are copied into each
+/// frame; the status text is drawn over them. A copy costs far less than shading the
+/// same pixels again on a software rasteriser.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HudLayer {
+    /// Drawn into the fixed texture (again only when they change).
+    pub fixed_shapes: Vec<ShapeInstance>,
+    pub fixed_glyphs: Vec<GlyphInstance>,
+    /// Rectangles of the fixed texture copied into the frame at the same place: x0, y0,
+    /// x1, y1 in whole pixels inside the frame.
+    pub copies: Vec<[u32; 4]>,
+    /// Text drawn over the copies.
+    pub glyphs: Vec<GlyphInstance>,
+}
+
+impl HudLayer {
+    fn clear(&mut self) {
+        self.fixed_shapes.clear();
+        self.fixed_glyphs.clear();
+        self.copies.clear();
+        self.glyphs.clear();
+    }
+
+    /// Copies `r` (x0, y0, x1, y1, rounded to whole pixels and clipped to the frame).
+    fn copy(&mut self, r: [f32; 4], width: f32, height: f32) {
+        let clip = |v: f32, max: f32| v.round().clamp(0.0, max) as u32;
+        let r = [
+            clip(r[0], width),
+            clip(r[1], height),
+            clip(r[2], width),
+            clip(r[3], height),
+        ];
+        if r[2] > r[0] && r[3] > r[1] {
+            self.copies.push(r);
+        }
+    }
 }
 
 /// What a frame starts from.
@@ -242,6 +285,7 @@ pub fn build(
     out.glyphs.clear();
     out.layer_counts = [0; 9];
     out.backdrop = Backdrop::Clear;
+    out.hud.clear();
     // Widths scale with the frame so small goldens and big videos look alike.
     let k = (view.height as f32 / 720.0).max(0.35);
     let raw_body = (frame.body_radius * view.scale) as f32;
@@ -452,12 +496,11 @@ pub fn build(
     }
     mark(out, 7, start);
 
-    // 8: HUD.
-    let start = out.shapes.len();
+    // 8: HUD (its own instance lists; counted by its fixed shapes).
     if layers.0[8] {
         hud_panels(frame, view, style, atlas, hud, k, out);
     }
-    mark(out, 8, start);
+    out.layer_counts[8] = out.hud.fixed_shapes.len();
 }
 
 /// Robot i's trail as few flat-ended segments: points are merged while the path stays
@@ -688,18 +731,22 @@ fn hud_panels(
         .fold(0.0, f32::max);
     let (x0, y0) = (pad, pad);
     let panel_h = pad * 2.0 + big.line_height * lines.len() as f32;
-    ShapeInstance::panel(
-        x0,
-        y0,
-        text_w + 2.0 * pad,
-        panel_h,
-        pad * 0.6,
+    let (fw, fh) = (view.width as f32, view.height as f32);
+    // The status panel's width follows its text, so the fixed layer holds the widest it
+    // can be and each frame copies as much as it needs.
+    let hud = &mut out.hud;
+    let status = [x0, y0, fw - pad, y0 + panel_h];
+    hud.fixed_shapes.push(ShapeInstance::fill(
+        status[0],
+        status[1],
+        status[2],
+        status[3],
         style.hud_panel,
-        &mut out.shapes,
-    );
+    ));
+    hud.copy([x0, y0, x0 + text_w + 2.0 * pad, y0 + panel_h], fw, fh);
     for (row, (text, color)) in lines.iter().enumerate() {
         let baseline = y0 + pad + big.ascent + row as f32 * big.line_height;
-        atlas.layout(0, text, x0 + pad, baseline, *color, &mut out.glyphs);
+        atlas.layout(0, text, x0 + pad, baseline, *color, &mut hud.glyphs);
     }
 
     // Legend: a sample of each mark and its name, flowing right to left along the
@@ -741,17 +788,17 @@ fn hud_panels(
     let lh = row_h * rows.len() as f32 + pad;
     let lx0 = view.width as f32 - pad - legend_w - pad * 2.0;
     let ly0 = view.height as f32 - pad - lh - small.line_height * 1.4;
-    ShapeInstance::panel(
-        lx0,
-        ly0,
-        legend_w + pad * 2.0,
-        lh,
-        pad * 0.6,
+    let legend = [lx0, ly0, lx0 + legend_w + pad * 2.0, ly0 + lh];
+    hud.fixed_shapes.push(ShapeInstance::fill(
+        legend[0],
+        legend[1],
+        legend[2],
+        legend[3],
         style.hud_panel,
-        &mut out.shapes,
-    );
+    ));
+    hud.copy(legend, fw, fh);
     let colour = style.robot(0, 1.0);
-    let samples = out.shapes.len();
+    let samples = hud.fixed_shapes.len();
     for (r, row) in rows.iter().enumerate() {
         let mut x = lx0 + pad;
         let cy = ly0 + pad * 0.5 + row_h * (r as f32 + 0.5);
@@ -761,8 +808,8 @@ fn hud_panels(
             let s = small.px * 0.38;
             match kind {
                 0 => {
-                    out.shapes.push(ShapeInstance::disc(c, s, colour));
-                    out.shapes.push(ShapeInstance::triangle(
+                    hud.fixed_shapes.push(ShapeInstance::disc(c, s, colour));
+                    hud.fixed_shapes.push(ShapeInstance::triangle(
                         [c[0] + s * 0.88, c[1]],
                         [c[0] + s * 0.18, c[1] - s * 0.48],
                         [c[0] + s * 0.18, c[1] + s * 0.48],
@@ -770,15 +817,15 @@ fn hud_panels(
                     ));
                 }
                 1 => {
-                    out.shapes.push(ShapeInstance::ring(
+                    hud.fixed_shapes.push(ShapeInstance::ring(
                         c,
                         s + 2.0 * k,
                         (2.0 * k).max(1.2),
                         style.avoid_outline,
                     ));
-                    out.shapes.push(ShapeInstance::disc(c, s, colour));
+                    hud.fixed_shapes.push(ShapeInstance::disc(c, s, colour));
                 }
-                2 => out.shapes.push(ShapeInstance::ring(
+                2 => hud.fixed_shapes.push(ShapeInstance::ring(
                     c,
                     s * 1.2,
                     style.marker_width * k,
@@ -786,20 +833,20 @@ fn hud_panels(
                 )),
                 3 => {
                     let h = s * 0.8;
-                    out.shapes.push(ShapeInstance::capsule(
+                    hud.fixed_shapes.push(ShapeInstance::capsule(
                         [c[0] - h, c[1] - h],
                         [c[0] + h, c[1] + h],
                         style.marker_width * k,
                         colour,
                     ));
-                    out.shapes.push(ShapeInstance::capsule(
+                    hud.fixed_shapes.push(ShapeInstance::capsule(
                         [c[0] - h, c[1] + h],
                         [c[0] + h, c[1] - h],
                         style.marker_width * k,
                         colour,
                     ));
                 }
-                4 => out.shapes.push(ShapeInstance::sector(
+                4 => hud.fixed_shapes.push(ShapeInstance::sector(
                     [c[0] - s * 1.2, c[1]],
                     0.0,
                     s * 2.4,
@@ -807,13 +854,13 @@ fn hud_panels(
                     std::f32::consts::FRAC_PI_2,
                     style.robot(0, 0.45),
                 )),
-                5 => out.shapes.push(ShapeInstance::capsule(
+                5 => hud.fixed_shapes.push(ShapeInstance::capsule(
                     [c[0] - sw / 2.0, c[1]],
                     [c[0] + sw / 2.0, c[1]],
                     style.edge_width * k,
                     style.edge,
                 )),
-                _ => out.shapes.push(ShapeInstance::dashed_ring(
+                _ => hud.fixed_shapes.push(ShapeInstance::dashed_ring(
                     c,
                     s * 1.1,
                     1.3 * k,
@@ -829,14 +876,14 @@ fn hud_panels(
                 tx,
                 cy + small.ascent * 0.4,
                 style.hud_text,
-                &mut out.glyphs,
+                &mut hud.fixed_glyphs,
             );
             x += widths[i] + gap;
         }
     }
     // Legend samples never overlap one another except a disc under its arrow or inside
     // its ring: a stable sort by kind keeps that order and makes few draws.
-    out.shapes[samples..].sort_by_key(|s| s.kind);
+    hud.fixed_shapes[samples..].sort_by_key(|s| s.kind);
 }
 
 #[cfg(test)]
@@ -938,7 +985,9 @@ mod tests {
         );
         assert!(matches!(s.backdrop, Backdrop::Grid(_)));
         assert!(c[8] > 5);
-        assert_eq!(c.iter().sum::<usize>(), s.shapes.len());
+        assert_eq!(c[..8].iter().sum::<usize>(), s.shapes.len());
+        assert_eq!(c[8], s.hud.fixed_shapes.len());
+        assert_eq!(s.hud.copies.len(), 2, "the status panel and the legend");
         assert!(!s.glyphs.is_empty());
     }
 
