@@ -68,9 +68,9 @@ struct Pending {
     mapped: mpsc::Receiver<std::result::Result<(), wgpu::BufferAsyncError>>,
 }
 
-/// Draws scenes into an off-screen `Rgba8UnormSrgb` texture and hands back the pixels
-/// of each frame, in order, with several frames in flight.
-pub struct Renderer {
+/// One device drawing frames into its own off-screen `Rgba8UnormSrgb` texture, with
+/// several frames in flight. A [`Renderer`] drives one or more.
+struct Lane {
     gpu: Gpu,
     pub pad: RowPadding,
     target: wgpu::Texture,
@@ -85,7 +85,6 @@ pub struct Renderer {
     slots: Vec<Slot>,
     next: usize,
     clear: wgpu::Color,
-    pub atlas: Atlas,
     /// The grid tile texture of the last [`Backdrop::Grid`], or `None` where the
     /// adapter cannot hold it (the grid is then drawn as lines).
     grid: Option<(GridTile, Option<wgpu::Texture>)>,
@@ -131,20 +130,8 @@ fn instance_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buff
     })
 }
 
-impl Renderer {
-    pub fn new(width: u32, height: u32, style: &Style) -> Result<Renderer> {
-        Self::with_spare_readbacks(width, height, style, 0)
-    }
-
-    /// A renderer with `spare` staging buffers beyond the few the GPU pipeline needs,
-    /// for consumers that keep several [`Readback`]s alive at once (the PNG writers'
-    /// queue): with too few, drawing waits for encoding.
-    pub fn with_spare_readbacks(
-        width: u32,
-        height: u32,
-        style: &Style,
-        spare: usize,
-    ) -> Result<Renderer> {
+impl Lane {
+    fn new(width: u32, height: u32, style: &Style, spare: usize) -> Result<Lane> {
         let gpu = Gpu::new()?;
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width > max || height > max {
@@ -351,7 +338,7 @@ impl Renderer {
         let shape_buf = instance_buffer(device, "shapes", 64 * 1024);
         let glyph_buf = instance_buffer(device, "glyphs", 16 * 1024);
         gpu.take_error()?;
-        Ok(Renderer {
+        Ok(Lane {
             gpu,
             pad,
             target,
@@ -365,7 +352,6 @@ impl Renderer {
             slots,
             next: 0,
             clear,
-            atlas,
             grid: None,
             grid_lines: Vec::new(),
             hud_tex: None,
@@ -716,17 +702,123 @@ impl Renderer {
         self.collect((i + n - GPU_DEPTH) % n, done)
     }
 
+    /// Adds `n` staging buffers; only before the first frame, while the ring is empty.
+    fn add_slots(&mut self, n: usize) {
+        debug_assert!(self.slots.iter().all(|s| s.pending.is_none()) && self.next == 0);
+        for _ in 0..n {
+            let i = self.slots.len();
+            self.slots.push(Slot::new(&self.gpu.device, &self.pad, i));
+        }
+    }
+
+    /// The slot of the oldest frame still in flight, with its tag.
+    fn oldest(&self) -> Option<(u64, usize)> {
+        (0..self.slots.len())
+            .filter_map(|i| self.slots[i].pending.as_ref().map(|p| (p.tag, i)))
+            .min()
+    }
+}
+
+/// Draws scenes into off-screen `Rgba8UnormSrgb` textures and hands back the pixels of
+/// each frame, in order, with several frames in flight.
+///
+/// On a software adapter (lavapipe) it drives two devices and gives them alternate
+/// frames: each device runs its copies and command setup on a single thread, so one
+/// device leaves cores idle that a second one fills. Both run the same JIT-compiled
+/// shaders, so the frames are the same as from one device. `FORMATION_SIM_LANES=1`
+/// (or 2) overrides the choice.
+pub struct Renderer {
+    lanes: Vec<Lane>,
+    next: usize,
+    pub pad: RowPadding,
+    /// The glyph atlas (each lane holds the same one on its device).
+    pub atlas: Atlas,
+}
+
+impl Renderer {
+    pub fn new(width: u32, height: u32, style: &Style) -> Result<Renderer> {
+        Self::with_spare_readbacks(width, height, style, 0)
+    }
+
+    /// A renderer with `spare` staging buffers beyond the few the GPU pipeline needs,
+    /// for consumers that keep several [`Readback`]s alive at once (the PNG writers'
+    /// queue): with too few, drawing waits for encoding.
+    pub fn with_spare_readbacks(
+        width: u32,
+        height: u32,
+        style: &Style,
+        spare: usize,
+    ) -> Result<Renderer> {
+        let mut first = Lane::new(width, height, style, 0)?;
+        let software = first.gpu.info.device_type == wgpu::DeviceType::Cpu && !first.is_gl();
+        let lanes = match std::env::var("FORMATION_SIM_LANES").ok().as_deref() {
+            Some("1") => 1,
+            Some("2") => 2,
+            Some(other) => {
+                return Err(Error::Usage(format!(
+                    "FORMATION_SIM_LANES={other:?}: must be 1 or 2"
+                )))
+            }
+            None if software => 2,
+            None => 1,
+        };
+        let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
+        let pad = first.pad;
+        // The spare buffers are shared out: each lane holds every other frame.
+        let per_lane = spare.div_ceil(lanes);
+        first.add_slots(per_lane);
+        let mut all = vec![first];
+        for _ in 1..lanes {
+            all.push(Lane::new(width, height, style, per_lane)?);
+        }
+        Ok(Renderer {
+            lanes: all,
+            next: 0,
+            pad,
+            atlas,
+        })
+    }
+
+    /// "name (type, backend)" of the adapter in use.
+    pub fn adapter_name(&self) -> String {
+        self.lanes[0].adapter_name()
+    }
+
+    pub fn is_gl(&self) -> bool {
+        self.lanes[0].is_gl()
+    }
+
+    /// Draws `scene` as frame `tag`. Frames finished on the way are passed to `done`,
+    /// in the order they were submitted.
+    pub fn submit(
+        &mut self,
+        scene: &Scene,
+        tag: u64,
+        done: &mut dyn FnMut(Readback) -> Result<()>,
+    ) -> Result<()> {
+        let i = self.next;
+        self.next = (i + 1) % self.lanes.len();
+        // Each lane hands out its own frames in order; with frames dealt round robin,
+        // so do all of them together.
+        self.lanes[i].submit(scene, tag, done)
+    }
+
     /// Finishes every frame still in flight, in order.
     pub fn flush(&mut self, done: &mut dyn FnMut(Readback) -> Result<()>) -> Result<()> {
-        let n = self.slots.len();
-        let mut order: Vec<(u64, usize)> = (0..n)
-            .filter_map(|i| self.slots[i].pending.as_ref().map(|p| (p.tag, i)))
-            .collect();
-        order.sort();
-        for (_, i) in order {
-            self.collect(i, done)?;
+        loop {
+            let next = self
+                .lanes
+                .iter()
+                .enumerate()
+                .filter_map(|(l, lane)| lane.oldest().map(|(tag, slot)| (tag, l, slot)))
+                .min();
+            let Some((_, l, slot)) = next else { break };
+            self.lanes[l].collect(slot, done)?;
         }
-        self.gpu.take_error()
+        for lane in &self.lanes {
+            lane.gpu.take_error()?;
+        }
+        Ok(())
     }
 
     /// Renders one scene and returns its pixels as tight RGBA8 rows (for tests, goldens).

@@ -280,8 +280,16 @@ fn render_command_end_to_end() {
             "10".into(),
         ]
     };
-    let a: Vec<String> = args("a");
-    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    // One device, then two taking alternate frames (the default on a software
+    // adapter): the frames must not depend on it.
+    let with_lanes = |out: &str, lanes: &str| {
+        crate::common::bin()
+            .args(args(out))
+            .env("FORMATION_SIM_LANES", lanes)
+            .output()
+            .expect("runs")
+    };
+    let o = with_lanes("a", "1");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("Wrote 21 frames (320x180)"),
@@ -301,16 +309,15 @@ fn render_command_end_to_end() {
     assert_eq!((w, h), (320, 180));
     assert!(px.chunks(3).any(|p| p != &px[..3]), "frame is blank");
     assert!(dir.join("a/summary.json").exists() && dir.join("a/telemetry.csv").exists());
-    // Same scenario, same adapter: identical bytes.
-    let b: Vec<String> = args("b");
-    let o = run(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    // Same scenario, same adapter: identical bytes, with one device or two.
+    let o = with_lanes("b", "2");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     for n in &names {
         let (x, y) = (
             std::fs::read(frames.join(n)).unwrap(),
             std::fs::read(dir.join("b/frames").join(n)).unwrap(),
         );
-        assert!(x == y, "{n} differs between two runs");
+        assert!(x == y, "{n} differs between one device and two");
     }
     // --frames renders only part of the run.
     let mut c: Vec<String> = args("c");
