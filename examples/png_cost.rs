@@ -1,5 +1,7 @@
 //! PNG encoders on real frames: `cargo run --release --example png_cost -- FRAME.png...`
-//! prints ms/frame and KiB/frame for the png crate's presets and for FrameEncoder.
+//! prints ms/frame and KiB/frame for the png crate's presets (from packed RGB) and for
+//! FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
+//! picks encoders.
 use formation_sim::output::png_fast::FrameEncoder;
 use std::time::Instant;
 
@@ -31,19 +33,25 @@ fn main() {
             "png Fast+Sub".into(),
             "FrameEncoder (rgba in)".into(),
         ]);
+    // The png crate takes packed RGB; pack it outside the timing (FrameEncoder packs
+    // as it filters, and its time includes that).
+    let rgbs: Vec<Vec<u8>> = frames
+        .iter()
+        .map(|(_, _, rgba)| {
+            rgba.chunks_exact(4)
+                .flat_map(|p| [p[0], p[1], p[2]])
+                .collect()
+        })
+        .collect();
     for name in names.iter().map(String::as_str) {
         let t = Instant::now();
         let mut bytes = 0;
         for _ in 0..reps {
-            for (w, h, rgba) in &frames {
+            for ((w, h, rgba), rgb) in frames.iter().zip(&rgbs) {
                 if name.starts_with("FrameEncoder") {
                     enc.encode_rgba(*w, *h, rgba, *w as usize * 4, &mut out)
                         .unwrap();
                 } else {
-                    let rgb: Vec<u8> = rgba
-                        .chunks_exact(4)
-                        .flat_map(|p| [p[0], p[1], p[2]])
-                        .collect();
                     out.clear();
                     let mut e = png::Encoder::new(&mut out, *w, *h);
                     e.set_color(png::ColorType::Rgb);
@@ -55,7 +63,7 @@ fn main() {
                             e.set_filter(png::Filter::Sub);
                         }
                     }
-                    e.write_header().unwrap().write_image_data(&rgb).unwrap();
+                    e.write_header().unwrap().write_image_data(rgb).unwrap();
                 }
                 bytes += out.len();
             }

@@ -1,23 +1,36 @@
 #!/usr/bin/env bash
 # Render benchmark: delta_obstacle at 1280x720 for the whole run (1501 frames, PNGs on
-# disk), three times; prints the median frames/s and ms/frame, then the peak memory of a
-# 1920x1080 run at 1500 and at 300 frames (it must not grow with the frame count), and
-# the frame rate of swarm_10k (10 000 robots) at 1920x1080.
-# Usage: scripts/bench_render.sh [extra render flags, e.g. WGPU_BACKEND=gl in the env]
+# disk), three runs each, median frames/s and ms/frame: as shipped, with every sensor
+# sector filled (render.sensor_fill = "always", the costlier look), and on one device
+# (FORMATION_SIM_LANES=1). Then the peak memory of a 1920x1080 run at 1500 and at 300
+# frames (it must not grow with the frame count), and the frame rate of swarm_10k
+# (10 000 robots) at 1920x1080.
+# Usage: scripts/bench_render.sh [extra render flags]; WGPU_BACKEND=gl in the env
+# measures llvmpipe through GL instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
 bin=target/release/formation-sim
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-fps=()
-for i in 1 2 3; do
-  line=$("$bin" render scenarios/delta_obstacle.toml --out "$out/r" --force "$@" 2>&1 | grep '^Wrote')
-  echo "run $i: $line"
-  fps+=("$(sed -E 's/.*\(([0-9.]+) frames\/s.*/\1/' <<<"$line")")
-done
-median=$(printf '%s\n' "${fps[@]}" | sort -n | sed -n 2p)
-awk -v f="$median" 'BEGIN { printf "median: %.0f frames/s, %.2f ms/frame\n", f, 1000 / f }'
+sed 's/^\[avoidance\]/[render]\nsensor_fill = "always"\n\n[avoidance]/' \
+  scenarios/delta_obstacle.toml > "$out/delta_obstacle_always.toml"
+median_of_three() { # label, then the command's environment and scenario
+  local label=$1 scn=$2; shift 2
+  local fps=()
+  for i in 1 2 3; do
+    line=$(env "$@" "$bin" render "$scn" --out "$out/r" --force "${extra[@]}" 2>&1 | grep '^Wrote')
+    echo "  $label run $i: $line"
+    fps+=("$(sed -E 's/.*\(([0-9.]+) frames\/s.*/\1/' <<<"$line")")
+  done
+  local m
+  m=$(printf '%s\n' "${fps[@]}" | sort -n | sed -n 2p)
+  awk -v f="$m" -v l="$label" 'BEGIN { printf "%s: median %.0f frames/s, %.2f ms/frame\n", l, f, 1000 / f }'
+}
+extra=("$@")
+median_of_three "as shipped" scenarios/delta_obstacle.toml X=1
+median_of_three "sensor_fill = always" "$out/delta_obstacle_always.toml" X=1
+median_of_three "one device" scenarios/delta_obstacle.toml FORMATION_SIM_LANES=1
 for frames in 0..1500 0..300; do
   /usr/bin/time -v "$bin" render scenarios/delta_obstacle.toml --out "$out/big" --force \
     --width 1920 --height 1080 --frames "$frames" "$@" 2>"$out/time.txt" >/dev/null || { cat "$out/time.txt"; exit 1; }

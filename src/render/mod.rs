@@ -556,8 +556,9 @@ impl Lane {
         self.gpu.take_error()
     }
 
-    /// Draws `scene` as frame `tag`. When a readback slot must be reused, the frame that
-    /// held it is finished first and passed to `done` (frames come out in order).
+    /// Draws `scene` as frame `tag`, and passes the frame submitted `GPU_DEPTH` frames
+    /// earlier on this lane to `done` (in order). Before reusing a staging buffer it
+    /// waits until the [`Readback`] last handed out from it is dropped.
     pub fn submit(
         &mut self,
         scene: &Scene,

@@ -5,8 +5,9 @@
 //! when a channel differs by more than 6/255; at most 8 such pixels):
 //!
 //! - lavapipe (Vulkan) vs llvmpipe through GL (`WGPU_BACKEND=gl`), Mesa with LLVM 15,
-//!   on the 2-core development machine, all 17 references: 0–2 pixels differ at all,
-//!   by at most 1/255 (measured with `compare --threshold 0`). Text is rasterised on
+//!   on the 2-core development machine, all 17 references: 0–3 pixels differ at all,
+//!   by at most 1/255 (measured with `compare --threshold 0`, re-measured after the
+//!   grid and HUD became texture copies). Text is rasterised on
 //!   the CPU, so it is identical everywhere.
 //! - No hardware GPU was available to these sessions; SDF coverage is analytic, so a GPU
 //!   differs by float rounding at anti-aliased edges (typically 1–2 levels), well
@@ -14,8 +15,8 @@
 //! - What must fail (asserted below on delta_obstacle at t = 17.3 s, every layer in
 //!   view): one robot moved by 2 px; a colour changed by 10/255 in one channel on one
 //!   layer (the obstacle fill); any one layer dropped; the HUD text changed. Measured:
-//!   robot moved 448 pixels over the threshold; fill +10 → 1950; layers dropped 108
-//!   (targets) to 5668 (sensors); HUD formation error +1 mm → 34. The smallest (34) is
+//!   robot moved 442 pixels over the threshold; fill +10 → 1839; layers dropped 104
+//!   (targets) to 4639 (HUD); HUD formation error +1 mm → 34. The smallest (34) is
 //!   four times the allowed 8, the adapters' largest (0) far below it.
 //!
 //! On failure each frame writes `<name>.new.png` and `<name>.diff.png` beside its

@@ -70,6 +70,11 @@ fn each_bad_key_names_itself_and_exits_2() {
         "render.width: must be between 1 and 16384 pixels (got 20000)",
     );
     expect_problem(
+        "sensor_fill",
+        &[("render", "sensor_fill", "sometimes".into())],
+        "render.sensor_fill: must be \"sensing\" or \"always\" (got \"sometimes\")",
+    );
+    expect_problem(
         "count",
         &[("formation", "count", 20_000_000.into())],
         "formation.count: must be between 1 and 10000000 (got 20000000)",
