@@ -1,7 +1,8 @@
 //! Where a render's time goes: `cargo run --release --example render_breakdown --
 //! SCENARIO [WIDTH HEIGHT]` renders the whole run three ways and prints frames/s for
 //! each: drawing and readback only, plus a copy of the rows, plus PNG encoding in memory
-//! (single-threaded, no files).
+//! (single-threaded, no files). `MODES=draw+readback,+copy,+png` picks the ways;
+//! `LAYERS_OFF=sensors,hud` switches layers off.
 
 use std::time::Instant;
 
@@ -45,11 +46,8 @@ fn main() {
         end: count,
     };
     let (w, h) = (scn.render.width, scn.render.height);
-    let modes: Vec<&str> = match std::env::var("MODES") {
-        Ok(m) => m.split(',').map(|s| &*s.to_string().leak()).collect(),
-        Err(_) => vec!["draw+readback", "+copy", "+png"],
-    };
-    for mode in modes {
+    let modes = std::env::var("MODES").unwrap_or_else(|_| "draw+readback,+copy,+png".into());
+    for mode in modes.split(',') {
         let mut rgb = Vec::new();
         let mut png = Vec::new();
         let mut enc = formation_sim::output::png_fast::FrameEncoder::new();

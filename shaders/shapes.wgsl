@@ -69,7 +69,7 @@ fn coverage(d: f32, color: vec4<f32>) -> vec4<f32> {
 
 // ---- covering geometry ----
 
-// The bounding box as a 4-vertex strip: discs, triangles, rounded boxes.
+// The bounding box as a 4-vertex strip: discs, triangles, rectangles.
 @vertex
 fn vs_box(@builtin(vertex_index) vi: u32, inst: ShapeIn) -> VsOut {
     let corner = vec2<f32>(f32(vi & 1u), f32(vi >> 1u));
@@ -219,15 +219,7 @@ fn fs_triangle(in: VsOut) -> @location(0) vec4<f32> {
 
 @fragment
 fn fs_flat(in: VsOut) -> @location(0) vec4<f32> {
-    // Opaque pixel-aligned rectangles (grid lines, panel interiors): no anti-aliasing,
+    // Opaque pixel-aligned rectangles (grid lines, HUD panels): no anti-aliasing,
     // and drawn without blending.
     return vec4<f32>(in.color.rgb, 1.0);
-}
-
-@fragment
-fn fs_box(in: VsOut) -> @location(0) vec4<f32> {
-    // p: centre, half size; q.x: corner radius.
-    let k = abs(in.px - in.p.xy) - in.p.zw + vec2<f32>(in.q.x);
-    let d = length(max(k, vec2<f32>(0.0))) + min(max(k.x, k.y), 0.0) - in.q.x;
-    return coverage(d, in.color);
 }

@@ -88,10 +88,8 @@ struct Lane {
     /// The grid tile texture of the last [`Backdrop::Grid`], or `None` where the
     /// adapter cannot hold it (the grid is then drawn as lines).
     grid: Option<(GridTile, Option<wgpu::Texture>)>,
-    grid_lines: Vec<ShapeInstance>,
-    /// The HUD's fixed layer: its texture and what was last drawn into it.
-    hud_tex: Option<wgpu::Texture>,
-    hud_view: Option<wgpu::TextureView>,
+    /// The HUD's fixed layer: its texture (and view) and what was last drawn into it.
+    hud_tex: Option<(wgpu::Texture, wgpu::TextureView)>,
     hud_drawn: Option<(Vec<ShapeInstance>, Vec<GlyphInstance>)>,
     glyph_scratch: Vec<GlyphInstance>,
 }
@@ -131,7 +129,8 @@ fn instance_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buff
 }
 
 impl Lane {
-    fn new(width: u32, height: u32, style: &Style, spare: usize) -> Result<Lane> {
+    /// A lane with the staging buffers its own pipeline needs; see [`Lane::add_slots`].
+    fn new(width: u32, height: u32, style: &Style, atlas: &Atlas) -> Result<Lane> {
         let gpu = Gpu::new()?;
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width > max || height > max {
@@ -140,7 +139,6 @@ impl Lane {
                 gpu.adapter_name()
             )));
         }
-        let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
         let pad = RowPadding::new(width, height);
         let device = &gpu.device;
 
@@ -324,9 +322,7 @@ impl Lane {
             (shapes, text, shapes_bind, text_bind, target)
         })?;
         let target_view = target.create_view(&wgpu::TextureViewDescriptor::default());
-        let slots = (0..IN_FLIGHT + spare)
-            .map(|i| Slot::new(device, &pad, i))
-            .collect();
+        let slots = (0..IN_FLIGHT).map(|i| Slot::new(device, &pad, i)).collect();
         let bg = style.background;
         // The clear colour is given in linear space for an sRGB target.
         let clear = wgpu::Color {
@@ -353,9 +349,7 @@ impl Lane {
             next: 0,
             clear,
             grid: None,
-            grid_lines: Vec::new(),
             hud_tex: None,
-            hud_view: None,
             hud_drawn: None,
             glyph_scratch: Vec::new(),
         })
@@ -532,8 +526,8 @@ impl Lane {
                     view_formats: &[],
                 })
             })?;
-            self.hud_view = Some(texture.create_view(&wgpu::TextureViewDescriptor::default()));
-            self.hud_tex = Some(texture);
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            self.hud_tex = Some((texture, view));
         }
         self.upload(0, shapes);
         self.upload(1, glyphs);
@@ -541,7 +535,7 @@ impl Lane {
             .gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
-        if let Some(view) = &self.hud_view {
+        if let Some((_, view)) = &self.hud_tex {
             let n = glyphs.len() as u32;
             self.record_pass(
                 &mut enc,
@@ -581,7 +575,7 @@ impl Lane {
         // The backdrop: a window of the cached grid texture, copied (cheaper than a
         // clear on a software rasteriser), else a clear (and the grid as lines).
         let mut load = wgpu::LoadOp::Clear(self.clear);
-        self.grid_lines.clear();
+        let mut grid_lines = Vec::new();
         if let Backdrop::Grid(tile) = scene.backdrop {
             let (w, h) = (self.pad.width, self.pad.height);
             if !self
@@ -610,14 +604,14 @@ impl Lane {
                     );
                     load = wgpu::LoadOp::Load;
                 }
-                None => self.grid_lines = tile.lines(w, h),
+                None => grid_lines = tile.lines(w, h),
             }
         }
         // Fallback grid lines go first, under everything.
-        let shapes: std::borrow::Cow<[ShapeInstance]> = if self.grid_lines.is_empty() {
+        let shapes: std::borrow::Cow<[ShapeInstance]> = if grid_lines.is_empty() {
             std::borrow::Cow::Borrowed(&scene.shapes)
         } else {
-            let mut all = std::mem::take(&mut self.grid_lines);
+            let mut all = grid_lines;
             all.extend_from_slice(&scene.shapes);
             std::borrow::Cow::Owned(all)
         };
@@ -639,7 +633,7 @@ impl Lane {
         self.upload(1, &glyphs);
         let n1 = scene.glyphs.len() as u32;
         self.record_pass(&mut enc, &self.target_view, load, &shapes, 0..n1);
-        if let Some(fixed) = &self.hud_tex {
+        if let Some((fixed, _)) = &self.hud_tex {
             for &[x0, y0, x1, y1] in &hud.copies {
                 let at = wgpu::Origin3d { x: x0, y: y0, z: 0 };
                 enc.copy_texture_to_texture(
@@ -750,7 +744,8 @@ impl Renderer {
         style: &Style,
         spare: usize,
     ) -> Result<Renderer> {
-        let mut first = Lane::new(width, height, style, 0)?;
+        let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
+        let first = Lane::new(width, height, style, &atlas)?;
         let software = first.gpu.info.device_type == wgpu::DeviceType::Cpu && !first.is_gl();
         let lanes = match std::env::var("FORMATION_SIM_LANES").ok().as_deref() {
             Some("1") => 1,
@@ -763,14 +758,14 @@ impl Renderer {
             None if software => 2,
             None => 1,
         };
-        let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
         let pad = first.pad;
-        // The spare buffers are shared out: each lane holds every other frame.
-        let per_lane = spare.div_ceil(lanes);
-        first.add_slots(per_lane);
         let mut all = vec![first];
         for _ in 1..lanes {
-            all.push(Lane::new(width, height, style, per_lane)?);
+            all.push(Lane::new(width, height, style, &atlas)?);
+        }
+        // The spare buffers are shared out: each lane holds every other frame.
+        for lane in &mut all {
+            lane.add_slots(spare.div_ceil(lanes));
         }
         Ok(Renderer {
             lanes: all,

@@ -13,7 +13,7 @@ pub struct Globals {
     pub _pad: [f32; 2],
 }
 
-/// What a [`ShapeInstance`] draws; the numbers are the WGSL `KIND_*` constants.
+/// What a [`ShapeInstance`] draws: one pipeline each, indexed by the number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u32)]
 pub enum Kind {
@@ -23,24 +23,22 @@ pub enum Kind {
     Sector = 3,
     Triangle = 4,
     DashedRing = 5,
-    Box = 6,
-    Segment = 7,
-    /// An opaque pixel-aligned rectangle, drawn without blending (grid lines, panel
-    /// interiors).
-    Fill = 8,
+    Segment = 6,
+    /// An opaque pixel-aligned rectangle, drawn without blending (grid lines, HUD
+    /// panels).
+    Fill = 7,
     /// A ring small enough that its bounding box beats the 96-triangle strip.
-    SmallRing = 9,
+    SmallRing = 8,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 10] = [
+    pub const ALL: [Kind; 9] = [
         Kind::Disc,
         Kind::Ring,
         Kind::Capsule,
         Kind::Sector,
         Kind::Triangle,
         Kind::DashedRing,
-        Kind::Box,
         Kind::Segment,
         Kind::Fill,
         Kind::SmallRing,
@@ -55,7 +53,6 @@ impl Kind {
             Kind::Sector => ("vs_sector", "fs_sector"),
             Kind::Triangle => ("vs_box", "fs_triangle"),
             Kind::DashedRing => ("vs_ring", "fs_dashed_ring"),
-            Kind::Box => ("vs_box", "fs_box"),
             Kind::Segment => ("vs_line", "fs_segment"),
             Kind::Fill => ("vs_box", "fs_flat"),
             Kind::SmallRing => ("vs_box", "fs_ring"),
@@ -160,26 +157,19 @@ impl ShapeInstance {
 
     /// A line segment of the given width with round caps.
     pub fn capsule(a: [f32; 2], b: [f32; 2], width: f32, color: [f32; 4]) -> Self {
-        let h = width / 2.0;
-        Self::new(
-            Kind::Capsule,
-            [
-                a[0].min(b[0]) - h,
-                a[1].min(b[1]) - h,
-                a[0].max(b[0]) + h,
-                a[1].max(b[1]) + h,
-            ],
-            [a[0], a[1], b[0], b[1]],
-            [h, h, 0.0, 0.0],
-            color,
-        )
+        Self::line(Kind::Capsule, a, b, width / 2.0, width / 2.0, color)
     }
 
     /// A line segment with flat ends (for polylines such as trails).
     pub fn segment(a: [f32; 2], b: [f32; 2], width: f32, color: [f32; 4]) -> Self {
-        let h = width / 2.0;
+        Self::line(Kind::Segment, a, b, width / 2.0, 0.0, color)
+    }
+
+    /// A segment a → b of half width `h`, extended by `cap` at both ends (q.y, read by
+    /// vs_line).
+    fn line(kind: Kind, a: [f32; 2], b: [f32; 2], h: f32, cap: f32, color: [f32; 4]) -> Self {
         Self::new(
-            Kind::Segment,
+            kind,
             [
                 a[0].min(b[0]) - h,
                 a[1].min(b[1]) - h,
@@ -187,7 +177,7 @@ impl ShapeInstance {
                 a[1].max(b[1]) + h,
             ],
             [a[0], a[1], b[0], b[1]],
-            [h, 0.0, 0.0, 0.0],
+            [h, cap, 0.0, 0.0],
             color,
         )
     }
@@ -236,17 +226,6 @@ impl ShapeInstance {
             kind: Kind::Fill as u32,
             _pad: [0; 3],
         }
-    }
-
-    /// A rounded rectangle from its top-left corner and size.
-    pub fn rounded_box(x0: f32, y0: f32, w: f32, h: f32, radius: f32, color: [f32; 4]) -> Self {
-        Self::new(
-            Kind::Box,
-            [x0, y0, x0 + w, y0 + h],
-            [x0 + w / 2.0, y0 + h / 2.0, w / 2.0, h / 2.0],
-            [radius, 0.0, 0.0, 0.0],
-            color,
-        )
     }
 }
 
