@@ -1,6 +1,6 @@
 //! Simulation throughput: `cargo run --release --example sim_throughput -- N STEPS
 //! [OBSTACLES] [THREADS]` builds an N-robot grid formation scattered at the density of
-//! the numpy baseline (../shared/bench/formation_numpy.py: side = 1.2·√N), optionally
+//! the numpy baseline (scripts/formation_numpy.py: side = 1.2·√N), optionally
 //! with OBSTACLES random discs, runs STEPS steps and prints robot-steps per second.
 
 use std::time::Instant;

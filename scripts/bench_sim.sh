@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Side-by-side simulation benchmark: this crate against the numpy + scipy baseline in
-# ../shared/bench/formation_numpy.py, same n, same steps, same density, same machine.
+# scripts/formation_numpy.py, same n, same steps, same density, same machine.
 # Prints robot-steps/s of both and the ratio. Usage: scripts/bench_sim.sh [STEPS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-200}
-baseline=${BASELINE:-../shared/bench/formation_numpy.py}
+baseline=${BASELINE:-scripts/formation_numpy.py}
 venv=${VENV:-/tmp/formation-bench-venv}
 if [[ ! -x $venv/bin/python ]]; then
   python3 -m venv "$venv"

@@ -1,8 +1,15 @@
-//! The command line (clap derive); doc comments are the help text.
+//! The command line (clap derive; the doc comments are the help text). The clap types
+//! live here only: [`Command::into_request`] turns them into the request structs that
+//! `commands` consumes.
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+
+use crate::commands::{
+    CheckRequest, CompareRequest, PlotRequest, RenderRequest, Request, SimulateRequest,
+};
+use crate::render::settings::Camera;
 
 /// Headless, deterministic simulator of multi-robot formation building with obstacle
 /// avoidance (Savkin et al.). Exit codes: 0 success, 2 bad input, 1 runtime failure.
@@ -21,7 +28,7 @@ pub enum Command {
         /// The scenario file (TOML).
         scenario: PathBuf,
         #[command(flatten)]
-        opts: crate::commands::render::RenderOpts,
+        args: RenderArgs,
     },
     /// Run a scenario and write summary.json and telemetry.csv (no GPU needed).
     Simulate {
@@ -80,4 +87,138 @@ pub enum Command {
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
     },
+}
+
+/// The camera a `--camera` flag may choose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CameraArg {
+    /// Track the centroid at a fixed scale.
+    Follow,
+    /// Frame the whole run, still.
+    Fit,
+}
+
+/// Command-line overrides of `[render]` and what to write (the `render` flags).
+#[derive(Debug, Clone, clap::Args)]
+pub struct RenderArgs {
+    /// Output directory [default: output/<scenario name>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Frame width in pixels [default: render.width, 1280].
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Frame height in pixels [default: render.height, 720].
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Camera: follow (centroid, fixed scale) or fit (the whole run, still)
+    /// [default: render.camera].
+    #[arg(long, value_enum)]
+    pub camera: Option<CameraArg>,
+    /// Frames per second of simulated time [default: render.fps, 30].
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Only these frames: A..B (B excluded), A..=B, A.. or ..B. Trails still
+    /// cover the frames before A.
+    #[arg(long)]
+    pub frames: Option<String>,
+    /// Also encode a video while rendering: FILE.mp4 (H.264 through ffmpeg) or
+    /// FILE.gif (native).
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+    /// Skip the PNG sequence (with --video or --plots).
+    #[arg(long)]
+    pub no_frames: bool,
+    /// GIF: keep every Nth frame [default: fps / 10, so about 10 GIF frames per second].
+    #[arg(long, value_name = "N")]
+    pub gif_stride: Option<usize>,
+    /// GIF: scale factor for the frame size, in (0, 1].
+    #[arg(long, value_name = "F", default_value_t = 0.5)]
+    pub gif_scale: f64,
+    /// Also write the paper's figures to DIR/plots/ (as the `plot` command does).
+    #[arg(long)]
+    pub plots: bool,
+    /// Telemetry rows every Nth frame (0: header only, for big swarms).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub telemetry_every: usize,
+    /// Overwrite an existing, non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl Command {
+    /// The request this command line makes. `lanes` is the `FORMATION_SIM_LANES`
+    /// override of the renderer's device count, as the environment gave it.
+    pub fn into_request(self, lanes: Option<String>) -> Request {
+        match self {
+            Command::Render { scenario, args } => Request::Render(RenderRequest {
+                scenario,
+                out: args.out,
+                width: args.width,
+                height: args.height,
+                camera: args.camera.map(|c| match c {
+                    CameraArg::Follow => Camera::Follow,
+                    CameraArg::Fit => Camera::Fit,
+                }),
+                fps: args.fps,
+                frames: args.frames,
+                video: args.video,
+                no_frames: args.no_frames,
+                gif_stride: args.gif_stride,
+                gif_scale: args.gif_scale,
+                plots: args.plots,
+                telemetry_every: args.telemetry_every,
+                force: args.force,
+                lanes,
+            }),
+            Command::Simulate {
+                scenario,
+                out,
+                telemetry_every,
+                force,
+            } => Request::Simulate(SimulateRequest {
+                scenario,
+                out,
+                telemetry_every,
+                force,
+            }),
+            Command::Compare {
+                expected,
+                actual,
+                diff,
+                threshold,
+                max_pixels,
+            } => Request::Compare(CompareRequest {
+                expected,
+                actual,
+                diff,
+                threshold,
+                max_pixels,
+            }),
+            Command::Plot {
+                scenario,
+                out,
+                width,
+                height,
+                force,
+            } => Request::Plot(PlotRequest {
+                scenario,
+                out,
+                width,
+                height,
+                force,
+            }),
+            Command::Check { scenarios } => Request::Check(CheckRequest { scenarios }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
 }

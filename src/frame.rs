@@ -1,5 +1,5 @@
-//! The plain-data snapshot the simulation hands to the renderer and to telemetry: the
-//! only thing they share.
+//! The plain-data snapshot the simulation hands to the renderer, telemetry and plots
+//! (the only thing they share), and the frame schedule: which step each frame shows.
 
 /// Robot behaviour mode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -40,7 +40,8 @@ pub struct RobotFrame {
     pub target: [f64; 2],
     /// Whether the range sensor sees an obstacle.
     pub sensing: bool,
-    /// Least distance to an obstacle boundary, m (infinite without obstacles).
+    /// Measured clearance: least distance to an obstacle boundary, m (infinite when no
+    /// obstacle is near).
     pub clearance: f64,
 }
 
@@ -62,23 +63,68 @@ pub struct Frame {
     /// Current communication edges (i < j, 0-based), from the last talk.
     pub edges: Vec<(u32, u32)>,
     pub obstacles: Vec<ObstacleFrame>,
-    /// ALGORITHM.md §3 formation error, m.
+    /// The formation error (docs/algorithm.md), m.
     pub formation_error: f64,
+    /// The heading of the frame of travel the formation is judged in (mean θ̃, rad; see
+    /// `sim::formation::TravelFrame`).
+    pub travel_heading: f64,
     /// Sensor range r_s (m) and half the field of view (rad).
     pub sensor_range: f64,
     pub sensor_half_fov: f64,
-    /// d_o, m.
-    pub clearance: f64,
+    /// d_o, the stand-off distance AVOID keeps, m.
+    pub standoff: f64,
     pub body_radius: f64,
 }
 
-/// Frame k shows the state at the step nearest to t = k / fps, k = 0 … floor(duration·fps).
-/// Returns the step of each frame (non-decreasing).
-pub fn frame_steps(duration: f64, dt: f64, steps: u64, fps: f64) -> Vec<u64> {
-    let last = libm::floor(duration * fps + 1e-9) as u64;
-    (0..=last)
-        .map(|k| (libm::round(k as f64 / fps / dt) as u64).min(steps))
-        .collect()
+/// Which step each frame shows: frame k shows the state at the step nearest to
+/// t = k / fps, for k = 0 … floor(duration · fps) (fps need not divide the step).
+/// Computed on demand, never stored whole: a long run at a high rate has many frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameSchedule {
+    dt: f64,
+    steps: u64,
+    fps: f64,
+    count: usize,
+}
+
+impl FrameSchedule {
+    pub fn new(duration: f64, dt: f64, steps: u64, fps: f64) -> FrameSchedule {
+        let last = libm::floor(duration * fps + 1e-9);
+        let count = if last.is_finite() && last >= 0.0 {
+            (last as u64).saturating_add(1).min(usize::MAX as u64) as usize
+        } else {
+            0
+        };
+        FrameSchedule {
+            dt,
+            steps,
+            fps,
+            count,
+        }
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// The step frame k shows (non-decreasing in k, at most the last step).
+    pub fn step_of(&self, k: usize) -> u64 {
+        (libm::round(k as f64 / self.fps / self.dt) as u64).min(self.steps)
+    }
+
+    /// The steps of every frame, in order.
+    pub fn steps(&self) -> impl Iterator<Item = u64> + '_ {
+        (0..self.count).map(|k| self.step_of(k))
+    }
 }
 
 #[cfg(test)]
@@ -87,13 +133,15 @@ mod tests {
 
     #[test]
     fn frame_schedule_covers_the_run() {
-        let s = frame_steps(50.0, 0.01, 5000, 30.0);
+        let sched = FrameSchedule::new(50.0, 0.01, 5000, 30.0);
+        let s: Vec<u64> = sched.steps().collect();
         assert_eq!(s.len(), 1501);
+        assert_eq!(sched.len(), 1501);
         assert_eq!(s[0], 0);
         assert_eq!(s[1], 3); // 1/30 s = 3.33 steps → 3
         assert_eq!(s[2], 7); // 6.67 → 7
         assert_eq!(*s.last().unwrap(), 5000);
         // fps need not divide the step: 7 fps over 1 s gives 8 frames.
-        assert_eq!(frame_steps(1.0, 0.01, 100, 7.0).len(), 8);
+        assert_eq!(FrameSchedule::new(1.0, 0.01, 100, 7.0).len(), 8);
     }
 }

@@ -1,17 +1,22 @@
 //! formation-sim: a headless, deterministic simulator of multi-robot formation building
 //! with obstacle avoidance (Savkin et al.), rendered off-screen with wgpu.
 //!
-//! The front door: [`scenario::load`] → [`sim::Sim`] → [`frame::Frame`] →
-//! the renderer and the output sinks.
+//! The front door: [`scenario::load`] → [`stream::FrameStream`] over a [`sim::Sim`] →
+//! [`frame::Frame`]s → observers (telemetry, plots, [`pipeline::FramePainter`] → the
+//! renderer → frame sinks). `docs/architecture.md` draws the whole data flow and says
+//! where each kind of change goes.
 
-pub mod error;
-pub mod frame;
-pub mod output;
-pub mod render;
-pub mod scenario;
-pub mod sim;
-
-pub use error::{Error, Result};
 pub mod cli;
 pub mod commands;
 pub mod compare;
+pub mod error;
+pub mod frame;
+pub mod geometry;
+pub mod output;
+pub mod pipeline;
+pub mod render;
+pub mod scenario;
+pub mod sim;
+pub mod stream;
+
+pub use error::{Error, Result};

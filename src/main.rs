@@ -18,7 +18,8 @@ fn main() {
             std::process::exit(code);
         }
     };
-    if let Err(e) = formation_sim::commands::run(cli.command) {
+    let lanes = std::env::var("FORMATION_SIM_LANES").ok();
+    if let Err(e) = formation_sim::commands::run(cli.command.into_request(lanes)) {
         eprintln!("error: {e}");
         std::process::exit(e.exit_code());
     }

@@ -1,78 +1,47 @@
-//! `render`: run the scenario and draw every frame off-screen into a PNG sequence (plus
-//! summary.json and telemetry.csv), with GPU work, readback and encoding overlapped.
+//! `render`: run the scenario once and draw every frame off-screen into a PNG sequence
+//! and/or a video (plus summary.json, telemetry.csv and, on request, the plots), with
+//! GPU work, readback and encoding overlapped.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::plot::PlotsDir;
+use super::{out_dir, write_summary};
 use crate::error::{Error, Result};
-use crate::frame::frame_steps;
+use crate::output::plots::{self, Series};
 use crate::output::png_seq::PngSequence;
-use crate::output::telemetry::Telemetry;
+use crate::output::telemetry::{Telemetry, TelemetrySettings};
 use crate::output::video::{GifOpts, Video, VideoKind};
 use crate::output::OutputDir;
-use crate::render::camera::{self, CameraPlan};
+use crate::pipeline::{FramePainter, FrameRange, FrameSink, PaintSpec};
 use crate::render::readback::RowPadding;
-use crate::render::scene::{self, HudInfo, Scene, Trails};
+use crate::render::settings::Camera;
 use crate::render::style::Style;
-use crate::render::{Readback, Renderer};
+use crate::render::{FramePixels, Lanes, Renderer};
 use crate::scenario::{self, Scenario};
-use crate::sim::{Sim, Summary, V2};
+use crate::stream::{FrameStream, Observer};
 
-use super::{out_dir, run_with_frames, write_summary};
-
-/// Command-line overrides of `[render]` and what to write (the `render` flags).
-#[derive(Debug, Clone, clap::Args)]
-pub struct RenderOpts {
-    /// Output directory [default: output/<scenario name>].
-    #[arg(long)]
+/// What `render` was asked to do: the scenario and the command line's overrides.
+#[derive(Debug, Clone)]
+pub struct RenderRequest {
+    pub scenario: PathBuf,
     pub out: Option<PathBuf>,
-    /// Frame width in pixels [default: render.width, 1280].
-    #[arg(long)]
     pub width: Option<u32>,
-    /// Frame height in pixels [default: render.height, 720].
-    #[arg(long)]
     pub height: Option<u32>,
-    /// Camera: follow (centroid, fixed scale) or fit (the whole run, still)
-    /// [default: render.camera].
-    #[arg(long, value_parser = ["follow", "fit"])]
-    pub camera: Option<String>,
-    /// Frames per second of simulated time [default: render.fps, 30].
-    #[arg(long)]
+    pub camera: Option<Camera>,
     pub fps: Option<f64>,
-    /// Only these frames: A..B (B excluded), A..=B, A.. or ..B. Trails still
-    /// cover the frames before A.
-    #[arg(long)]
+    /// `A..B`, `A..=B`, `A..`, `..B` or `A` (see [`parse_frames`]).
     pub frames: Option<String>,
-    /// Also encode a video while rendering: FILE.mp4 (H.264 through ffmpeg) or
-    /// FILE.gif (native).
-    #[arg(long, value_name = "FILE")]
     pub video: Option<PathBuf>,
-    /// Skip the PNG sequence (with --video or --plots).
-    #[arg(long)]
     pub no_frames: bool,
-    /// GIF: keep every Nth frame [default: fps / 10, so about 10 GIF frames per second].
-    #[arg(long, value_name = "N")]
     pub gif_stride: Option<usize>,
-    /// GIF: scale factor for the frame size, in (0, 1].
-    #[arg(long, value_name = "F", default_value_t = 0.5)]
     pub gif_scale: f64,
-    /// Also write the paper's figures to DIR/plots/ (as the `plot` command does).
-    #[arg(long)]
     pub plots: bool,
-    /// Telemetry rows every Nth frame (0: header only, for big swarms).
-    #[arg(long, value_name = "N", default_value_t = 1)]
     pub telemetry_every: usize,
-    /// Overwrite an existing, non-empty output directory.
-    #[arg(long)]
     pub force: bool,
-}
-
-/// Frames `start..end` (end exclusive) of a run with `count` frames.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FrameRange {
-    pub start: usize,
-    pub end: usize,
+    /// `FORMATION_SIM_LANES` as the environment gave it: "1" or "2" devices.
+    pub lanes: Option<String>,
 }
 
 /// Parses `A..B` (B excluded), `A..=B`, `A..`, `..B` or a single `A`.
@@ -93,17 +62,13 @@ pub fn parse_frames(s: &str, count: usize) -> Result<FrameRange> {
         }
     };
     let (start, end) = if let Some((a, b)) = s.split_once("..=") {
-        (
-            num(a)?.unwrap_or(0),
-            num(b)?
-                .map(|b| b + 1)
-                .ok_or_else(|| bad("..= needs an end"))?,
-        )
+        let b = num(b)?.ok_or_else(|| bad("..= needs an end"))?;
+        (num(a)?.unwrap_or(0), b.saturating_add(1))
     } else if let Some((a, b)) = s.split_once("..") {
         (num(a)?.unwrap_or(0), num(b)?.unwrap_or(count))
     } else {
         let a = num(s)?.ok_or_else(|| bad("empty"))?;
-        (a, a + 1)
+        (a, a.saturating_add(1))
     };
     if start >= end {
         return Err(bad("the range is empty"));
@@ -114,11 +79,23 @@ pub fn parse_frames(s: &str, count: usize) -> Result<FrameRange> {
     Ok(FrameRange { start, end })
 }
 
+/// The renderer's device count from `FORMATION_SIM_LANES`.
+fn parse_lanes(v: Option<&str>) -> Result<Lanes> {
+    match v {
+        None => Ok(Lanes::Auto),
+        Some("1") => Ok(Lanes::Fixed(1)),
+        Some("2") => Ok(Lanes::Fixed(2)),
+        Some(other) => Err(Error::Usage(format!(
+            "FORMATION_SIM_LANES={other:?}: must be 1 or 2"
+        ))),
+    }
+}
+
 /// Applies command-line overrides to the scenario's render settings, with the same
 /// limits as the scenario file.
-pub fn apply_overrides(scn: &mut Scenario, opts: &RenderOpts) -> Result<()> {
+pub fn apply_overrides(scn: &mut Scenario, req: &RenderRequest) -> Result<()> {
     let max = scenario::MAX_SIDE as u32;
-    for (flag, v) in [("--width", opts.width), ("--height", opts.height)] {
+    for (flag, v) in [("--width", req.width), ("--height", req.height)] {
         if let Some(v) = v {
             if v == 0 || v > max {
                 return Err(Error::Usage(format!(
@@ -127,7 +104,7 @@ pub fn apply_overrides(scn: &mut Scenario, opts: &RenderOpts) -> Result<()> {
             }
         }
     }
-    if let Some(fps) = opts.fps {
+    if let Some(fps) = req.fps {
         if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
             return Err(Error::Usage(format!(
                 "--fps {fps}: must be above 0 and at most 1000"
@@ -135,126 +112,24 @@ pub fn apply_overrides(scn: &mut Scenario, opts: &RenderOpts) -> Result<()> {
         }
         scn.render.fps = fps;
     }
-    match opts.camera.as_deref() {
-        None => {}
-        Some("follow") => scn.render.camera = crate::scenario::Camera::Follow,
-        Some("fit") => scn.render.camera = crate::scenario::Camera::Fit,
-        Some(other) => {
-            return Err(Error::Usage(format!(
-                "--camera {other:?}: must be follow or fit"
-            )))
-        }
+    if let Some(c) = &req.camera {
+        scn.render.camera = c.clone();
     }
-    scn.render.width = opts.width.unwrap_or(scn.render.width);
-    scn.render.height = opts.height.unwrap_or(scn.render.height);
+    scn.render.width = req.width.unwrap_or(scn.render.width);
+    scn.render.height = req.height.unwrap_or(scn.render.height);
+    scn.telemetry = TelemetrySettings {
+        every: req.telemetry_every,
+    };
     Ok(())
 }
 
-/// The whole run's bounding box of robot positions (at frame times) and obstacles.
-pub fn run_bounds(scn: &Scenario) -> (V2, V2) {
-    let mut sim = Sim::new(scn);
-    let (mut lo, mut hi) = (V2::new(f64::MAX, f64::MAX), V2::new(f64::MIN, f64::MIN));
-    let mut add = |x: f64, y: f64, r: f64| {
-        lo = V2::new(lo.x.min(x - r), lo.y.min(y - r));
-        hi = V2::new(hi.x.max(x + r), hi.y.max(y + r));
-    };
-    for o in &scn.obstacles {
-        add(o.center.x, o.center.y, o.radius);
-    }
-    for step in frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps) {
-        sim.run_to(step);
-        for r in sim.frame().robots {
-            add(r.x, r.y, 0.0);
-        }
-    }
-    (lo, hi)
-}
-
-/// Renders frames `range` of the scenario, handing each frame's padded RGBA rows to
-/// `sink(k, rows, padding)` in order. The rows stay in the GPU's staging buffer; a sink
-/// may keep them (send them to another thread) for a while, as the PNG writers do. Also writes telemetry if given. This is the one
-/// path both `render` and the golden-image tests use.
-///
-/// `tweak` may edit each drawn frame before it becomes a scene (the golden tests use it
-/// to prove that a moved robot or a changed HUD value is caught); `render` passes a
-/// no-op.
-#[allow(clippy::too_many_arguments)]
-pub fn render_frames(
-    scn: &Scenario,
-    renderer: &mut Renderer,
-    range: FrameRange,
-    telemetry: Option<&mut Telemetry>,
-    style: &Style,
-    mut tweak: impl FnMut(&mut crate::frame::Frame, &crate::render::camera::View),
-    mut sink: impl FnMut(usize, Readback, &RowPadding) -> Result<()>,
-    mut progress: impl FnMut(usize),
-) -> Result<Summary> {
-    let (w, h) = (scn.render.width, scn.render.height);
-    let style = &Style {
-        sensor_fill: scn.render.sensor_fill,
-        ..style.clone()
-    };
-    let plan: CameraPlan = camera::plan(scn, w, h, || run_bounds(scn));
-    let mut trails = Trails::new(scn.render.trail, scn.render.fps);
-    let last_frame = frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps).len() - 1;
-    let mut scene = Scene::default();
-    let pad = renderer.pad;
-    let mut done = |frame: Readback| sink(frame.tag as usize, frame, &pad);
-    let mut at_frame = |k: usize, frame: &mut crate::frame::Frame| {
-        trails.push(frame);
-        if k < range.start || k >= range.end {
-            return Ok(());
-        }
-        let view = plan.view(frame, w, h);
-        tweak(frame, &view);
-        let hud = HudInfo {
-            scenario: &scn.name,
-            frame: k,
-            last_frame,
-        };
-        scene::build(
-            frame,
-            &view,
-            &trails,
-            scn.render.layers,
-            style,
-            &renderer.atlas,
-            &hud,
-            &mut scene,
-        );
-        renderer.submit(&scene, k as u64, &mut done)?;
-        progress(k);
-        Ok(())
-    };
-    let summary = run_with_frames(scn, telemetry, Some(&mut at_frame))?;
-    renderer.flush(&mut done)?;
-    Ok(summary)
-}
-
-pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
-    let mut scn = scenario::load(path)?;
-    apply_overrides(&mut scn, &opts)?;
-    let count = frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps).len();
-    let range = match &opts.frames {
-        Some(s) => parse_frames(s, count)?,
-        None => FrameRange {
-            start: 0,
-            end: count,
-        },
-    };
-    if let Some(v) = &opts.video {
-        VideoKind::of(v)?;
-    }
-    if opts.no_frames && opts.video.is_none() && !opts.plots {
-        return Err(Error::Usage(
-            "--no-frames leaves nothing to render: add --video FILE.mp4|FILE.gif or --plots".into(),
-        ));
-    }
+/// The GIF options the flags ask for.
+fn gif_opts(req: &RenderRequest, fps: f64) -> Result<GifOpts> {
     let gif = GifOpts {
-        stride: opts
+        stride: req
             .gif_stride
-            .unwrap_or_else(|| (scn.render.fps / 10.0).round().max(1.0) as usize),
-        scale: opts.gif_scale,
+            .unwrap_or_else(|| (fps / 10.0).round().max(1.0) as usize),
+        scale: req.gif_scale,
     };
     if gif.stride == 0 {
         return Err(Error::Usage("--gif-stride 0: must be at least 1".into()));
@@ -265,27 +140,90 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
             gif.scale
         )));
     }
-    let dir = OutputDir::check(&out_dir(&scn, opts.out.clone()), opts.force)?;
-    let plots_dir = if opts.plots {
-        Some(super::plots_dir(dir.path(), opts.force)?)
+    Ok(gif)
+}
+
+/// A progress bar over the frames drawn, on a terminal only.
+struct Progress(Option<indicatif::ProgressBar>);
+
+impl Progress {
+    fn new(total: usize) -> Progress {
+        if !std::io::stderr().is_terminal() {
+            return Progress(None);
+        }
+        let b = indicatif::ProgressBar::new(total as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} frames ({per_sec}, eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Progress(Some(b))
+    }
+    fn finish(&self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl FrameSink for Progress {
+    fn accept(&mut self, _frame: &FramePixels) -> Result<()> {
+        if let Some(b) = &self.0 {
+            b.inc(1);
+        }
+        Ok(())
+    }
+}
+
+pub(super) fn run(req: RenderRequest) -> Result<()> {
+    let mut scn = scenario::load(&req.scenario)?;
+    apply_overrides(&mut scn, &req)?;
+    let count = scn.schedule().len();
+    let range = match &req.frames {
+        Some(s) => parse_frames(s, count)?,
+        None => FrameRange {
+            start: 0,
+            end: count,
+        },
+    };
+    if let Some(v) = &req.video {
+        VideoKind::of(v)?;
+    }
+    if req.no_frames && req.video.is_none() && !req.plots {
+        return Err(Error::Usage(
+            "--no-frames leaves nothing to render: add --video FILE.mp4|FILE.gif or --plots".into(),
+        ));
+    }
+    let gif = gif_opts(&req, scn.render.fps)?;
+    let lanes = parse_lanes(req.lanes.as_deref())?;
+    let dir = OutputDir::check(&out_dir(&scn, req.out.clone()), req.force)?;
+    let mut plots_dir = if req.plots {
+        Some(PlotsDir::check(dir.path(), req.force)?)
     } else {
         None
     };
+    // Nothing to draw with --no-frames and no video: the run feeds only the plots.
+    let draw = !req.no_frames || req.video.is_some();
     let (w, h) = (scn.render.width, scn.render.height);
     // The GPU and ffmpeg come before any file, so a machine without them is left
     // untouched.
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(2);
-    // The PNG writers hold frames in their queue and while they encode them; give them
-    // staging buffers of their own so drawing does not wait on them.
-    let spare = if opts.no_frames {
+    // The PNG writers hold frames in their queue and while they encode them; the
+    // renderer keeps staging buffers for them so drawing does not wait.
+    let held = if req.no_frames {
         0
     } else {
-        PngSequence::frames_held(threads)
+        PngSequence::frames_held_by(threads)
     };
-    let mut renderer = Renderer::with_spare_readbacks(w, h, &Style::default(), spare)?;
-    let mut video = match &opts.video {
+    let mut renderer = if draw {
+        Some(Renderer::with_options(w, h, &Style::default(), held, lanes)?)
+    } else {
+        None
+    };
+    let mut video = match &req.video {
         Some(v) => {
             if let Some(parent) = v.parent().filter(|p| !p.as_os_str().is_empty()) {
                 std::fs::create_dir_all(parent)
@@ -296,53 +234,49 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
         None => None,
     };
     dir.create()?;
-    let frames_dir = if opts.no_frames {
+    if let Some(p) = plots_dir.as_mut() {
+        p.clear()?;
+    }
+    let frames_dir = if req.no_frames {
         None
     } else {
         Some(dir.subdir("frames")?)
     };
     let start = Instant::now();
-    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), opts.telemetry_every)?;
+    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), scn.telemetry)?;
+    let stride = RowPadding::new(w, h).padded as usize;
     let mut pngs = frames_dir
         .as_ref()
-        .map(|d| PngSequence::new(d, w, h, renderer.pad.padded as usize, threads));
+        .map(|d| PngSequence::new(d, w, h, stride, threads));
     let total = range.end - range.start;
-    let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(total as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} frames ({per_sec}, eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
+    let mut progress = Progress::new(total);
+    let mut series = plots_dir.as_ref().map(|_| Series::new(&scn.sim));
+    let spec = PaintSpec::for_scenario(&scn, range)?;
+
+    let mut sinks: Vec<&mut dyn FrameSink> = Vec::new();
+    if let Some(v) = video.as_mut() {
+        sinks.push(v);
+    }
+    if let Some(p) = pngs.as_mut() {
+        sinks.push(p);
+    }
+    sinks.push(&mut progress);
+    let mut painter = renderer
+        .as_mut()
+        .map(|r| FramePainter::new(r, spec, sinks));
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut tel];
+    if let Some(p) = painter.as_mut() {
+        observers.push(p);
+    }
+    if let Some(s) = series.as_mut() {
+        observers.push(s);
+    }
+    let summary = FrameStream::new(&scn.sim, scn.schedule()).run(&mut observers)?;
+    drop(observers);
+    let drawn = match painter {
+        Some(p) => p.finish()?,
+        None => 0,
     };
-    let mut scratch = Vec::new();
-    let summary = render_frames(
-        &scn,
-        &mut renderer,
-        range,
-        Some(&mut tel),
-        &Style::default(),
-        |_, _| {},
-        |k, rows, pad| {
-            if let Some(v) = video.as_mut() {
-                pad.unpad_rgb(&rows, &mut scratch);
-                v.push(&scratch)?;
-            }
-            if let Some(p) = pngs.as_mut() {
-                p.push(k, rows)?;
-            }
-            Ok(())
-        },
-        |_| {
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-        },
-    )?;
     let (written, bytes) = match pngs {
         Some(p) => p.finish()?,
         None => (0, 0),
@@ -356,22 +290,18 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
     };
     tel.finish()?;
     write_summary(&dir, &summary)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    progress.finish();
     let secs = start.elapsed().as_secs_f64();
+    let adapter = renderer.as_ref().map(|r| r.adapter_name()).unwrap_or_default();
     match &frames_dir {
         Some(fd) => eprintln!(
-            "Wrote {written} frames ({w}x{h}) to {} in {secs:.1} s ({:.0} frames/s, {:.1} MiB, {})",
+            "Wrote {written} frames ({w}x{h}) to {} in {secs:.1} s ({:.0} frames/s, {:.1} MiB, {adapter})",
             fd.display(),
             written as f64 / secs.max(1e-9),
             bytes as f64 / (1 << 20) as f64,
-            renderer.adapter_name()
         ),
-        None => eprintln!(
-            "Rendered {total} frames ({w}x{h}) in {secs:.1} s ({})",
-            renderer.adapter_name()
-        ),
+        None if draw => eprintln!("Rendered {drawn} frames ({w}x{h}) in {secs:.1} s ({adapter})"),
+        None => {}
     }
     if let Some((p, n)) = video_path {
         let size = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
@@ -381,14 +311,10 @@ pub fn render(path: &std::path::Path, opts: RenderOpts) -> Result<()> {
             size as f64 / (1 << 20) as f64
         );
     }
-    if let Some(pd) = plots_dir {
-        let files = crate::output::plots::write_all(
-            &scn,
-            &pd,
-            crate::output::plots::DEFAULT_SIZE.0,
-            crate::output::plots::DEFAULT_SIZE.1,
-        )?;
-        eprintln!("Wrote {} plots to {}", files.len(), pd.display());
+    if let (Some(pd), Some(s)) = (plots_dir, series) {
+        let (pw, ph) = plots::DEFAULT_SIZE;
+        let files = plots::write_all(&scn.sim, &s, &pd.path, pw, ph)?;
+        eprintln!("Wrote {} plots to {}", files.len(), pd.path.display());
     }
     Ok(())
 }
@@ -399,31 +325,21 @@ mod tests {
 
     #[test]
     fn frame_ranges() {
-        assert_eq!(
-            parse_frames("10..20", 100).unwrap(),
-            FrameRange { start: 10, end: 20 }
-        );
-        assert_eq!(
-            parse_frames("10..=20", 100).unwrap(),
-            FrameRange { start: 10, end: 21 }
-        );
-        assert_eq!(
-            parse_frames("90..", 100).unwrap(),
-            FrameRange {
-                start: 90,
-                end: 100
-            }
-        );
-        assert_eq!(
-            parse_frames("..5", 100).unwrap(),
-            FrameRange { start: 0, end: 5 }
-        );
-        assert_eq!(
-            parse_frames("7", 100).unwrap(),
-            FrameRange { start: 7, end: 8 }
-        );
+        let r = |start, end| FrameRange { start, end };
+        assert_eq!(parse_frames("10..20", 100).unwrap(), r(10, 20));
+        assert_eq!(parse_frames("10..=20", 100).unwrap(), r(10, 21));
+        assert_eq!(parse_frames("90..", 100).unwrap(), r(90, 100));
+        assert_eq!(parse_frames("..5", 100).unwrap(), r(0, 5));
+        assert_eq!(parse_frames("7", 100).unwrap(), r(7, 8));
         for bad in ["5..5", "a..b", "0..101", "..=", "20..10"] {
             assert!(parse_frames(bad, 100).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn lanes_override() {
+        assert_eq!(parse_lanes(None).unwrap(), Lanes::Auto);
+        assert_eq!(parse_lanes(Some("2")).unwrap(), Lanes::Fixed(2));
+        assert!(parse_lanes(Some("3")).is_err());
     }
 }

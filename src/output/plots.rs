@@ -11,8 +11,10 @@ use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
 use crate::render::style::ROBOT_HEX;
 use crate::render::text::FONT_BYTES;
-use crate::scenario::Scenario;
-use crate::sim::Sim;
+use crate::frame::Frame;
+use crate::sim::formation::TravelFrame;
+use crate::sim::{SimConfig, TravelMode};
+use crate::stream::Observer;
 
 /// Plots draw at most this many robots (legends beyond it are unreadable).
 pub const MAX_PLOTTED: usize = 12;
@@ -29,8 +31,15 @@ fn plot_err<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> Error + '_ {
     move |e| Error::Runtime(format!("drawing the {what} plot: {e:?}"))
 }
 
-/// Everything the figures need, recorded from one deterministic run.
-struct Series {
+/// Everything the figures need, recorded from one run as an observer of its frame
+/// stream: frame samples for the time plots, talk samples for the consensus plots.
+pub struct Series {
+    /// Robots recorded (the first [`MAX_PLOTTED`]).
+    n: usize,
+    /// Clearances beyond this (2 r_s) are left out: only the near field is of interest.
+    near: f64,
+    /// The step of the last frame sample (frames may repeat a step).
+    last_step: Option<u64>,
     /// Frame-rate samples: t and per-robot values.
     t: Vec<f64>,
     theta: Vec<Vec<f64>>,
@@ -38,79 +47,82 @@ struct Series {
     y: Vec<Vec<f64>>,
     clearance: Vec<Vec<f64>>,
     error: Vec<f64>,
+    /// The heading of the formation's frame of travel at the last frame sample.
+    travel_heading: f64,
     /// Talk samples k = 0, 1, …: consensus variables.
     k: Vec<f64>,
-    heading_c: Vec<Vec<f64>>,
-    speed_c: Vec<Vec<f64>>,
+    theta_c: Vec<Vec<f64>>,
+    v_c: Vec<Vec<f64>>,
     ref_x: Vec<Vec<f64>>,
     ref_y: Vec<Vec<f64>>,
 }
 
-fn record(scn: &Scenario) -> Series {
-    let n = scn.robot_count().min(MAX_PLOTTED);
-    let empty = || vec![Vec::new(); n];
-    let mut s = Series {
-        t: Vec::new(),
-        theta: empty(),
-        x: empty(),
-        y: empty(),
-        clearance: empty(),
-        error: Vec::new(),
-        k: Vec::new(),
-        heading_c: empty(),
-        speed_c: empty(),
-        ref_x: empty(),
-        ref_y: empty(),
-    };
-    let frames = crate::frame::frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps);
-    let mut next = frames.iter().peekable();
-    let mut sim = Sim::new(scn);
-    loop {
-        let step = sim.step_index();
-        let talk = step % scn.talk_every == 0;
-        let sample = next.peek().is_some_and(|&&f| f == step);
-        if talk || sample {
-            let f = sim.frame();
-            if talk {
-                s.k.push((step / scn.talk_every) as f64);
-                for (i, r) in f.robots.iter().take(n).enumerate() {
-                    s.heading_c[i].push(r.theta_c);
-                    s.speed_c[i].push(r.v_c);
-                    s.ref_x[i].push(r.ref_x);
-                    s.ref_y[i].push(r.ref_y);
-                }
-            }
-            if sample {
-                while next.peek().is_some_and(|&&f| f == step) {
-                    next.next();
-                }
-                s.t.push(f.t);
-                s.error.push(f.formation_error);
-                for (i, r) in f.robots.iter().take(n).enumerate() {
-                    // A wrap through ±π would draw a vertical line across the plot:
-                    // leave a one-sample gap instead.
-                    let wrapped = s.theta[i]
-                        .last()
-                        .is_some_and(|p: &f64| (r.theta - p).abs() > std::f64::consts::PI);
-                    s.theta[i].push(if wrapped { f64::NAN } else { r.theta });
-                    s.x[i].push(r.x);
-                    s.y[i].push(r.y);
-                    // Only the near field is of interest: farther than 2 r_s leaves a gap.
-                    let c = if r.clearance <= 2.0 * scn.sensor_range {
-                        r.clearance
-                    } else {
-                        f64::NAN
-                    };
-                    s.clearance[i].push(c);
-                }
-            }
+impl Series {
+    pub fn new(cfg: &SimConfig) -> Series {
+        let n = cfg.robot_count().min(MAX_PLOTTED);
+        let empty = || vec![Vec::new(); n];
+        Series {
+            n,
+            near: 2.0 * cfg.sensor.range,
+            last_step: None,
+            t: Vec::new(),
+            theta: empty(),
+            x: empty(),
+            y: empty(),
+            clearance: empty(),
+            error: Vec::new(),
+            travel_heading: 0.0,
+            k: Vec::new(),
+            theta_c: empty(),
+            v_c: empty(),
+            ref_x: empty(),
+            ref_y: empty(),
         }
-        if sim.done() {
-            break;
-        }
-        sim.step();
     }
-    s
+}
+
+impl Observer for Series {
+    fn wants_talks(&self) -> bool {
+        true
+    }
+
+    fn talk(&mut self, talk: u64, f: &Frame) -> Result<()> {
+        self.k.push(talk as f64);
+        for (i, r) in f.robots.iter().take(self.n).enumerate() {
+            self.theta_c[i].push(r.theta_c);
+            self.v_c[i].push(r.v_c);
+            self.ref_x[i].push(r.ref_x);
+            self.ref_y[i].push(r.ref_y);
+        }
+        Ok(())
+    }
+
+    fn frame(&mut self, _k: usize, f: &Frame) -> Result<()> {
+        if self.last_step == Some(f.step) {
+            return Ok(());
+        }
+        self.last_step = Some(f.step);
+        self.t.push(f.t);
+        self.error.push(f.formation_error);
+        self.travel_heading = f.travel_heading;
+        for (i, r) in f.robots.iter().take(self.n).enumerate() {
+            // A wrap through ±π would draw a vertical line across the plot: leave a
+            // one-sample gap instead.
+            let wrapped = self.theta[i]
+                .last()
+                .is_some_and(|p: &f64| (r.theta - p).abs() > std::f64::consts::PI);
+            self.theta[i].push(if wrapped { f64::NAN } else { r.theta });
+            self.x[i].push(r.x);
+            self.y[i].push(r.y);
+            let c = if r.clearance <= self.near {
+                r.clearance
+            } else {
+                f64::NAN
+            };
+            self.clearance[i].push(c);
+        }
+        Ok(())
+    }
 }
 
 fn range(series: &[&[f64]], extra: &[f64]) -> (f64, f64) {
@@ -226,7 +238,7 @@ fn line_plot(p: &LinePlot, w: u32, h: u32) -> Result<Vec<u8>> {
     Ok(buf)
 }
 
-fn trajectories(scn: &Scenario, s: &Series, w: u32, h: u32) -> Result<Vec<u8>> {
+fn trajectories(scn: &SimConfig, s: &Series, w: u32, h: u32) -> Result<Vec<u8>> {
     let mut buf = vec![255u8; (w * h * 3) as usize];
     {
         let e = plot_err("trajectories");
@@ -291,7 +303,7 @@ fn trajectories(scn: &Scenario, s: &Series, w: u32, h: u32) -> Result<Vec<u8>> {
                     RGBColor(120, 128, 145).filled(),
                 )))
                 .map_err(&e)?;
-            let d = scn.clearance;
+            let d = scn.avoidance.standoff;
             let ring: Vec<(f64, f64)> = (0..=96)
                 .map(|k| {
                     let a = k as f64 / 96.0 * std::f64::consts::TAU;
@@ -380,12 +392,12 @@ fn register_font() {
     });
 }
 
-/// Writes every figure of `scn` into `dir` (created) at `w`×`h` px. Returns the files.
-pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathBuf>> {
+/// Writes every figure of the run `scn` recorded in `s` into `dir` (created) at
+/// `w`×`h` px. Returns the files.
+pub fn write_all(scn: &SimConfig, s: &Series, dir: &Path, w: u32, h: u32) -> Result<Vec<PathBuf>> {
     register_font();
     std::fs::create_dir_all(dir)
         .map_err(|e| Error::io(format!("cannot create '{}'", dir.display()), e))?;
-    let s = record(scn);
     let n = s.x.len();
     let shown = if scn.robot_count() > n {
         format!(" (robots 1–{n} of {})", scn.robot_count())
@@ -404,7 +416,7 @@ pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathB
         out.push(path);
         Ok(())
     };
-    let heading_ref = if scn.travel == crate::sim::TravelMode::XAxis {
+    let heading_ref = if scn.travel == TravelMode::XAxis {
         Some(vec![0.0; n])
     } else {
         None
@@ -452,7 +464,7 @@ pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathB
             x_label: "talk k",
             y_label: "θ~_i (rad)",
             xs: &s.k,
-            ys: &s.heading_c,
+            ys: &s.theta_c,
             refs: None,
             mark: None,
             per_robot: true,
@@ -464,7 +476,7 @@ pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathB
             x_label: "talk k",
             y_label: "v~_i (m/s)",
             xs: &s.k,
-            ys: &s.speed_c,
+            ys: &s.v_c,
             refs: None,
             mark: None,
             per_robot: true,
@@ -486,7 +498,7 @@ pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathB
             .find(|&k| spread(k) < 1e-3 * first)
             .unwrap_or(s.k.len())
     };
-    let k_end = [&s.heading_c, &s.speed_c, &s.ref_x, &s.ref_y]
+    let k_end = [&s.theta_c, &s.v_c, &s.ref_x, &s.ref_y]
         .iter()
         .map(|v| settled(v))
         .max()
@@ -516,19 +528,11 @@ pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathB
     let diff = |a: &[Vec<f64>], (i, j): (usize, usize)| -> Vec<f64> {
         a[i].iter().zip(&a[j]).map(|(p, q)| p - q).collect()
     };
-    let heading = match scn.travel {
-        crate::sim::TravelMode::XAxis => 0.0,
-        crate::sim::TravelMode::Consensus => s
-            .heading_c
-            .first()
-            .and_then(|v| v.last())
-            .copied()
-            .unwrap_or(0.0),
-    };
-    let (c, sn) = (heading.cos(), heading.sin());
+    // The expected offsets R C_i in the frame of travel at the last sample.
+    let frame = TravelFrame::of_formation(scn.travel, s.travel_heading);
     let rot = |i: usize| {
-        let o = scn.offsets[i];
-        (c * o.x - sn * o.y, sn * o.x + c * o.y)
+        let o = frame.expected_offset(scn.offsets[i]);
+        (o.x, o.y)
     };
     for (axis, file, fig) in [(0, "relative_x.png", 17), (1, "relative_y.png", 18)] {
         let ys: Vec<Vec<f64>> = pairs
@@ -607,7 +611,7 @@ pub fn write_all(scn: &Scenario, dir: &Path, w: u32, h: u32) -> Result<Vec<PathB
                     xs: &s.t,
                     ys: &s.clearance,
                     refs: None,
-                    mark: Some((scn.clearance, "d_o")),
+                    mark: Some((scn.avoidance.standoff, "d_o")),
                     per_robot: true,
                     labels: None,
                 },

@@ -11,6 +11,8 @@ use crossbeam_channel::{bounded, Sender};
 use super::dir::write_atomic;
 use super::png_fast::FrameEncoder;
 use crate::error::{Error, Result};
+use crate::pipeline::FrameSink;
+use crate::render::FramePixels;
 
 /// The file name of frame k: `frame_000042.png`.
 pub fn frame_name(k: usize) -> String {
@@ -38,20 +40,27 @@ pub struct PngSequence {
     pub written: usize,
     pub bytes: u64,
     bytes_acc: Arc<Mutex<u64>>,
+    threads: usize,
 }
 
 impl PngSequence {
-    /// How many frames `threads` writers hold at most: those waiting in the queue and
-    /// one each being encoded.
-    pub fn frames_held(threads: usize) -> usize {
-        3 * threads.max(1)
+    /// How many frames `threads` writers hold at most: those waiting in the queue
+    /// ([`PngSequence::queue_len`]) and one each being encoded.
+    pub fn frames_held_by(threads: usize) -> usize {
+        Self::queue_len(threads) + threads.max(1)
     }
 
-    /// Starts `threads` encoders writing into `dir`; at most `2 × threads` frames wait.
-    /// Frames arrive as RGBA rows `stride` bytes apart.
+    /// Frames that may wait for a writer.
+    fn queue_len(threads: usize) -> usize {
+        2 * threads.max(1)
+    }
+
+    /// Starts `threads` encoders writing into `dir`; at most
+    /// [`PngSequence::queue_len`] frames wait. Frames arrive as RGBA rows `stride` bytes
+    /// apart.
     pub fn new(dir: &Path, width: u32, height: u32, stride: usize, threads: usize) -> PngSequence {
         let threads = threads.max(1);
-        let (tx, rx) = bounded::<Job>(threads * 2);
+        let (tx, rx) = bounded::<Job>(Self::queue_len(threads));
         let error = Arc::new(Mutex::new(None));
         let bytes_acc = Arc::new(Mutex::new(0u64));
         let workers = (0..threads)
@@ -93,6 +102,7 @@ impl PngSequence {
             written: 0,
             bytes: 0,
             bytes_acc,
+            threads,
         }
     }
 
@@ -140,6 +150,15 @@ impl PngSequence {
         self.check()?;
         self.bytes = self.bytes_acc.lock().map(|b| *b).unwrap_or(0);
         Ok((self.written, self.bytes))
+    }
+}
+
+impl FrameSink for PngSequence {
+    fn frames_held(&self) -> usize {
+        Self::frames_held_by(self.threads)
+    }
+    fn accept(&mut self, frame: &FramePixels) -> Result<()> {
+        self.push(frame.k, frame.clone())
     }
 }
 

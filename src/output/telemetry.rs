@@ -1,4 +1,5 @@
-//! `telemetry.csv`: one row per robot per sample, the header fixed by DESIGN.md.
+//! `telemetry.csv`: one row per robot per sample (the header is a contract, see
+//! README.md "Output files"), written as an observer of the frame stream.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -7,6 +8,20 @@ use std::path::{Path, PathBuf};
 use super::dir::temp_name;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::stream::Observer;
+
+/// Which samples become telemetry rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TelemetrySettings {
+    /// Rows every Nth frame (default 1: every frame; 0: the header only).
+    pub every: usize,
+}
+
+impl Default for TelemetrySettings {
+    fn default() -> Self {
+        TelemetrySettings { every: 1 }
+    }
+}
 
 pub const HEADER: &str =
     "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance";
@@ -16,20 +31,25 @@ pub struct Telemetry {
     out: BufWriter<File>,
     /// Write every Nth frame's rows (0: header only).
     every: usize,
+    /// The step of the last rows written: frames that show the same step (fps above
+    /// 1 / dt) give one set of rows.
+    last_step: Option<u64>,
     finished: bool,
     tmp: PathBuf,
     path: PathBuf,
 }
 
 impl Telemetry {
-    /// Rows every `every` frames (1: every frame; 0: header only, for huge swarms).
-    pub fn create(path: &Path, every: usize) -> Result<Telemetry> {
+    /// Rows every `settings.every` frames (1: every frame; 0: header only).
+    pub fn create(path: &Path, settings: TelemetrySettings) -> Result<Telemetry> {
+        let every = settings.every;
         let tmp = temp_name(path);
         let f = File::create(&tmp)
             .map_err(|e| Error::io(format!("cannot create '{}'", tmp.display()), e))?;
         let mut t = Telemetry {
             out: BufWriter::with_capacity(1 << 16, f),
             every,
+            last_step: None,
             finished: false,
             tmp,
             path: path.to_path_buf(),
@@ -42,10 +62,6 @@ impl Telemetry {
         Error::io(format!("cannot write '{}'", self.tmp.display()), e)
     }
 
-    /// Whether frame k's rows are written.
-    pub fn wants(&self, k: usize) -> bool {
-        self.every > 0 && k % self.every == 0
-    }
 
     /// Rows for every robot of `frame` (robot indices 1-based; `clearance` empty
     /// without obstacles). Numbers print in Rust's shortest round-trip form.
@@ -87,6 +103,19 @@ impl Telemetry {
             .map_err(|e| Error::io(format!("cannot write '{}'", self.path.display()), e))?;
         self.finished = true;
         Ok(())
+    }
+}
+
+impl Observer for Telemetry {
+    fn wants_frame(&self, k: usize) -> bool {
+        self.every > 0 && k % self.every == 0
+    }
+    fn frame(&mut self, _k: usize, frame: &Frame) -> Result<()> {
+        if self.last_step == Some(frame.step) {
+            return Ok(());
+        }
+        self.last_step = Some(frame.step);
+        self.write(frame)
     }
 }
 

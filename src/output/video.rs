@@ -12,6 +12,8 @@ use crossbeam_channel::{bounded, Sender};
 
 use super::dir::temp_name;
 use crate::error::{Error, Result};
+use crate::pipeline::FrameSink;
+use crate::render::FramePixels;
 
 /// Which encoder a `--video` path asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,7 +48,6 @@ pub struct GifOpts {
 
 /// A running video encoder fed with RGB frames in order.
 pub struct Video {
-    kind: VideoKind,
     path: PathBuf,
     tmp: PathBuf,
     tx: Option<Sender<Vec<u8>>>,
@@ -56,6 +57,8 @@ pub struct Video {
     fed: usize,
     stride: usize,
     pub frames_written: usize,
+    /// One frame's tight RGB rows, unpadded from the renderer's rows.
+    scratch: Vec<u8>,
 }
 
 /// The last `n` bytes of text, on a line boundary where possible.
@@ -82,7 +85,6 @@ impl Video {
         let tmp = temp_name(path);
         let (tx, rx) = bounded::<Vec<u8>>(4);
         let mut video = Video {
-            kind,
             path: path.to_path_buf(),
             tmp: tmp.clone(),
             tx: Some(tx),
@@ -96,6 +98,7 @@ impl Video {
                 1
             },
             frames_written: 0,
+            scratch: Vec::new(),
         };
         match kind {
             VideoKind::Mp4 => {
@@ -265,8 +268,17 @@ impl Video {
         }
         std::fs::rename(&self.tmp, &self.path)
             .map_err(|e| Error::io(format!("cannot write '{}'", self.path.display()), e))?;
-        let _ = self.kind;
         Ok(self.path.clone())
+    }
+}
+
+impl FrameSink for Video {
+    fn accept(&mut self, frame: &FramePixels) -> Result<()> {
+        let mut rgb = std::mem::take(&mut self.scratch);
+        frame.unpad_rgb(&mut rgb);
+        let res = self.push(&rgb);
+        self.scratch = rgb;
+        res
     }
 }
 

@@ -1,9 +1,9 @@
 //! Cameras: which world rectangle a frame shows, and the world → pixel transform
 //! (world y up, pixel y down, aspect ratio preserved).
 
+use super::settings::Camera;
 use crate::frame::Frame;
-use crate::scenario::{Camera, Scenario};
-use crate::sim::V2;
+use crate::geometry::V2;
 
 /// A view: world point at the frame centre and pixels per metre.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -92,33 +92,59 @@ impl CameraPlan {
     }
 }
 
+/// What the cameras must keep in view besides the robots' positions: the formation's
+/// extent (the span of C), where the robots start, and how far their sensors reach.
+#[derive(Clone, Copy, Debug)]
+pub struct Extent {
+    /// Width and height of the configuration vector's bounding box, m.
+    pub formation: V2,
+    /// Width and height of the initial positions' bounding box, m.
+    pub initial: V2,
+    /// r_s, m.
+    pub sensor_range: f64,
+}
+
+impl Extent {
+    pub fn new(
+        offsets: impl Iterator<Item = V2>,
+        initial: impl Iterator<Item = V2>,
+        sensor_range: f64,
+    ) -> Extent {
+        let span = |pts: &mut dyn Iterator<Item = V2>| {
+            let (mut lo, mut hi) = (V2::new(f64::MAX, f64::MAX), V2::new(f64::MIN, f64::MIN));
+            for p in pts {
+                lo = V2::new(lo.x.min(p.x), lo.y.min(p.y));
+                hi = V2::new(hi.x.max(p.x), hi.y.max(p.y));
+            }
+            if lo.x > hi.x {
+                V2::default()
+            } else {
+                hi - lo
+            }
+        };
+        let (mut offsets, mut initial) = (offsets, initial);
+        Extent {
+            formation: span(&mut offsets),
+            initial: span(&mut initial),
+            sensor_range,
+        }
+    }
+}
+
 /// The follow camera's fixed scale: the formation plus a sensor range around it, or the
 /// initial spread of the robots if larger, fits the frame with a margin.
-pub fn follow_scale(s: &Scenario, width: u32, height: u32) -> f64 {
-    let span = |pts: &mut dyn Iterator<Item = V2>| {
-        let (mut lo, mut hi) = (V2::new(f64::MAX, f64::MAX), V2::new(f64::MIN, f64::MIN));
-        for p in pts {
-            lo = V2::new(lo.x.min(p.x), lo.y.min(p.y));
-            hi = V2::new(hi.x.max(p.x), hi.y.max(p.y));
-        }
-        if lo.x > hi.x {
-            V2::default()
-        } else {
-            hi - lo
-        }
-    };
-    let formation = span(&mut s.offsets.iter().copied());
-    let initial = span(&mut s.initial.iter().map(|p| V2::new(p.x, p.y)));
+pub fn follow_scale(e: &Extent, width: u32, height: u32) -> f64 {
     let margin = 1.0;
-    let need_w = (formation.x + 2.0 * s.sensor_range).max(initial.x) + 2.0 * margin;
-    let need_h = (formation.y + 2.0 * s.sensor_range).max(initial.y) + 2.0 * margin;
+    let need_w = (e.formation.x + 2.0 * e.sensor_range).max(e.initial.x) + 2.0 * margin;
+    let need_h = (e.formation.y + 2.0 * e.sensor_range).max(e.initial.y) + 2.0 * margin;
     (width as f64 / need_w).min(height as f64 / need_h)
 }
 
-/// Resolves the scenario's camera; `fit` runs `bounds` (the whole run's bounding box of
-/// robots and obstacles, from a pre-pass) through [`View::fitting`].
+/// Resolves the camera; `fit` runs `bounds` (the whole run's bounding box of robots and
+/// obstacles, from a pre-pass) through [`View::fitting`].
 pub fn plan(
-    s: &Scenario,
+    camera: &Camera,
+    extent: &Extent,
     width: u32,
     height: u32,
     bounds: impl FnOnce() -> (V2, V2),
@@ -129,23 +155,24 @@ pub fn plan(
             ..v
         })
     };
-    match &s.render.camera {
+    match camera {
         Camera::Follow => CameraPlan::Follow {
-            scale: whole_pixels_per_metre(follow_scale(s, width, height)),
+            scale: whole_pixels_per_metre(follow_scale(extent, width, height)),
         },
         Camera::Fixed([lo, hi]) => still(View::fitting(*lo, *hi, width, height)),
         Camera::Fit => {
             let (lo, hi) = bounds();
-            let m = V2::new(s.sensor_range + 0.5, s.sensor_range + 0.5);
+            let m = V2::new(extent.sensor_range + 0.5, extent.sensor_range + 0.5);
             still(View::fitting(lo - m, hi + m, width, height))
         }
     }
 }
 
 /// Rounds a scale of at least 16 px/m down to whole pixels per metre (at most 6 %
-/// smaller, so what had to fit still fits): the metre grid then repeats every whole
-/// number of pixels and comes from one cached texture (see
-/// [`super::scene::GridTile`]). Smaller scales, for huge swarms, are left alone.
+/// smaller, so what had to fit still fits): every metre-grid line then falls on a
+/// whole pixel, crisp and evenly spaced, and the grid repeats exactly — which also lets
+/// the renderer copy it from one cached texture. Smaller scales, for huge swarms, are
+/// left alone.
 pub fn whole_pixels_per_metre(scale: f64) -> f64 {
     if scale >= 16.0 {
         scale.floor()

@@ -6,10 +6,12 @@ pub mod gpu;
 pub mod primitives;
 pub mod readback;
 pub mod scene;
+pub mod settings;
 pub mod style;
 pub mod text;
 
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc};
 
 use wgpu::util::DeviceExt;
 
@@ -38,27 +40,59 @@ struct Slot {
     lease: Option<mpsc::Receiver<()>>,
 }
 
+/// How long the renderer waits for a sink to release a frame it holds before giving up
+/// (a PNG writer takes milliseconds; only a stuck sink takes this long).
+const RELEASE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// One frame's pixels, read straight from the mapped staging buffer: padded RGBA rows
-/// (see [`RowPadding`]). It may be sent to another thread and read there, so the
-/// pixels are never copied on the CPU; the renderer reuses the buffer only once this
-/// is dropped.
-pub struct Readback {
-    pub tag: u64,
+/// (see [`RowPadding`]). Never copied on the CPU; the renderer reuses the buffer only
+/// once this is dropped.
+struct Readback {
     // Field order matters: the view must be gone before the lease ends.
     view: wgpu::BufferView,
     _lease: mpsc::Sender<()>,
+    /// Frames handed out and not yet dropped, over all lanes.
+    alive: Arc<AtomicUsize>,
 }
 
-impl std::ops::Deref for Readback {
-    type Target = [u8];
-    fn deref(&self) -> &[u8] {
-        &self.view
+impl Drop for Readback {
+    fn drop(&mut self) {
+        self.alive.fetch_sub(1, Ordering::AcqRel);
     }
 }
 
-impl AsRef<[u8]> for Readback {
+/// A finished frame: frame number `k` and its pixels, which stay in the GPU's staging
+/// buffer until every clone is dropped. Cheap to clone, and may be sent to another
+/// thread and read there (as the PNG writers do); a consumer that keeps frames must
+/// say how many ([`Renderer::new`]'s `held`), or the renderer reports an error instead
+/// of waiting for a buffer that never comes back.
+#[derive(Clone)]
+pub struct FramePixels {
+    pub k: usize,
+    pub pad: RowPadding,
+    pixels: Arc<Readback>,
+}
+
+impl FramePixels {
+    /// The padded RGBA rows, `pad.padded` bytes apart.
+    pub fn rows(&self) -> &[u8] {
+        &self.pixels.view
+    }
+
+    /// Tight RGB rows (for encoders that want them).
+    pub fn unpad_rgb(&self, dst: &mut Vec<u8>) {
+        self.pad.unpad_rgb(self.rows(), dst)
+    }
+
+    /// Tight RGBA rows.
+    pub fn unpad_rgba(&self, dst: &mut Vec<u8>) {
+        self.pad.unpad_rgba(self.rows(), dst)
+    }
+}
+
+impl AsRef<[u8]> for FramePixels {
     fn as_ref(&self) -> &[u8] {
-        &self.view
+        self.rows()
     }
 }
 
@@ -92,6 +126,10 @@ struct Lane {
     hud_tex: Option<(wgpu::Texture, wgpu::TextureView)>,
     hud_drawn: Option<(Vec<ShapeInstance>, Vec<GlyphInstance>)>,
     glyph_scratch: Vec<GlyphInstance>,
+    /// Frames handed out and not yet dropped, over all lanes, and how many the
+    /// consumers may hold.
+    alive: Arc<AtomicUsize>,
+    budget: usize,
 }
 
 impl Slot {
@@ -109,13 +147,31 @@ impl Slot {
     }
 
     /// Waits until the frame last read from this buffer is no longer in use, and
-    /// unmaps it.
-    fn reclaim(&mut self) {
-        if let Some(lease) = self.lease.take() {
-            // Err(Disconnected) is the signal: the Readback was dropped.
-            let _ = lease.recv();
-            self.buffer.unmap();
+    /// unmaps it. Consumers may hold `budget` frames in all; when they hold more, or do
+    /// not release one within [`RELEASE_TIMEOUT`], waiting would hang: an error instead.
+    fn reclaim(&mut self, alive: &AtomicUsize, budget: usize) -> Result<()> {
+        use mpsc::{RecvTimeoutError, TryRecvError};
+        let Some(lease) = self.lease.take() else {
+            return Ok(());
+        };
+        // Err(Disconnected) is the signal: the Readback was dropped.
+        if let Err(TryRecvError::Empty) = lease.try_recv() {
+            let held = alive.load(Ordering::Acquire);
+            if held > budget {
+                return Err(Error::Runtime(format!(
+                    "the frame consumers hold {held} frames, more than the {budget} they declared; \
+                     the renderer cannot reuse a staging buffer (a FrameSink must declare what it keeps)"
+                )));
+            }
+            if let Err(RecvTimeoutError::Timeout) = lease.recv_timeout(RELEASE_TIMEOUT) {
+                return Err(Error::Runtime(format!(
+                    "a frame consumer kept a frame for more than {} s without releasing it",
+                    RELEASE_TIMEOUT.as_secs()
+                )));
+            }
         }
+        self.buffer.unmap();
+        Ok(())
     }
 }
 
@@ -130,7 +186,13 @@ fn instance_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buff
 
 impl Lane {
     /// A lane with the staging buffers its own pipeline needs; see [`Lane::add_slots`].
-    fn new(width: u32, height: u32, style: &Style, atlas: &Atlas) -> Result<Lane> {
+    fn new(
+        width: u32,
+        height: u32,
+        style: &Style,
+        atlas: &Atlas,
+        alive: Arc<AtomicUsize>,
+    ) -> Result<Lane> {
         let gpu = Gpu::new()?;
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width > max || height > max {
@@ -352,16 +414,14 @@ impl Lane {
             hud_tex: None,
             hud_drawn: None,
             glyph_scratch: Vec::new(),
+            alive,
+            budget: 0,
         })
     }
 
     /// "name (type, backend)" of the adapter in use.
     pub fn adapter_name(&self) -> String {
         self.gpu.adapter_name()
-    }
-
-    pub fn is_gl(&self) -> bool {
-        self.gpu.info.backend == wgpu::Backend::Gl
     }
 
     fn upload<T: bytemuck::Pod>(&mut self, which: u8, data: &[T]) {
@@ -385,10 +445,10 @@ impl Lane {
         self.gpu.queue.write_buffer(buf, 0, bytes);
     }
 
-    /// Waits for the frame in slot `i` and hands it to `done`.
-    fn collect(&mut self, i: usize, done: &mut dyn FnMut(Readback) -> Result<()>) -> Result<()> {
+    /// Waits for the frame in slot `i`, if one is pending there, and returns it.
+    fn collect(&mut self, i: usize) -> Result<Option<FramePixels>> {
         let Some(p) = self.slots[i].pending.take() else {
-            return Ok(());
+            return Ok(None);
         };
         self.gpu
             .device
@@ -417,11 +477,16 @@ impl Lane {
         };
         let (tx, rx) = mpsc::channel();
         slot.lease = Some(rx);
-        done(Readback {
-            tag: p.tag,
-            view,
-            _lease: tx,
-        })
+        self.alive.fetch_add(1, Ordering::AcqRel);
+        Ok(Some(FramePixels {
+            k: p.tag as usize,
+            pad: self.pad,
+            pixels: Arc::new(Readback {
+                view,
+                _lease: tx,
+                alive: self.alive.clone(),
+            }),
+        }))
     }
 
     /// The texture of a grid tile, or `None` where it exceeds the adapter's limit.
@@ -550,22 +615,21 @@ impl Lane {
         self.gpu.take_error()
     }
 
-    /// Draws `scene` as frame `tag`, and passes the frame submitted `GPU_DEPTH` frames
-    /// earlier on this lane to `done` (in order). Before reusing a staging buffer it
-    /// waits until the [`Readback`] last handed out from it is dropped.
-    pub fn submit(
-        &mut self,
-        scene: &Scene,
-        tag: u64,
-        done: &mut dyn FnMut(Readback) -> Result<()>,
-    ) -> Result<()> {
+    /// Draws `scene` as frame `tag`, and returns the frame submitted `GPU_DEPTH` frames
+    /// earlier on this lane, if any. Before reusing a staging buffer it waits until the
+    /// frame last handed out from it is dropped.
+    pub fn submit(&mut self, scene: &Scene, tag: u64) -> Result<Option<FramePixels>> {
         let n = self.slots.len();
         let i = self.next;
         self.next = (self.next + 1) % n;
-        // The frame this buffer held was normally handed out already; wait until its
-        // consumer is done with it.
-        self.collect(i, done)?;
-        self.slots[i].reclaim();
+        // With more slots than GPU_DEPTH, the frame this buffer held was handed out
+        // GPU_DEPTH submissions after it was drawn; wait until its consumer is done.
+        if self.slots[i].pending.is_some() {
+            return Err(Error::Gpu(format!(
+                "frame {tag}: staging buffer {i} still holds an uncollected frame"
+            )));
+        }
+        self.slots[i].reclaim(&self.alive, self.budget)?;
         let mut enc = self
             .gpu
             .device
@@ -694,11 +758,13 @@ impl Lane {
         self.gpu.take_error()?;
         // Hand out the frame submitted GPU_DEPTH frames ago, so that its consumer works
         // on it while later frames draw, and has the spare buffers' worth of slack.
-        self.collect((i + n - GPU_DEPTH) % n, done)
+        self.collect((i + n - GPU_DEPTH) % n)
     }
 
-    /// Adds `n` staging buffers; only before the first frame, while the ring is empty.
-    fn add_slots(&mut self, n: usize) {
+    /// Adds `n` staging buffers for consumers that may hold `budget` frames in all;
+    /// only before the first frame, while the ring is empty.
+    fn add_slots(&mut self, n: usize, budget: usize) {
+        self.budget = budget;
         debug_assert!(self.slots.iter().all(|s| s.pending.is_none()) && self.next == 0);
         for _ in 0..n {
             let i = self.slots.len();
@@ -720,8 +786,7 @@ impl Lane {
 /// On a software adapter (lavapipe) it drives two devices and gives them alternate
 /// frames: each device runs its copies and command setup on a single thread, so one
 /// device leaves cores idle that a second one fills. Both run the same JIT-compiled
-/// shaders, so the frames are the same as from one device. `FORMATION_SIM_LANES=1`
-/// (or 2) overrides the choice.
+/// shaders, so the frames are the same as from one device.
 pub struct Renderer {
     lanes: Vec<Lane>,
     next: usize,
@@ -730,42 +795,52 @@ pub struct Renderer {
     pub atlas: Atlas,
 }
 
+/// How many devices draw frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Lanes {
+    /// Two on a software Vulkan adapter, one otherwise.
+    #[default]
+    Auto,
+    /// Exactly this many (1 or 2).
+    Fixed(usize),
+}
+
 impl Renderer {
+    /// A renderer for frames of `width` × `height` whose consumers hold no frame after
+    /// taking it (they copy what they need).
     pub fn new(width: u32, height: u32, style: &Style) -> Result<Renderer> {
-        Self::with_spare_readbacks(width, height, style, 0)
+        Self::with_options(width, height, style, 0, Lanes::Auto)
     }
 
-    /// A renderer with `spare` staging buffers beyond the few the GPU pipeline needs,
-    /// for consumers that keep several [`Readback`]s alive at once (the PNG writers'
-    /// queue): with too few, drawing waits for encoding.
-    pub fn with_spare_readbacks(
+    /// A renderer whose consumers may keep up to `held` frames alive at once (the PNG
+    /// writers' queue): it adds that many staging buffers beyond the few its own
+    /// pipeline needs, so drawing does not wait for encoding, and reports an error
+    /// rather than hang when consumers keep more.
+    pub fn with_options(
         width: u32,
         height: u32,
         style: &Style,
-        spare: usize,
+        held: usize,
+        lanes: Lanes,
     ) -> Result<Renderer> {
         let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
-        let first = Lane::new(width, height, style, &atlas)?;
-        let software = first.gpu.info.device_type == wgpu::DeviceType::Cpu && !first.is_gl();
-        let lanes = match std::env::var("FORMATION_SIM_LANES").ok().as_deref() {
-            Some("1") => 1,
-            Some("2") => 2,
-            Some(other) => {
-                return Err(Error::Usage(format!(
-                    "FORMATION_SIM_LANES={other:?}: must be 1 or 2"
-                )))
-            }
-            None if software => 2,
-            None => 1,
+        let alive = Arc::new(AtomicUsize::new(0));
+        let first = Lane::new(width, height, style, &atlas, alive.clone())?;
+        let software = first.gpu.info.device_type == wgpu::DeviceType::Cpu
+            && first.gpu.info.backend != wgpu::Backend::Gl;
+        let count = match lanes {
+            Lanes::Fixed(n) => n.clamp(1, 2),
+            Lanes::Auto if software => 2,
+            Lanes::Auto => 1,
         };
         let pad = first.pad;
         let mut all = vec![first];
-        for _ in 1..lanes {
-            all.push(Lane::new(width, height, style, &atlas)?);
+        for _ in 1..count {
+            all.push(Lane::new(width, height, style, &atlas, alive.clone())?);
         }
         // The spare buffers are shared out: each lane holds every other frame.
         for lane in &mut all {
-            lane.add_slots(spare.div_ceil(lanes));
+            lane.add_slots(held.div_ceil(count), held);
         }
         Ok(Renderer {
             lanes: all,
@@ -780,27 +855,19 @@ impl Renderer {
         self.lanes[0].adapter_name()
     }
 
-    pub fn is_gl(&self) -> bool {
-        self.lanes[0].is_gl()
-    }
-
-    /// Draws `scene` as frame `tag`. Frames finished on the way are passed to `done`,
+    /// Draws `scene` as frame `k`. Returns the frames finished on the way (at most one),
     /// in the order they were submitted.
-    pub fn submit(
-        &mut self,
-        scene: &Scene,
-        tag: u64,
-        done: &mut dyn FnMut(Readback) -> Result<()>,
-    ) -> Result<()> {
+    pub fn submit(&mut self, scene: &Scene, k: usize) -> Result<Option<FramePixels>> {
         let i = self.next;
         self.next = (i + 1) % self.lanes.len();
         // Each lane hands out its own frames in order; with frames dealt round robin,
         // so do all of them together.
-        self.lanes[i].submit(scene, tag, done)
+        self.lanes[i].submit(scene, k as u64)
     }
 
-    /// Finishes every frame still in flight, in order.
-    pub fn flush(&mut self, done: &mut dyn FnMut(Readback) -> Result<()>) -> Result<()> {
+    /// Finishes every frame still in flight and returns them, in order.
+    pub fn flush(&mut self) -> Result<Vec<FramePixels>> {
+        let mut out = Vec::new();
         loop {
             let next = self
                 .lanes
@@ -809,25 +876,23 @@ impl Renderer {
                 .filter_map(|(l, lane)| lane.oldest().map(|(tag, slot)| (tag, l, slot)))
                 .min();
             let Some((_, l, slot)) = next else { break };
-            self.lanes[l].collect(slot, done)?;
+            out.extend(self.lanes[l].collect(slot)?);
         }
         for lane in &self.lanes {
             lane.gpu.take_error()?;
         }
-        Ok(())
+        Ok(out)
     }
 
     /// Renders one scene and returns its pixels as tight RGBA8 rows (for tests, goldens).
     pub fn render_rgba(&mut self, scene: &Scene) -> Result<Vec<u8>> {
         let mut out = Vec::new();
-        let pad = self.pad;
-        let mut done = |frame: Readback| {
-            pad.unpad_rgba(&frame, &mut out);
-            Ok(())
-        };
-        self.flush(&mut done)?;
-        self.submit(scene, 0, &mut done)?;
-        self.flush(&mut done)?;
+        self.flush()?;
+        let mut frames: Vec<FramePixels> = self.submit(scene, 0)?.into_iter().collect();
+        frames.extend(self.flush()?);
+        if let Some(f) = frames.last() {
+            f.unpad_rgba(&mut out);
+        }
         Ok(out)
     }
 }

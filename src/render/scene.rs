@@ -7,9 +7,9 @@ use super::camera::View;
 use super::primitives::{GlyphInstance, ShapeInstance};
 use super::style::{to_srgb8, Style};
 use super::text::Atlas;
+use super::settings::{Layer, LayerSet, SensorFill};
 use crate::frame::{Frame, Mode};
-use crate::scenario::{Layers, SensorFill};
-use crate::sim::V2;
+use crate::geometry::V2;
 
 /// Above this many robots the scene switches to level of detail.
 pub const LOD_ROBOTS: usize = 2000;
@@ -71,9 +71,27 @@ pub struct Scene {
     pub glyphs: Vec<GlyphInstance>,
     /// Over all of that: the HUD.
     pub hud: HudLayer,
-    /// How many shapes each layer produced, in [`crate::scenario::LAYER_NAMES`] order
-    /// (the HUD's are its fixed shapes).
-    pub layer_counts: [usize; 9],
+    /// How many shapes each layer produced, indexed by [`Layer`] (the HUD's are its
+    /// fixed shapes); see [`Scene::count`].
+    layer_counts: [usize; 9],
+}
+
+impl Scene {
+    /// How many shapes `layer` produced.
+    pub fn count(&self, layer: Layer) -> usize {
+        self.layer_counts[layer as usize]
+    }
+}
+
+/// Everything [`build`] draws from.
+pub struct Inputs<'a> {
+    pub frame: &'a Frame,
+    pub view: &'a View,
+    pub trails: &'a Trails,
+    pub layers: LayerSet,
+    pub style: &'a Style,
+    pub atlas: &'a Atlas,
+    pub hud: &'a HudInfo<'a>,
 }
 
 /// The HUD, drawn over the scene in two parts: opaque panels with everything that
@@ -270,17 +288,16 @@ pub fn font_sizes(height: u32) -> [f32; 2] {
 }
 
 /// Builds the instance arrays of one frame into `out` (cleared first).
-#[allow(clippy::too_many_arguments)]
-pub fn build(
-    frame: &Frame,
-    view: &View,
-    trails: &Trails,
-    layers: Layers,
-    style: &Style,
-    atlas: &Atlas,
-    hud: &HudInfo,
-    out: &mut Scene,
-) {
+pub fn build(inp: &Inputs, out: &mut Scene) {
+    let Inputs {
+        frame,
+        view,
+        trails,
+        layers,
+        style,
+        atlas,
+        hud,
+    } = *inp;
     out.shapes.clear();
     out.glyphs.clear();
     out.layer_counts = [0; 9];
@@ -298,37 +315,37 @@ pub fn build(
     } else {
         raw_body.max(3.0)
     };
-    let mark = |out: &mut Scene, layer: usize, start: usize| {
-        out.layer_counts[layer] += out.shapes.len() - start;
+    let mark = |out: &mut Scene, layer: Layer, start: usize| {
+        out.layer_counts[layer as usize] += out.shapes.len() - start;
     };
 
     // 0: grid (and its axis labels, drawn with the text pass).
     let start = out.shapes.len();
-    if layers.0[0] {
+    if layers.contains(Layer::Grid) {
         // Axis labels stay clear of the HUD's status panel when it is drawn.
-        let top = if layers.0[8] {
+        let top = if layers.contains(Layer::Hud) {
             hud_panel_bottom(atlas)
         } else {
             0.0
         };
         grid(view, style, atlas, k, top, out);
     }
-    mark(out, 0, start);
+    mark(out, Layer::Grid, start);
 
     // 1: trails, fading from transparent (oldest) to 0.55 alpha (newest).
     let start = out.shapes.len();
-    if layers.0[1] && trails.len() >= 2 {
+    if layers.contains(Layer::Trails) && trails.len() >= 2 {
         let w = if lod { 1.0 } else { style.trail_width * k };
         let levels = if lod { 4.0 } else { 24.0 };
         for i in 0..frame.robots.len() {
             trail_segments(trails, i, view, w, levels, style, &mut out.shapes);
         }
     }
-    mark(out, 1, start);
+    mark(out, Layer::Trails, start);
 
     // 2: communication edges.
     let start = out.shapes.len();
-    if layers.0[2] && !(lod && frame.edges.len() > EDGE_BUDGET) {
+    if layers.contains(Layer::Edges) && !(lod && frame.edges.len() > EDGE_BUDGET) {
         for &(i, j) in &frame.edges {
             let (a, b) = (&frame.robots[i as usize], &frame.robots[j as usize]);
             out.shapes.push(ShapeInstance::capsule(
@@ -339,14 +356,14 @@ pub fn build(
             ));
         }
     }
-    mark(out, 2, start);
+    mark(out, Layer::Edges, start);
 
     // 3: sensor sectors: the arc at range r_s across the field of view, and the whole
     // sector filled while the sensor sees an obstacle (or always, with
     // `render.sensor_fill = "always"`). A filled sector is the largest translucent
     // area of a frame, which is what a software rasteriser pays for.
     let start = out.shapes.len();
-    if layers.0[3] {
+    if layers.contains(Layer::Sensors) {
         let r = (frame.sensor_range * view.scale) as f32;
         let arc_w = (1.5 * k).max(1.0);
         for (i, rb) in frame.robots.iter().enumerate() {
@@ -379,11 +396,11 @@ pub fn build(
             }
         }
     }
-    mark(out, 3, start);
+    mark(out, Layer::Sensors, start);
 
     // 4: obstacles: fill, outline, dashed ring at clearance d_o.
     let start = out.shapes.len();
-    if layers.0[4] {
+    if layers.contains(Layer::Obstacles) {
         for o in &frame.obstacles {
             let c = view.to_px(o.x, o.y);
             let r = (o.radius * view.scale) as f32;
@@ -391,7 +408,7 @@ pub fn build(
                 .push(ShapeInstance::disc(c, r, style.obstacle_fill));
             out.shapes
                 .push(ShapeInstance::ring(c, r, 1.5 * k, style.obstacle_outline));
-            let rc = ((o.radius + frame.clearance) * view.scale) as f32;
+            let rc = ((o.radius + frame.standoff) * view.scale) as f32;
             let dashes = (std::f32::consts::TAU * rc / (14.0 * k)).round().max(8.0);
             out.shapes.push(ShapeInstance::dashed_ring(
                 c,
@@ -403,11 +420,11 @@ pub fn build(
             ));
         }
     }
-    mark(out, 4, start);
+    mark(out, Layer::Obstacles, start);
 
     // 5: formation slots, hollow rings.
     let start = out.shapes.len();
-    if layers.0[5] && !lod {
+    if layers.contains(Layer::Slots) && !lod {
         for (i, rb) in frame.robots.iter().enumerate() {
             out.shapes.push(ShapeInstance::ring(
                 view.to_px(rb.slot[0], rb.slot[1]),
@@ -417,11 +434,11 @@ pub fn build(
             ));
         }
     }
-    mark(out, 5, start);
+    mark(out, Layer::Slots, start);
 
     // 6: fictitious targets g_i, small crosses.
     let start = out.shapes.len();
-    if layers.0[6] && !lod {
+    if layers.contains(Layer::Targets) && !lod {
         let h = body * 0.75;
         for (i, rb) in frame.robots.iter().enumerate() {
             let c = view.to_px(rb.target[0], rb.target[1]);
@@ -441,13 +458,13 @@ pub fn build(
             ));
         }
     }
-    mark(out, 6, start);
+    mark(out, Layer::Targets, start);
 
     // 7: robots: outline (bright in AVOID), body, heading arrow. Drawn in three passes
     // (AVOID rings, then outline + body discs, then arrows) so each is one draw call;
     // only overlapping robots could tell the difference.
     let start = out.shapes.len();
-    if layers.0[7] && lod {
+    if layers.contains(Layer::Robots) && lod {
         for (i, rb) in frame.robots.iter().enumerate() {
             let c = view.to_px(rb.x, rb.y);
             let colour = if rb.mode == Mode::Avoid {
@@ -457,7 +474,7 @@ pub fn build(
             };
             out.shapes.push(ShapeInstance::disc(c, body, colour));
         }
-    } else if layers.0[7] {
+    } else if layers.contains(Layer::Robots) {
         for rb in frame.robots.iter().filter(|r| r.mode == Mode::Avoid) {
             let w = (2.6 * k).max(1.5);
             out.shapes.push(ShapeInstance::ring(
@@ -494,13 +511,13 @@ pub fn build(
             ));
         }
     }
-    mark(out, 7, start);
+    mark(out, Layer::Robots, start);
 
     // 8: HUD (its own instance lists; counted by its fixed shapes).
-    if layers.0[8] {
+    if layers.contains(Layer::Hud) {
         hud_panels(frame, view, style, atlas, hud, k, out);
     }
-    out.layer_counts[8] = out.hud.fixed_shapes.len();
+    out.layer_counts[Layer::Hud as usize] = out.hud.fixed_shapes.len();
 }
 
 /// Robot i's trail as few flat-ended segments: points are merged while the path stays
@@ -891,7 +908,7 @@ mod tests {
     use super::*;
     use crate::frame::{ObstacleFrame, RobotFrame};
     use crate::render::primitives::Kind;
-    use crate::sim::V2;
+    use crate::geometry::V2;
 
     fn robot(x: f64, y: f64, theta: f64, mode: Mode, sensing: bool) -> RobotFrame {
         RobotFrame {
@@ -928,9 +945,10 @@ mod tests {
                 radius: 1.0,
             }],
             formation_error: 0.1,
+            travel_heading: 0.0,
             sensor_range: 1.5,
             sensor_half_fov: std::f64::consts::FRAC_PI_2,
-            clearance: 0.5,
+            standoff: 0.5,
             body_radius: 0.1,
         }
     }
@@ -944,11 +962,11 @@ mod tests {
         }
     }
 
-    fn built(layers: Layers) -> Scene {
+    fn built(layers: LayerSet) -> Scene {
         built_with(layers, &Style::default())
     }
 
-    fn built_with(layers: Layers, style: &Style) -> Scene {
+    fn built_with(layers: LayerSet, style: &Style) -> Scene {
         let atlas = Atlas::new(&font_sizes(360)).unwrap();
         let mut trails = Trails::new(1.0, 10.0);
         let f = frame();
@@ -961,43 +979,56 @@ mod tests {
             frame: 3,
             last_frame: 10,
         };
-        build(&f, &view(), &trails, layers, style, &atlas, &hud, &mut s);
+        build(
+            &Inputs {
+                frame: &f,
+                view: &view(),
+                trails: &trails,
+                layers,
+                style,
+                atlas: &atlas,
+                hud: &hud,
+            },
+            &mut s,
+        );
         s
     }
 
     #[test]
     fn instance_counts_per_layer() {
-        let s = built(Layers::ALL);
-        let c = s.layer_counts;
-        assert_eq!(c[1], 3 * 3, "trails: 3 robots × (4 samples − 1) segments");
-        assert_eq!(c[2], 2, "one capsule per edge");
+        let s = built(LayerSet::ALL);
+                assert_eq!(s.count(Layer::Trails), 3 * 3, "trails: 3 robots × (4 samples − 1) segments");
+        assert_eq!(s.count(Layer::Edges), 2, "one capsule per edge");
         assert_eq!(
-            c[3], 4,
+            s.count(Layer::Sensors), 4,
             "an arc per robot, and robot 2's sector, filled: it senses"
         );
-        assert_eq!(c[4], 3, "fill, outline and clearance ring");
-        assert_eq!(c[5], 3, "one slot ring per robot");
-        assert_eq!(c[6], 6, "two strokes per target cross");
-        assert_eq!(c[7], 9, "outline, body and arrow per robot");
+        assert_eq!(s.count(Layer::Obstacles), 3, "fill, outline and clearance ring");
+        assert_eq!(s.count(Layer::Slots), 3, "one slot ring per robot");
+        assert_eq!(s.count(Layer::Targets), 6, "two strokes per target cross");
+        assert_eq!(s.count(Layer::Robots), 9, "outline, body and arrow per robot");
         assert_eq!(
-            c[0], 0,
+            s.count(Layer::Grid), 0,
             "at whole pixels per metre the grid is the backdrop"
         );
         assert!(matches!(s.backdrop, Backdrop::Grid(_)));
-        assert!(c[8] > 5);
-        assert_eq!(c[..8].iter().sum::<usize>(), s.shapes.len());
-        assert_eq!(c[8], s.hud.fixed_shapes.len());
+        assert!(s.count(Layer::Hud) > 5);
+        assert_eq!(
+            Layer::ALL[..8].iter().map(|&l| s.count(l)).sum::<usize>(),
+            s.shapes.len()
+        );
+        assert_eq!(s.count(Layer::Hud), s.hud.fixed_shapes.len());
         assert_eq!(s.hud.copies.len(), 2, "the status panel and the legend");
         assert!(!s.glyphs.is_empty());
     }
 
     #[test]
     fn switching_a_layer_off_removes_only_its_instances() {
-        let all = built(Layers::ALL);
-        let no_edges = built(Layers::ALL.without("edges"));
-        assert_eq!(no_edges.layer_counts[2], 0);
+        let all = built(LayerSet::ALL);
+        let no_edges = built(LayerSet::ALL.without(Layer::Edges));
+        assert_eq!(no_edges.count(Layer::Edges), 0);
         assert_eq!(no_edges.shapes.len(), all.shapes.len() - 2);
-        let no_hud = built(Layers::ALL.without("hud").without("grid"));
+        let no_hud = built(LayerSet::ALL.without(Layer::Hud).without(Layer::Grid));
         assert!(
             no_hud.glyphs.is_empty(),
             "HUD and axis labels are the only text"
@@ -1006,7 +1037,7 @@ mod tests {
 
     #[test]
     fn sensor_sector_points_along_the_heading_with_y_up() {
-        let s = built(Layers(std::array::from_fn(|i| i == 3)));
+        let s = built(LayerSet::only(Layer::Sensors));
         let sectors: Vec<&ShapeInstance> = s
             .shapes
             .iter()
@@ -1034,7 +1065,7 @@ mod tests {
             sensor_fill: SensorFill::Always,
             ..Style::default()
         };
-        let s = built_with(Layers(std::array::from_fn(|i| i == 3)), &st);
+        let s = built_with(LayerSet::only(Layer::Sensors), &st);
         let fills: Vec<&ShapeInstance> = s.shapes.iter().filter(|i| i.p[2] == 0.0).collect();
         assert_eq!(fills.len(), 3, "every robot's sector is filled");
         assert!(
@@ -1101,7 +1132,7 @@ mod tests {
 
     #[test]
     fn avoid_mode_gets_the_avoid_outline() {
-        let s = built(Layers(std::array::from_fn(|i| i == 7)));
+        let s = built(LayerSet::only(Layer::Robots));
         let st = Style::default();
         let rings: Vec<&ShapeInstance> = s
             .shapes
@@ -1115,7 +1146,7 @@ mod tests {
 
     #[test]
     fn arrow_tip_is_ahead_of_the_body_centre() {
-        let s = built(Layers(std::array::from_fn(|i| i == 7)));
+        let s = built(LayerSet::only(Layer::Robots));
         let tris: Vec<&ShapeInstance> = s
             .shapes
             .iter()
@@ -1186,20 +1217,21 @@ mod tests {
             last_frame: 0,
         };
         build(
-            &f,
-            &view(),
-            &Trails::default(),
-            Layers::ALL,
-            &Style::default(),
-            &atlas,
-            &hud,
+            &Inputs {
+                frame: &f,
+                view: &view(),
+                trails: &Trails::default(),
+                layers: LayerSet::ALL,
+                style: &Style::default(),
+                atlas: &atlas,
+                hud: &hud,
+            },
             &mut s,
         );
-        let c = s.layer_counts;
-        assert_eq!(c[7], 3000, "one dot per robot");
-        assert_eq!(c[3], 1, "only the sensing robot's sector");
-        assert_eq!(c[5] + c[6], 0, "no slots or targets");
-        assert_eq!(c[2], 2999, "edges within the budget are drawn");
+                assert_eq!(s.count(Layer::Robots), 3000, "one dot per robot");
+        assert_eq!(s.count(Layer::Sensors), 1, "only the sensing robot's sector");
+        assert_eq!(s.count(Layer::Slots) + s.count(Layer::Targets), 0, "no slots or targets");
+        assert_eq!(s.count(Layer::Edges), 2999, "edges within the budget are drawn");
     }
 
     #[test]

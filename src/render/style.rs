@@ -1,7 +1,7 @@
 //! Colours and sizes of everything drawn. Colours are given in sRGB hex, as a designer
 //! would, and converted to linear RGB for the sRGB render target.
 
-use crate::scenario::SensorFill;
+use super::settings::SensorFill;
 
 /// sRGB hex (0xRRGGBB) and alpha → linear RGBA with straight alpha.
 pub fn srgb(hex: u32, alpha: f32) -> [f32; 4] {

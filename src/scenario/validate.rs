@@ -7,12 +7,15 @@ use std::path::Path;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 use super::file::{FormationSection, ScenarioFile};
-use super::{
-    Camera, InitialMode, Layers, RenderSettings, RobotParams, Scenario, SensorFill, LAYER_NAMES,
-};
+use super::Scenario;
 use crate::error::{Error, Result};
+use crate::geometry::V2;
+use crate::output::telemetry::TelemetrySettings;
+use crate::render::settings::{Camera, Layer, LayerSet, RenderSettings, SensorFill};
 use crate::sim::graph::components_of;
-use crate::sim::{AvoidLaw, Disc, Pose, TravelMode, V2};
+use crate::sim::{
+    AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, SimConfig, TravelMode,
+};
 
 /// Most robots a scenario may have (checked before anything is allocated).
 pub const MAX_ROBOTS: usize = 10_000_000;
@@ -263,9 +266,8 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
     // [initial]: resolved last, it needs everything above to be sane.
     let n = offsets.len();
     let mut initial = Vec::new();
-    let mut initial_mode = InitialMode::Explicit;
     if p.0.is_empty() && n > 0 {
-        if let Some((poses, mode)) = initial_poses(
+        if let Some(poses) = initial_poses(
             &mut p,
             &f.initial,
             n,
@@ -276,7 +278,6 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
             &obstacles,
         ) {
             initial = poses;
-            initial_mode = mode;
         }
     }
 
@@ -287,34 +288,38 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
         });
     }
     Ok(Scenario {
-        name,
-        path: path.to_path_buf(),
-        duration,
-        dt,
-        comm_period,
-        seed,
-        steps,
-        talk_every,
-        robots: RobotParams {
-            v_max,
-            v_min,
-            w_max,
-            comm_range,
-            body_radius,
-            lookahead,
+        sim: SimConfig {
+            name: name.clone(),
+            duration,
+            dt,
+            steps,
+            talk_every,
+            robots: RobotParams {
+                v_max,
+                v_min,
+                w_max,
+                comm_range,
+                body_radius,
+                lookahead,
+            },
+            offsets,
+            travel,
+            initial,
+            sensor: SensorSpec {
+                range: sensor_range,
+                half_fov: fov_deg.to_radians() / 2.0,
+            },
+            avoidance: AvoidConfig {
+                law,
+                standoff: clearance,
+                gain,
+                saturation,
+            },
+            obstacles,
         },
-        offsets,
-        travel,
-        initial,
-        initial_mode,
-        sensor_range,
-        sensor_fov: fov_deg.to_radians(),
-        law,
-        clearance,
-        gain,
-        saturation,
-        obstacles,
+        name,
         render,
+        telemetry: TelemetrySettings::default(),
     })
 }
 
@@ -510,22 +515,22 @@ fn render(p: &mut Problems, r: &super::file::RenderSection) -> RenderSettings {
         }
     };
     let layers = match &r.layers {
-        None => Layers::ALL,
+        None => LayerSet::ALL,
         Some(list) => {
-            let mut on = [false; 9];
+            let mut on = LayerSet::NONE;
             for (k, name) in list.iter().enumerate() {
-                match LAYER_NAMES.iter().position(|n| n == name) {
-                    Some(i) => on[i] = true,
+                match Layer::from_name(name) {
+                    Some(l) => on = on.with(l),
                     None => p.add(
                         &format!("render.layers[{k}]"),
                         format!(
                             "unknown layer {name:?}; the layers are {}",
-                            LAYER_NAMES.join(", ")
+                            Layer::ALL.map(Layer::name).join(", ")
                         ),
                     ),
                 }
             }
-            Layers(on)
+            on
         }
     };
     let sensor_fill = match r.sensor_fill.as_deref() {
@@ -566,7 +571,7 @@ fn initial_poses(
     comm_range: f64,
     body_radius: f64,
     obstacles: &[Disc],
-) -> Option<(Vec<Pose>, InitialMode)> {
+) -> Option<Vec<Pose>> {
     let mode = init.mode.as_deref().unwrap_or(if init.poses.is_some() {
         "explicit"
     } else {
@@ -639,11 +644,11 @@ fn initial_poses(
                 poses.push(Pose {
                     x: q[0],
                     y: q[1],
-                    theta: crate::sim::geometry::wrap_angle(q[2]),
+                    theta: crate::geometry::wrap_angle(q[2]),
                     v: q[3],
                 });
             }
-            Some((poses, InitialMode::Explicit))
+            Some(poses)
         }
         "random" => {
             if init.poses.is_some() {
@@ -671,7 +676,7 @@ fn initial_poses(
             // would never end).
             let corners_free = |z: V2| obstacles.iter().all(|o| o.clearance(z) >= body_radius);
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            for draw in 1..=MAX_DRAWS {
+            for _draw in 1..=MAX_DRAWS {
                 let mut poses = Vec::with_capacity(n);
                 for i in 0..n {
                     let mut tries = 0;
@@ -701,21 +706,13 @@ fn initial_poses(
                     poses.push(Pose {
                         x: z.x,
                         y: z.y,
-                        theta: crate::sim::geometry::wrap_angle(theta),
+                        theta: crate::geometry::wrap_angle(theta),
                         v,
                     });
                 }
                 let pts: Vec<V2> = poses.iter().map(|q| V2::new(q.x, q.y)).collect();
                 if !require_connected || components_of(&pts, comm_range) == 1 {
-                    return Some((
-                        poses,
-                        InitialMode::Random {
-                            region,
-                            heading_range,
-                            require_connected,
-                            draws: draw,
-                        },
-                    ));
+                    return Some(poses);
                 }
             }
             p.add(
@@ -740,9 +737,10 @@ fn initial_poses(
 /// Non-fatal findings of `check`: each a sentence naming the key.
 pub fn warnings(s: &Scenario) -> Vec<String> {
     let mut w = Vec::new();
-    if s.law == AvoidLaw::Angle {
-        let r_min = s.sensor_range * s.sensor_range / (2.0 * s.clearance);
-        for (k, o) in s.obstacles.iter().enumerate() {
+    let c = &s.sim;
+    if c.avoidance.law == AvoidLaw::Angle {
+        let r_min = c.sensor.range * c.sensor.range / (2.0 * c.avoidance.standoff);
+        for (k, o) in c.obstacles.iter().enumerate() {
             if o.radius <= r_min {
                 w.push(format!(
                     "obstacles[{k}].radius: the angle law holds its clearance only on discs with r_o > r_s² / (2 d_o) = {r_min:.3} m; robots will likely collide with this one (radius {}); use avoidance.law = \"sliding\"",
@@ -751,12 +749,12 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
             }
         }
     }
-    let pts: Vec<V2> = s.initial.iter().map(|q| V2::new(q.x, q.y)).collect();
-    let comps = components_of(&pts, s.robots.comm_range);
+    let pts: Vec<V2> = c.initial.iter().map(|q| V2::new(q.x, q.y)).collect();
+    let comps = components_of(&pts, c.robots.comm_range);
     if comps > 1 {
         w.push(format!(
             "initial: the communication graph at t = 0 has {comps} components (comm_range {} m); consensus is not guaranteed",
-            s.robots.comm_range
+            c.robots.comm_range
         ));
     }
     w

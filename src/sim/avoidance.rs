@@ -1,7 +1,9 @@
-//! FORM/AVOID switching and the two boundary-following laws (ALGORITHM.md §4).
+//! Obstacle avoidance (docs/algorithm.md, "Obstacle avoidance"): the FORM/AVOID state
+//! machine of each robot and the two boundary-following laws that drive it in AVOID.
 
-use super::geometry::{ray_meets_disc, signed_angle, V2};
 use super::sensor::{Disc, SensorSpec};
+use crate::frame::Mode;
+use crate::geometry::{ray_meets_disc, signed_angle, V2};
 
 /// Which avoidance law drives a robot in AVOID.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -17,8 +19,8 @@ pub enum AvoidLaw {
 #[derive(Clone, Copy, Debug)]
 pub struct AvoidParams {
     pub law: AvoidLaw,
-    /// d_o, m.
-    pub clearance: f64,
+    /// d_o, the stand-off distance, m.
+    pub standoff: f64,
     /// γ, 1/s.
     pub gain: f64,
     /// δ, m.
@@ -28,19 +30,100 @@ pub struct AvoidParams {
     pub sensor: SensorSpec,
 }
 
+/// The side s of an avoidance manoeuvre, kept for the whole AVOID episode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// s = +1: the obstacle is left of the heading; the robot circles it
+    /// counter-clockwise.
+    Left,
+    /// s = −1: the obstacle is right of (or straight ahead of) the heading; clockwise.
+    Right,
+}
+
+impl Side {
+    /// s as a number, ±1.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+}
+
+/// A robot's behaviour: forming, or avoiding one obstacle on one side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Behaviour {
+    Form,
+    Avoid {
+        /// Index of the obstacle being avoided.
+        obstacle: u32,
+        side: Side,
+    },
+}
+
+impl Behaviour {
+    pub fn mode(self) -> Mode {
+        match self {
+            Behaviour::Form => Mode::Form,
+            Behaviour::Avoid { .. } => Mode::Avoid,
+        }
+    }
+}
+
+/// One robot's step of the state machine: from FORM it enters AVOID for the nearest
+/// obstacle among `near` whose entry rule holds (ties: the first in `near`), once its
+/// sensor sees something; from AVOID it leaves when the exit rule holds. Returns the
+/// new behaviour and whether an AVOID episode began.
+pub fn switch(
+    p: &AvoidParams,
+    current: Behaviour,
+    sensed: bool,
+    (z, u, target): (V2, V2, V2),
+    near: &[u32],
+    obstacles: &[Disc],
+) -> (Behaviour, bool) {
+    match current {
+        Behaviour::Form => {
+            let mut best: Option<(f64, u32, Side)> = None;
+            if sensed {
+                for &k in near {
+                    let o = &obstacles[k as usize];
+                    if let Some(side) = should_enter(p, z, u, target, o) {
+                        let c = o.clearance(z);
+                        if best.is_none_or(|(bc, _, _)| c < bc) {
+                            best = Some((c, k, side));
+                        }
+                    }
+                }
+            }
+            match best {
+                Some((_, obstacle, side)) => (Behaviour::Avoid { obstacle, side }, true),
+                None => (Behaviour::Form, false),
+            }
+        }
+        Behaviour::Avoid { obstacle, .. } => {
+            if should_leave(p, z, target, &obstacles[obstacle as usize]) {
+                (Behaviour::Form, false)
+            } else {
+                (current, false)
+            }
+        }
+    }
+}
+
 /// Entry rule: the obstacle is seen and both the heading ray and the ray towards the
-/// target meet the disc enlarged by d_o. Returns the side s (+1: the centre is left of
-/// the heading, circle counter-clockwise; −1 otherwise).
-pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, disc: &Disc) -> Option<f64> {
-    let big = disc.radius + p.clearance;
+/// target meet the disc enlarged by d_o. Returns the side s ([`Side::Left`] when the
+/// centre is left of the heading).
+pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, disc: &Disc) -> Option<Side> {
+    let big = disc.radius + p.standoff;
     if p.sensor.sees(z, u, disc)
         && ray_meets_disc(z, u, disc.center, big)
         && ray_meets_disc(z, target - z, disc.center, big)
     {
         Some(if u.cross(disc.center - z) > 0.0 {
-            1.0
+            Side::Left
         } else {
-            -1.0
+            Side::Right
         })
     } else {
         None
@@ -49,11 +132,11 @@ pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, disc: &Disc) -> O
 
 /// Exit rule: the ray towards the target no longer meets the enlarged disc.
 pub fn should_leave(p: &AvoidParams, z: V2, target: V2, disc: &Disc) -> bool {
-    !ray_meets_disc(z, target - z, disc.center, disc.radius + p.clearance)
+    !ray_meets_disc(z, target - z, disc.center, disc.radius + p.standoff)
 }
 
 /// ψ ∈ {−1, 0, +1} for a robot at `z` heading `u` in AVOID on side `side`.
-pub fn psi(p: &AvoidParams, z: V2, u: V2, side: f64, disc: &Disc) -> f64 {
+pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, disc: &Disc) -> f64 {
     match p.law {
         AvoidLaw::Sliding => {
             let rel = disc.center - z;
@@ -65,7 +148,7 @@ pub fn psi(p: &AvoidParams, z: V2, u: V2, side: f64, disc: &Disc) -> f64 {
                 0.0
             };
             let lim = p.gain * p.saturation;
-            let chi = (p.gain * (d - p.clearance)).clamp(-lim, lim);
+            let chi = (p.gain * (d - p.standoff)).clamp(-lim, lim);
             if d_dot + chi >= 0.0 {
                 1.0
             } else {
@@ -73,11 +156,11 @@ pub fn psi(p: &AvoidParams, z: V2, u: V2, side: f64, disc: &Disc) -> f64 {
             }
         }
         AvoidLaw::Angle => {
-            let phi_o = libm::asin(p.clearance / p.sensor.range);
+            let phi_o = libm::asin(p.standoff / p.sensor.range);
             let (pts, n) = p.sensor.boundary_crossings(z, u, disc);
             let phi = pts[..n]
                 .iter()
-                .map(|&q| side * signed_angle(u, q - z))
+                .map(|&q| side.sign() * signed_angle(u, q - z))
                 .fold(f64::INFINITY, f64::min);
             if n == 0 || phi >= phi_o {
                 1.0
@@ -89,8 +172,8 @@ pub fn psi(p: &AvoidParams, z: V2, u: V2, side: f64, disc: &Disc) -> f64 {
 }
 
 /// The controls in AVOID: v = V_M, w = s·w_max·ψ.
-pub fn avoid_controls(p: &AvoidParams, z: V2, u: V2, side: f64, disc: &Disc) -> (f64, f64) {
-    (p.v_max, side * p.w_max * psi(p, z, u, side, disc))
+pub fn avoid_controls(p: &AvoidParams, z: V2, u: V2, side: Side, disc: &Disc) -> (f64, f64) {
+    (p.v_max, side.sign() * p.w_max * psi(p, z, u, side, disc))
 }
 
 #[cfg(test)]
@@ -101,7 +184,7 @@ mod tests {
     fn params(law: AvoidLaw) -> AvoidParams {
         AvoidParams {
             law,
-            clearance: 0.5,
+            standoff: 0.5,
             gain: 1.0,
             saturation: 0.5,
             v_max: 1.5,
@@ -122,14 +205,14 @@ mod tests {
             center: V2::new(1.8, 0.3),
             radius: 0.75,
         };
-        assert_eq!(should_enter(&p, z, u, V2::new(5.0, 0.0), &above), Some(1.0));
+        assert_eq!(should_enter(&p, z, u, V2::new(5.0, 0.0), &above), Some(Side::Left));
         let below = Disc {
             center: V2::new(1.8, -0.3),
             radius: 0.75,
         };
         assert_eq!(
             should_enter(&p, z, u, V2::new(5.0, 0.0), &below),
-            Some(-1.0)
+            Some(Side::Right)
         );
         // The target ray clears the enlarged disc: no need to avoid.
         assert_eq!(should_enter(&p, z, u, V2::new(1.0, -3.0), &above), None);
@@ -145,10 +228,10 @@ mod tests {
         // Heading straight at it: ḋ ≈ −1.5, χ = +0.25·… saturated at most 0.5 → ψ = −1.
         let z = V2::new(0.0, 0.0);
         let u = (disc.center - z) * (1.0 / (disc.center - z).norm());
-        assert_eq!(psi(&p, z, u, 1.0, &disc), -1.0);
+        assert_eq!(psi(&p, z, u, Side::Left, &disc), -1.0);
         // Moving tangentially too far out: ḋ = 0, χ > 0 → turn towards it.
         let z = V2::new(1.5, 0.5 - 0.75 - 1.0);
-        assert_eq!(psi(&p, z, V2::new(1.0, 0.0), 1.0, &disc), 1.0);
+        assert_eq!(psi(&p, z, V2::new(1.0, 0.0), Side::Left, &disc), 1.0);
     }
 
     #[test]
@@ -159,7 +242,7 @@ mod tests {
             radius: 0.5,
         };
         assert_eq!(
-            psi(&p, V2::new(0.0, 0.0), V2::new(1.0, 0.0), 1.0, &disc),
+            psi(&p, V2::new(0.0, 0.0), V2::new(1.0, 0.0), Side::Left, &disc),
             1.0
         );
     }

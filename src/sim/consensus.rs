@@ -2,12 +2,13 @@
 
 use super::graph::Neighbours;
 
-/// Per-robot consensus variables, structure of arrays: heading θ̃ (rad), speed ṽ (m/s)
-/// and the reference point (X̃, Ỹ) (m).
+/// Per-robot consensus variables, structure of arrays: heading θ̃ (`theta_c`, rad),
+/// speed ṽ (`v_c`, m/s) and the reference point (X̃, Ỹ) (`ref_x`, `ref_y`, m). The
+/// same names are used in frames, telemetry and plots.
 #[derive(Clone, Debug, Default)]
 pub struct Consensus {
-    pub heading: Vec<f64>,
-    pub speed: Vec<f64>,
+    pub theta_c: Vec<f64>,
+    pub v_c: Vec<f64>,
     pub ref_x: Vec<f64>,
     pub ref_y: Vec<f64>,
     // Double buffer: every robot updates from the values at talk k, never in place.
@@ -16,11 +17,11 @@ pub struct Consensus {
 
 impl Consensus {
     /// θ̃_i(0) = θ_i(0), ṽ_i(0) = v_i(0), (X̃_i, Ỹ_i)(0) = z_i(0).
-    pub fn new(heading: Vec<f64>, speed: Vec<f64>, ref_x: Vec<f64>, ref_y: Vec<f64>) -> Self {
-        let n = heading.len();
+    pub fn new(theta_c: Vec<f64>, v_c: Vec<f64>, ref_x: Vec<f64>, ref_y: Vec<f64>) -> Self {
+        let n = theta_c.len();
         Self {
-            heading,
-            speed,
+            theta_c,
+            v_c,
             ref_x,
             ref_y,
             next: std::array::from_fn(|_| vec![0.0; n]),
@@ -32,7 +33,7 @@ impl Consensus {
     /// order, so the result does not depend on how neighbours were found.
     pub fn update(&mut self, nb: &Neighbours) {
         use rayon::prelude::*;
-        let cur = [&self.heading, &self.speed, &self.ref_x, &self.ref_y];
+        let cur = [&self.theta_c, &self.v_c, &self.ref_x, &self.ref_y];
         let chunk = super::CHUNK;
         for (var, next) in cur.iter().zip(self.next.iter_mut()) {
             // Each output depends only on its own robot's neighbours: the same result
@@ -54,8 +55,8 @@ impl Consensus {
                 next.par_chunks_mut(chunk).enumerate().for_each(work);
             }
         }
-        std::mem::swap(&mut self.heading, &mut self.next[0]);
-        std::mem::swap(&mut self.speed, &mut self.next[1]);
+        std::mem::swap(&mut self.theta_c, &mut self.next[0]);
+        std::mem::swap(&mut self.v_c, &mut self.next[1]);
         std::mem::swap(&mut self.ref_x, &mut self.next[2]);
         std::mem::swap(&mut self.ref_y, &mut self.next[3]);
     }
@@ -90,7 +91,7 @@ mod tests {
         // One step by hand: robot 2 averages all three.
         c.update(&nb);
         assert_eq!(
-            c.heading,
+            c.theta_c,
             vec![
                 (3.0 - 1.0) / 2.0,
                 (3.0 - 1.0 + 7.0) / 3.0,
@@ -101,11 +102,11 @@ mod tests {
             c.update(&nb);
         }
         let want = (2.0 * 3.0 - 3.0 + 2.0 * 7.0) / 7.0;
-        for v in [&c.heading, &c.speed, &c.ref_x, &c.ref_y] {
+        for v in [&c.theta_c, &c.v_c, &c.ref_x, &c.ref_y] {
             for &x in v.iter() {
                 assert!((x - want).abs() < 1e-12, "{x} vs {want}");
             }
         }
-        assert!(spread(&c.speed) < 1e-12);
+        assert!(spread(&c.v_c) < 1e-12);
     }
 }

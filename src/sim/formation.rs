@@ -1,7 +1,7 @@
 //! The decentralised formation control law with the fictitious target
 //! (ALGORITHM.md §3, the review's eqs. 6–9).
 
-use super::geometry::V2;
+use crate::geometry::V2;
 
 /// Which way the formation travels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -21,6 +21,29 @@ pub fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (V2, V2) {
             let e = V2::from_angle(consensus_heading);
             (e, e.perp())
         }
+    }
+}
+
+/// The frame of travel in which the configuration vector C is laid out when the
+/// formation as a whole is judged: the formation error, the expected pair offsets of
+/// the summary and the plots' reference lines. One choice of heading everywhere: the
+/// mean over robots of θ̃_i at that sample (with `x_axis` travel the frame is fixed and
+/// the heading does not matter). Each robot's own law uses its own θ̃_i instead.
+#[derive(Clone, Copy, Debug)]
+pub struct TravelFrame {
+    pub e: V2,
+    pub n: V2,
+}
+
+impl TravelFrame {
+    pub fn of_formation(mode: TravelMode, mean_theta_c: f64) -> TravelFrame {
+        let (e, n) = travel_frame(mode, mean_theta_c);
+        TravelFrame { e, n }
+    }
+
+    /// R C_i: slot offset `c` = (X_i, Y_i) expressed in the world.
+    pub fn expected_offset(&self, c: V2) -> V2 {
+        self.e * c.x + self.n * c.y
     }
 }
 
@@ -79,19 +102,14 @@ pub fn control(p: &LawParams, inp: &LawInput) -> LawOutput {
     let target = inp.e * target_along + inp.n * cross;
     let slot = inp.e * h + inp.n * cross;
     let v = if behind { p.v_max } else { p.v_min };
-    let w = p.w_max * turn_sign_u(inp.u, target - inp.z);
+    let w = p.w_max * turn_sign(inp.u, target - inp.z);
     LawOutput { slot, target, v, w }
 }
 
-/// F: the sign of the angle from the heading to `d`: +1 counter-clockwise, −1 clockwise,
-/// 0 when aligned; +1 when `d` points exactly backwards (turn rather than stall).
-pub fn turn_sign(theta: f64, d: V2) -> f64 {
-    let u = V2::from_angle(theta);
-    turn_sign_u(u, d)
-}
-
-/// [`turn_sign`] with the heading given as a unit vector.
-pub fn turn_sign_u(u: V2, d: V2) -> f64 {
+/// F: the sign of the angle from the heading `u` (a unit vector) to `d`: +1
+/// counter-clockwise, −1 clockwise, 0 when aligned; +1 when `d` points exactly
+/// backwards (turn rather than stall).
+pub fn turn_sign(u: V2, d: V2) -> f64 {
     let cr = u.cross(d);
     if cr > 0.0 {
         1.0
@@ -149,10 +167,10 @@ mod tests {
 
     #[test]
     fn turn_sign_cases() {
-        assert_eq!(turn_sign_u(V2::new(1.0, 0.0), V2::new(1.0, 0.0)), 0.0);
-        assert_eq!(turn_sign_u(V2::new(1.0, 0.0), V2::new(-1.0, 0.0)), 1.0);
-        assert_eq!(turn_sign_u(V2::new(1.0, 0.0), V2::new(1.0, -0.1)), -1.0);
-        assert_eq!(turn_sign_u(V2::new(1.0, 0.0), V2::new(0.0, 0.0)), 0.0);
+        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(1.0, 0.0)), 0.0);
+        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(-1.0, 0.0)), 1.0);
+        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(1.0, -0.1)), -1.0);
+        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(0.0, 0.0)), 0.0);
     }
 
     #[test]

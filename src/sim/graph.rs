@@ -1,7 +1,7 @@
 //! The r_c disc communication graph: neighbour lists (uniform grid, deterministic
 //! order) and connected components.
 
-use super::geometry::V2;
+use crate::geometry::V2;
 
 /// Neighbour lists in compressed form: the neighbours of robot i are
 /// `list[start[i]..start[i + 1]]`, in increasing index order (so sums over them do

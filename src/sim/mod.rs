@@ -1,5 +1,6 @@
-//! The deterministic simulation core (ALGORITHM.md): owns the robots' state, steps it,
-//! and hands out [`Frame`] snapshots and a [`Summary`]. No GPU, no image code here.
+//! The deterministic simulation core (docs/algorithm.md): owns the robots' state, steps
+//! it, and hands out [`Frame`] snapshots and a [`Summary`]. No GPU, no image code, no
+//! file format here: it runs from a [`SimConfig`].
 //!
 //! Speed without losing determinism: positions are structure-of-arrays; each step's
 //! per-robot work runs over fixed chunks of [`CHUNK`] robots, in parallel with rayon when
@@ -8,36 +9,39 @@
 //! number of threads. Headings advance by a fixed rotation of (cos θ, sin θ) — the
 //! bang-bang laws only ever turn at 0 or ±w_max — so a step calls no trigonometric
 //! function.
+//!
+//! Files: `config.rs` (what a run needs), `state.rs` (the per-robot state), `step.rs`
+//! (one step: sense, switch, decide, integrate), `robot.rs` (the integrators),
+//! `formation.rs` (the law), `consensus.rs`, `avoidance.rs` (the FORM/AVOID state
+//! machine and laws), `sensor.rs`, `graph.rs` (neighbours, components),
+//! `obstacle_index.rs`, `summary.rs` (statistics and `summary.json`).
 
 pub mod avoidance;
+pub mod config;
 pub mod consensus;
 pub mod formation;
-pub mod geometry;
 pub mod graph;
 pub mod obstacle_index;
 pub mod robot;
 pub mod sensor;
+mod state;
+mod step;
 mod summary;
 
-pub use avoidance::AvoidLaw;
-pub use formation::TravelMode;
-pub use geometry::V2;
-pub use robot::Pose;
-pub use sensor::Disc;
+pub use config::{AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, SimConfig, TravelMode};
 pub use summary::{
     ConsensusSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
 };
 
-use rayon::prelude::*;
-
-use crate::frame::{Frame, Mode, ObstacleFrame, RobotFrame};
-use crate::scenario::Scenario;
+use crate::frame::{Frame, ObstacleFrame, RobotFrame};
+use crate::geometry::V2;
 use avoidance::AvoidParams;
 use consensus::Consensus;
-use formation::{LawInput, LawParams};
+use formation::LawParams;
 use graph::{GridScratch, Neighbours};
 use obstacle_index::ObstacleIndex;
-use sensor::SensorSpec;
+use robot::Turn;
+use state::{Kin, Robot, StepTotals};
 
 /// Formation error under which the formation counts as converged, m.
 pub const CONVERGED_ERROR: f64 = 0.05;
@@ -49,72 +53,7 @@ pub const CHUNK: usize = 2048;
 /// communication neighbours (within r_c) instead of over all pairs at every step.
 pub const PAIRS_EVERY_STEP_MAX: usize = 64;
 
-/// Per-robot controls, mode and statistics (array of structs: written together).
-#[derive(Clone, Copy, Debug)]
-struct Robot {
-    v: f64,
-    w: f64,
-    mode: Mode,
-    side: f64,
-    avoiding: u32,
-    slot: V2,
-    target: V2,
-    sensing: bool,
-    clearance: f64,
-    touching: bool,
-    sum_abs_theta: f64,
-    sum_v: f64,
-}
-
-impl Default for Robot {
-    /// At rest in FORM, nothing sensed, no statistics yet.
-    fn default() -> Self {
-        Robot {
-            v: 0.0,
-            w: 0.0,
-            mode: Mode::Form,
-            side: 1.0,
-            avoiding: 0,
-            slot: V2::default(),
-            target: V2::default(),
-            sensing: false,
-            clearance: f64::INFINITY,
-            touching: false,
-            sum_abs_theta: 0.0,
-            sum_v: 0.0,
-        }
-    }
-}
-
-/// Positions and headings, structure of arrays.
-#[derive(Clone, Debug, Default)]
-struct Kin {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    th: Vec<f64>,
-    /// cos θ and sin θ, advanced by rotation and renormalised every step.
-    c: Vec<f64>,
-    s: Vec<f64>,
-}
-
-/// One chunk of the kinematic arrays as the zipped parallel iterator hands it out.
-type KinChunk<'a> = (
-    (
-        (((usize, &'a mut [f64]), &'a mut [f64]), &'a mut [f64]),
-        &'a mut [f64],
-    ),
-    &'a mut [f64],
-);
-
-/// What one chunk of `decide` reports back, combined in chunk order.
-#[derive(Clone, Copy, Debug, Default)]
-struct ChunkOut {
-    episodes: usize,
-    collisions: usize,
-    min_clearance: f64,
-    sum: [f64; 4],
-}
-
+/// The parameters one step reads, fixed for the run.
 struct Params {
     dt: f64,
     law: LawParams,
@@ -123,8 +62,7 @@ struct Params {
     body_radius: f64,
     obstacles: Vec<Disc>,
     index: ObstacleIndex,
-    /// cos and sin of w_max·dt, the only turn the laws make.
-    turn: (f64, f64),
+    turn: Turn,
 }
 
 /// The whole simulation state. After [`Sim::new`] and after every [`Sim::step`] the
@@ -140,88 +78,86 @@ pub struct Sim {
     kin: Kin,
     robots: Vec<Robot>,
     cons: Consensus,
-    /// Mean of θ̃ over robots, refreshed at each talk (frame of travel of the error).
-    mean_heading: f64,
+    /// Mean of θ̃ over robots, refreshed at each talk: the heading of the frame of
+    /// travel that the formation error and the expected offsets use
+    /// ([`formation::expected_offset`]).
+    mean_theta_c: f64,
     nb: Neighbours,
     scratch: GridScratch,
     stats: summary::Stats,
     pool: Option<rayon::ThreadPool>,
-    /// Per-chunk results of `decide`, reused so a step allocates nothing.
-    outs: Vec<ChunkOut>,
+    /// Per-chunk results of a step, reused so a step allocates nothing.
+    totals: Vec<StepTotals>,
 }
 
 impl Sim {
     /// Sets up the initial state and decides the controls at t = 0, using rayon's
     /// global thread pool.
-    pub fn new(s: &Scenario) -> Sim {
-        Self::build(s, None)
+    pub fn new(cfg: &SimConfig) -> Sim {
+        Self::build(cfg, None)
     }
 
-    /// As [`Sim::new`] with a dedicated pool of `threads` threads (results are
-    /// identical for any count).
-    pub fn with_threads(s: &Scenario, threads: usize) -> Sim {
+    /// As [`Sim::new`] with a dedicated pool of `threads` threads, used for every
+    /// parallel part of a step (results are identical for any count).
+    pub fn with_threads(cfg: &SimConfig, threads: usize) -> Sim {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
             .build()
             .ok();
-        Self::build(s, pool)
+        Self::build(cfg, pool)
     }
 
-    fn build(s: &Scenario, pool: Option<rayon::ThreadPool>) -> Sim {
-        let n = s.robot_count();
-        let x: Vec<f64> = s.initial.iter().map(|p| p.x).collect();
-        let y: Vec<f64> = s.initial.iter().map(|p| p.y).collect();
-        let th: Vec<f64> = s.initial.iter().map(|p| p.theta).collect();
-        let v: Vec<f64> = s.initial.iter().map(|p| p.v).collect();
-        let c = th.iter().map(|&t| libm::cos(t)).collect();
-        let sn = th.iter().map(|&t| libm::sin(t)).collect();
-        let cons = Consensus::new(th.clone(), v.clone(), x.clone(), y.clone());
+    fn build(cfg: &SimConfig, pool: Option<rayon::ThreadPool>) -> Sim {
+        let n = cfg.robot_count();
+        let kin = Kin::new(&cfg.initial);
+        let v: Vec<f64> = cfg.initial.iter().map(|p| p.v).collect();
+        let cons = Consensus::new(kin.th.clone(), v, kin.x.clone(), kin.y.clone());
+        let r = &cfg.robots;
         let avoid = AvoidParams {
-            law: s.law,
-            clearance: s.clearance,
-            gain: s.gain,
-            saturation: s.saturation,
-            v_max: s.robots.v_max,
-            w_max: s.robots.w_max,
-            sensor: SensorSpec {
-                range: s.sensor_range,
-                half_fov: s.sensor_fov / 2.0,
-            },
+            law: cfg.avoidance.law,
+            standoff: cfg.avoidance.standoff,
+            gain: cfg.avoidance.gain,
+            saturation: cfg.avoidance.saturation,
+            v_max: r.v_max,
+            w_max: r.w_max,
+            sensor: cfg.sensor,
         };
-        let a = s.robots.w_max * s.dt;
         let mut sim = Sim {
             p: Params {
-                dt: s.dt,
+                dt: cfg.dt,
                 law: LawParams {
-                    v_max: s.robots.v_max,
-                    v_min: s.robots.v_min,
-                    w_max: s.robots.w_max,
-                    lookahead: s.robots.lookahead,
+                    v_max: r.v_max,
+                    v_min: r.v_min,
+                    w_max: r.w_max,
+                    lookahead: r.lookahead,
                 },
                 avoid,
-                travel: s.travel,
-                body_radius: s.robots.body_radius,
-                obstacles: s.obstacles.clone(),
-                index: ObstacleIndex::new(&s.obstacles, s.sensor_range + s.clearance),
-                turn: (libm::cos(a), libm::sin(a)),
+                travel: cfg.travel,
+                body_radius: r.body_radius,
+                obstacles: cfg.obstacles.clone(),
+                index: ObstacleIndex::new(
+                    &cfg.obstacles,
+                    cfg.sensor.range + cfg.avoidance.standoff,
+                ),
+                turn: Turn::new(r.w_max, cfg.dt),
             },
-            steps: s.steps,
-            talk_every: s.talk_every,
-            comm_range: s.robots.comm_range,
-            offsets: s.offsets.clone(),
-            name: s.name.clone(),
+            steps: cfg.steps,
+            talk_every: cfg.talk_every,
+            comm_range: r.comm_range,
+            offsets: cfg.offsets.clone(),
+            name: cfg.name.clone(),
             step: 0,
-            kin: Kin { x, y, th, c, s: sn },
+            kin,
             robots: vec![Robot::default(); n],
             cons,
-            mean_heading: 0.0,
+            mean_theta_c: 0.0,
             nb: Neighbours::default(),
             scratch: GridScratch::default(),
-            stats: summary::Stats::new(s.steps, s.dt),
+            stats: summary::Stats::new(cfg.steps, cfg.dt),
             pool,
-            outs: Vec::new(),
+            totals: Vec::new(),
         };
-        sim.mean_heading = sim.chunked_mean(|c, i| c.cons.heading[i]);
+        sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
         sim.find_neighbours();
         sim.stats.graph_at(0.0, graph::components(&sim.nb));
@@ -245,6 +181,10 @@ impl Sim {
     pub fn done(&self) -> bool {
         self.step >= self.steps
     }
+    /// Robots talk every this many steps.
+    pub fn talk_every(&self) -> u64 {
+        self.talk_every
+    }
 
     /// Runs `f` in this sim's pool (or rayon's global one).
     fn in_pool<R: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
@@ -262,18 +202,23 @@ impl Sim {
         self.integrate();
         self.step += 1;
         if self.step % self.talk_every == 0 {
-            self.find_neighbours();
-            let (cons, nb) = (&mut self.cons, &self.nb);
-            Self::in_pool(&self.pool, || cons.update(nb));
-            self.mean_heading = self.chunked_mean(|c, i| c.cons.heading[i]);
-            let t = self.time();
-            self.stats.graph_at(t, graph::components(&self.nb));
-            if self.robot_count() > PAIRS_EVERY_STEP_MAX {
-                self.stats
-                    .pairs_over(&self.kin.x, &self.kin.y, &self.nb, self.p.body_radius);
-            }
+            self.talk();
         }
         self.decide();
+    }
+
+    /// Step (1) of a talk time: neighbours, the consensus update, graph statistics.
+    fn talk(&mut self) {
+        self.find_neighbours();
+        let (cons, nb) = (&mut self.cons, &self.nb);
+        Self::in_pool(&self.pool, || cons.update(nb));
+        self.mean_theta_c = self.chunked_mean(|c, i| c.cons.theta_c[i]);
+        let t = self.time();
+        self.stats.graph_at(t, graph::components(&self.nb));
+        if self.robot_count() > PAIRS_EVERY_STEP_MAX {
+            self.stats
+                .pairs_over(&self.kin.x, &self.kin.y, &self.nb, self.p.body_radius);
+        }
     }
 
     /// Runs to t = duration.
@@ -291,13 +236,10 @@ impl Sim {
     }
 
     fn find_neighbours(&mut self) {
-        graph::neighbours_grid(
-            &self.kin.x,
-            &self.kin.y,
-            self.comm_range,
-            &mut self.scratch,
-            &mut self.nb,
-        );
+        let (kin, range, scratch, nb) = (&self.kin, self.comm_range, &mut self.scratch, &mut self.nb);
+        Self::in_pool(&self.pool, || {
+            graph::neighbours_grid(&kin.x, &kin.y, range, scratch, nb)
+        });
     }
 
     /// Mean over robots of `f(self, i)`, summed chunk by chunk in order.
@@ -317,129 +259,9 @@ impl Sim {
         total / n as f64
     }
 
-    /// Steps (2)–(5) of ALGORITHM.md §5 at the current time: sense, switch modes,
-    /// decide every robot's (v, w), record statistics.
-    fn decide(&mut self) {
-        let t = self.time();
-        let in_window = self.stats.in_window(self.step);
-        let (p, kin, cons, offsets, mean_heading) = (
-            &self.p,
-            &self.kin,
-            &self.cons,
-            &self.offsets,
-            self.mean_heading,
-        );
-        let chunks = self.robots.len().div_ceil(CHUNK);
-        let work = |(ci, chunk): (usize, &mut [Robot])| {
-            decide_chunk(
-                p,
-                kin,
-                cons,
-                offsets,
-                mean_heading,
-                t,
-                in_window,
-                ci * CHUNK,
-                chunk,
-            )
-        };
-        let outs: Vec<ChunkOut> = if chunks <= 1 {
-            self.robots
-                .chunks_mut(CHUNK)
-                .enumerate()
-                .map(work)
-                .collect()
-        } else {
-            let robots = &mut self.robots;
-            Self::in_pool(&self.pool, || {
-                robots.par_chunks_mut(CHUNK).enumerate().map(work).collect()
-            })
-        };
-        // Formation error: means combined in chunk order, then the max deviation.
-        let n = self.robot_count().max(1) as f64;
-        let mut sum = [0.0; 4];
-        for o in &outs {
-            for (acc, v) in sum.iter_mut().zip(o.sum) {
-                *acc += v;
-            }
-            self.stats.avoid_episodes += o.episodes;
-            self.stats.collisions += o.collisions;
-            self.stats.min_clearance = self.stats.min_clearance.min(o.min_clearance);
-        }
-        self.outs = outs;
-        let (mz, mc) = (
-            V2::new(sum[0] / n, sum[1] / n),
-            V2::new(sum[2] / n, sum[3] / n),
-        );
-        let err2 = self.max_deviation2(mz, mc);
-        self.stats.record(self.step, libm::sqrt(err2));
-        if self.robot_count() <= PAIRS_EVERY_STEP_MAX {
-            self.stats
-                .pairs_all(&self.kin.x, &self.kin.y, self.p.body_radius);
-        }
-    }
-
-    fn max_deviation2(&self, mz: V2, mc: V2) -> f64 {
-        let (e, nrm) = formation::travel_frame(self.p.travel, self.mean_heading);
-        let n = self.robot_count();
-        let dev = |start: usize| {
-            let mut worst: f64 = 0.0;
-            for i in start..(start + CHUNK).min(n) {
-                let o = self.offsets[i];
-                let rc = e * o.x + nrm * o.y;
-                let d = (V2::new(self.kin.x[i], self.kin.y[i]) - mz) - (rc - mc);
-                worst = worst.max(d.norm2());
-            }
-            worst
-        };
-        if n <= CHUNK {
-            dev(0)
-        } else {
-            // max is exact in any order.
-            Self::in_pool(&self.pool, || {
-                (0..n)
-                    .into_par_iter()
-                    .step_by(CHUNK)
-                    .map(dev)
-                    .reduce(|| 0.0, f64::max)
-            })
-        }
-    }
-
-    /// Step (6): every robot to t + dt with its controls held.
-    fn integrate(&mut self) {
-        let (p, robots) = (&self.p, &self.robots);
-        let Kin { x, y, th, c, s } = &mut self.kin;
-        let n = x.len();
-        let work = |(((((ci, x), y), th), c), s): KinChunk| {
-            integrate_chunk(p, &robots[ci * CHUNK..], x, y, th, c, s)
-        };
-        if n <= CHUNK {
-            work((
-                ((((0, &mut x[..]), &mut y[..]), &mut th[..]), &mut c[..]),
-                &mut s[..],
-            ));
-        } else {
-            Self::in_pool(&self.pool, || {
-                x.par_chunks_mut(CHUNK)
-                    .enumerate()
-                    .zip(y.par_chunks_mut(CHUNK))
-                    .zip(th.par_chunks_mut(CHUNK))
-                    .zip(c.par_chunks_mut(CHUNK))
-                    .zip(s.par_chunks_mut(CHUNK))
-                    .for_each(work)
-            });
-        }
-    }
-
-    /// ALGORITHM.md §3 formation error at the current sample, m.
-    pub fn formation_error(&self) -> f64 {
-        self.stats.last_error
-    }
-
     /// Robot i's mode now.
-    pub fn mode(&self, i: usize) -> Mode {
-        self.robots[i].mode
+    pub fn mode(&self, i: usize) -> crate::frame::Mode {
+        self.robots[i].behaviour.mode()
     }
 
     /// The snapshot of the current sample.
@@ -453,9 +275,9 @@ impl Sim {
                     theta: self.kin.th[i],
                     v: r.v,
                     w: r.w,
-                    mode: r.mode,
-                    theta_c: self.cons.heading[i],
-                    v_c: self.cons.speed[i],
+                    mode: r.behaviour.mode(),
+                    theta_c: self.cons.theta_c[i],
+                    v_c: self.cons.v_c[i],
                     ref_x: self.cons.ref_x[i],
                     ref_y: self.cons.ref_y[i],
                     slot: [r.slot.x, r.slot.y],
@@ -481,9 +303,10 @@ impl Sim {
                 })
                 .collect(),
             formation_error: self.stats.last_error,
+            travel_heading: self.mean_theta_c,
             sensor_range: self.p.avoid.sensor.range,
             sensor_half_fov: self.p.avoid.sensor.half_fov,
-            clearance: self.p.avoid.clearance,
+            standoff: self.p.avoid.standoff,
             body_radius: self.p.body_radius,
         }
     }
@@ -507,305 +330,15 @@ impl Sim {
                 self.kin.th[i],
                 r.v,
                 r.w,
-                self.cons.heading[i],
-                self.cons.speed[i],
+                self.cons.theta_c[i],
+                self.cons.v_c[i],
                 self.cons.ref_x[i],
                 self.cons.ref_y[i],
             ] {
                 eat(val.to_bits());
             }
-            eat(r.mode as u64);
+            eat(r.behaviour.mode() as u64);
         }
         h
-    }
-
-    /// The run's summary so far (call at the end for the DESIGN.md contract).
-    pub fn summary(&self) -> Summary {
-        let n = self.robot_count();
-        let h = if self.p.travel == TravelMode::Consensus {
-            self.cons.heading.first().copied().unwrap_or(0.0)
-        } else {
-            0.0
-        };
-        let (e, nrm) = formation::travel_frame(self.p.travel, h);
-        let expected = |i: usize| e * self.offsets[i].x + nrm * self.offsets[i].y;
-        let pairs = (1..n)
-            .map(|j| {
-                let i = j - 1;
-                let (ei, ej) = (expected(i), expected(j));
-                PairSummary {
-                    i: i + 1,
-                    j: j + 1,
-                    dx: self.kin.x[i] - self.kin.x[j],
-                    dy: self.kin.y[i] - self.kin.y[j],
-                    expected_dx: ei.x - ej.x,
-                    expected_dy: ei.y - ej.y,
-                }
-            })
-            .collect();
-        let st = &self.stats;
-        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
-        let k = st.window_count().max(1) as f64;
-        Summary {
-            scenario: self.name.clone(),
-            robots: n,
-            steps: self.steps,
-            duration: self.steps as f64 * self.p.dt,
-            digest: format!("{:016x}", self.digest()),
-            consensus: ConsensusSummary {
-                heading: first(&self.cons.heading),
-                speed: first(&self.cons.speed),
-                ref_x: first(&self.cons.ref_x),
-                ref_y: first(&self.cons.ref_y),
-                spread: Spread {
-                    heading: consensus::spread(&self.cons.heading),
-                    speed: consensus::spread(&self.cons.speed),
-                    ref_x: consensus::spread(&self.cons.ref_x),
-                    ref_y: consensus::spread(&self.cons.ref_y),
-                },
-            },
-            final_: FinalSummary {
-                formation_error: st.last_error,
-                max_abs_heading: self.kin.th.iter().fold(0.0, |m: f64, t| m.max(t.abs())),
-                mean_abs_heading_last_5s: self
-                    .robots
-                    .iter()
-                    .fold(0.0, |m: f64, r| m.max(r.sum_abs_theta / k)),
-                mean_speed_last_5s: self.robots.iter().map(|r| r.sum_v / k).collect(),
-            },
-            formation_converged_at: st.converged_at(self.p.dt),
-            graph: GraphSummary {
-                connected_throughout: st.first_disconnected_at.is_none(),
-                first_disconnected_at: st.first_disconnected_at,
-                max_components: st.max_components,
-            },
-            obstacles: ObstacleSummary {
-                min_clearance: if self.p.obstacles.is_empty() || !st.min_clearance.is_finite() {
-                    None
-                } else {
-                    Some(st.min_clearance)
-                },
-                collisions: st.collisions,
-                avoid_episodes: st.avoid_episodes,
-                in_avoid_at_end: self.robots.iter().filter(|r| r.mode == Mode::Avoid).count(),
-            },
-            robots_min_distance: st.min_distance,
-            robot_collisions: st.robot_collisions,
-            pairs,
-        }
-    }
-}
-
-/// Sense, switch modes and decide the controls of robots `first..first + chunk.len()`.
-#[allow(clippy::too_many_arguments)]
-fn decide_chunk(
-    p: &Params,
-    kin: &Kin,
-    cons: &Consensus,
-    offsets: &[V2],
-    mean_heading: f64,
-    t: f64,
-    in_window: bool,
-    first: usize,
-    chunk: &mut [Robot],
-) -> ChunkOut {
-    let mut out = ChunkOut {
-        min_clearance: f64::INFINITY,
-        ..ChunkOut::default()
-    };
-    let fixed = formation::travel_frame(p.travel, 0.0);
-    let (me, mn) = formation::travel_frame(p.travel, mean_heading);
-    for (k, r) in chunk.iter_mut().enumerate() {
-        let i = first + k;
-        let z = V2::new(kin.x[i], kin.y[i]);
-        let u = V2::new(kin.c[i], kin.s[i]);
-        let (e, nrm) = match p.travel {
-            TravelMode::XAxis => fixed,
-            TravelMode::Consensus => formation::travel_frame(p.travel, cons.heading[i]),
-        };
-        let law = formation::control(
-            &p.law,
-            &LawInput {
-                z,
-                u,
-                reference: V2::new(cons.ref_x[i], cons.ref_y[i]),
-                speed: cons.speed[i],
-                offset: offsets[i],
-                e,
-                n: nrm,
-                t,
-            },
-        );
-        r.slot = law.slot;
-        r.target = law.target;
-        let mut seen = false;
-        let mut least = f64::INFINITY;
-        let near = p.index.near(z);
-        for &k in near {
-            let o = &p.obstacles[k as usize];
-            least = least.min(o.clearance(z));
-            seen = seen || p.avoid.sensor.sees(z, u, o);
-        }
-        r.sensing = seen;
-        r.clearance = least;
-        match r.mode {
-            Mode::Form => {
-                let mut best: Option<(f64, u32, f64)> = None;
-                if seen {
-                    for &k in near {
-                        let o = &p.obstacles[k as usize];
-                        if let Some(side) = avoidance::should_enter(&p.avoid, z, u, law.target, o) {
-                            let c = o.clearance(z);
-                            if best.is_none_or(|(bc, _, _)| c < bc) {
-                                best = Some((c, k, side));
-                            }
-                        }
-                    }
-                }
-                if let Some((_, k, side)) = best {
-                    r.mode = Mode::Avoid;
-                    r.avoiding = k;
-                    r.side = side;
-                    out.episodes += 1;
-                }
-            }
-            Mode::Avoid => {
-                let o = &p.obstacles[r.avoiding as usize];
-                if avoidance::should_leave(&p.avoid, z, law.target, o) {
-                    r.mode = Mode::Form;
-                }
-            }
-        }
-        let (v, w) = match r.mode {
-            Mode::Form => (law.v, law.w),
-            Mode::Avoid => {
-                avoidance::avoid_controls(&p.avoid, z, u, r.side, &p.obstacles[r.avoiding as usize])
-            }
-        };
-        r.v = v;
-        r.w = w;
-        // Statistics.
-        if in_window {
-            r.sum_abs_theta += kin.th[i].abs();
-            r.sum_v += v;
-        }
-        out.min_clearance = out.min_clearance.min(least);
-        let touch = least < p.body_radius;
-        if touch && !r.touching {
-            out.collisions += 1;
-        }
-        r.touching = touch;
-        let rc = me * offsets[i].x + mn * offsets[i].y;
-        out.sum[0] += z.x;
-        out.sum[1] += z.y;
-        out.sum[2] += rc.x;
-        out.sum[3] += rc.y;
-    }
-    out
-}
-
-/// The exact zero-order-hold unicycle step for one chunk, with the heading turned by
-/// the precomputed rotation of ±w_max·dt (any other turn rate falls back to
-/// [`robot::unicycle_step`]).
-fn integrate_chunk(
-    p: &Params,
-    robots: &[Robot],
-    x: &mut [f64],
-    y: &mut [f64],
-    th: &mut [f64],
-    c: &mut [f64],
-    s: &mut [f64],
-) {
-    let (cd, sd) = p.turn;
-    let w_max = p.law.w_max;
-    for i in 0..x.len() {
-        let Robot { v, w, .. } = robots[i];
-        if w == 0.0 {
-            x[i] += v * c[i] * p.dt;
-            y[i] += v * s[i] * p.dt;
-        } else if w == w_max || w == -w_max {
-            let sd = if w > 0.0 { sd } else { -sd };
-            let nc = c[i] * cd - s[i] * sd;
-            let ns = s[i] * cd + c[i] * sd;
-            let k = v / w;
-            x[i] += k * (ns - s[i]);
-            y[i] -= k * (nc - c[i]);
-            let inv = 1.0 / libm::sqrt(nc * nc + ns * ns);
-            c[i] = nc * inv;
-            s[i] = ns * inv;
-            th[i] = geometry::wrap_angle(th[i] + w * p.dt);
-        } else {
-            let (nx, ny, nth) = robot::unicycle_step(x[i], y[i], th[i], v, w, p.dt);
-            x[i] = nx;
-            y[i] = ny;
-            th[i] = nth;
-            c[i] = libm::cos(nth);
-            s[i] = libm::sin(nth);
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rotation_step_matches_the_trigonometric_step() {
-        // The fixed-rotation integrator against robot::unicycle_step over 5000 steps of
-        // bang-bang turning: the same trajectory to rounding.
-        let p = Params {
-            dt: 0.01,
-            law: LawParams {
-                v_max: 1.5,
-                v_min: 0.2,
-                w_max: 2.0,
-                lookahead: 1.5,
-            },
-            avoid: AvoidParams {
-                law: AvoidLaw::Sliding,
-                clearance: 0.5,
-                gain: 1.0,
-                saturation: 0.5,
-                v_max: 1.5,
-                w_max: 2.0,
-                sensor: SensorSpec {
-                    range: 1.5,
-                    half_fov: 1.0,
-                },
-            },
-            travel: TravelMode::XAxis,
-            body_radius: 0.1,
-            obstacles: vec![],
-            index: ObstacleIndex::default(),
-            turn: (libm::cos(0.02), libm::sin(0.02)),
-        };
-        let (mut x, mut y, mut th, mut c, mut s) = (
-            vec![0.3],
-            vec![-0.2],
-            vec![1.0],
-            vec![libm::cos(1.0)],
-            vec![libm::sin(1.0)],
-        );
-        let (mut rx, mut ry, mut rth) = (0.3, -0.2, 1.0);
-        for k in 0..5000u32 {
-            let w =
-                [2.0, -2.0, 0.0, 2.0, 2.0][(k % 5) as usize] * if k % 7 == 0 { -1.0 } else { 1.0 };
-            let v = if k % 3 == 0 { 1.5 } else { 0.2 };
-            let r = Robot {
-                v,
-                w,
-                ..Robot::default()
-            };
-            integrate_chunk(&p, &[r], &mut x, &mut y, &mut th, &mut c, &mut s);
-            (rx, ry, rth) = robot::unicycle_step(rx, ry, rth, v, w, 0.01);
-        }
-        assert!(
-            (x[0] - rx).abs() < 1e-9 && (y[0] - ry).abs() < 1e-9,
-            "({}, {}) vs ({rx}, {ry})",
-            x[0],
-            y[0]
-        );
-        assert!((geometry::wrap_angle(th[0] - rth)).abs() < 1e-9);
-        assert!((c[0] - libm::cos(th[0])).abs() < 1e-9 && (s[0] - libm::sin(th[0])).abs() < 1e-9);
     }
 }

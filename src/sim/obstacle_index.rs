@@ -2,7 +2,7 @@
 //! each cell lists the obstacles whose disc, enlarged by the reach that matters (sensor
 //! range plus clearance), overlaps it.
 
-use super::geometry::V2;
+use crate::geometry::V2;
 use super::sensor::Disc;
 
 /// Up to this many obstacles every robot simply checks all of them (exact clearances

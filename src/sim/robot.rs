@@ -1,6 +1,9 @@
-//! Unicycle kinematics (ALGORITHM.md §1): the exact zero-order-hold step.
+//! Unicycle kinematics (docs/algorithm.md, "Robots"): both integrators of the exact
+//! zero-order-hold step — the general one with sin/cos, and the fast one for the turn
+//! rates the bang-bang laws use (0 and ±w_max), which advances (cos θ, sin θ) by a
+//! fixed rotation and calls no trigonometric function.
 
-use super::geometry::wrap_angle;
+use crate::geometry::wrap_angle;
 
 /// A robot's pose and the controls applied to it, SI units (m, rad, m/s, rad/s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,6 +31,76 @@ pub fn unicycle_step(x: f64, y: f64, theta: f64, v: f64, w: f64, dt: f64) -> (f6
             y + v * libm::sin(theta) * dt,
             theta,
         )
+    }
+}
+
+/// The fixed rotation of the fast integrator: cos and sin of w_max·dt.
+#[derive(Clone, Copy, Debug)]
+pub struct Turn {
+    pub w_max: f64,
+    pub dt: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl Turn {
+    pub fn new(w_max: f64, dt: f64) -> Turn {
+        let a = w_max * dt;
+        Turn {
+            w_max,
+            dt,
+            cos: libm::cos(a),
+            sin: libm::sin(a),
+        }
+    }
+}
+
+/// A chunk of the kinematic state, structure of arrays: position, heading θ and the
+/// heading's unit vector (cos θ, sin θ), which the fast step advances by rotation.
+pub struct KinSlices<'a> {
+    pub x: &'a mut [f64],
+    pub y: &'a mut [f64],
+    pub theta: &'a mut [f64],
+    pub cos: &'a mut [f64],
+    pub sin: &'a mut [f64],
+}
+
+/// The exact step for every robot of a chunk with controls `vw(i)` held over `turn.dt`.
+/// Turns of exactly 0 or ±w_max rotate (cos θ, sin θ) by the precomputed rotation and
+/// renormalise it; any other turn rate falls back to [`unicycle_step`].
+pub fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64)) {
+    let KinSlices {
+        x,
+        y,
+        theta: th,
+        cos: c,
+        sin: s,
+    } = k;
+    let (cd, sd, dt, w_max) = (turn.cos, turn.sin, turn.dt, turn.w_max);
+    for i in 0..x.len() {
+        let (v, w) = vw(i);
+        if w == 0.0 {
+            x[i] += v * c[i] * dt;
+            y[i] += v * s[i] * dt;
+        } else if w == w_max || w == -w_max {
+            let sd = if w > 0.0 { sd } else { -sd };
+            let nc = c[i] * cd - s[i] * sd;
+            let ns = s[i] * cd + c[i] * sd;
+            let k = v / w;
+            x[i] += k * (ns - s[i]);
+            y[i] -= k * (nc - c[i]);
+            let inv = 1.0 / libm::sqrt(nc * nc + ns * ns);
+            c[i] = nc * inv;
+            s[i] = ns * inv;
+            th[i] = wrap_angle(th[i] + w * dt);
+        } else {
+            let (nx, ny, nth) = unicycle_step(x[i], y[i], th[i], v, w, dt);
+            x[i] = nx;
+            y[i] = ny;
+            th[i] = nth;
+            c[i] = libm::cos(nth);
+            s[i] = libm::sin(nth);
+        }
     }
 }
 
@@ -66,6 +139,43 @@ mod tests {
         let (x, y, th) = unicycle_step(1.0, 2.0, PI / 2.0, 2.0, 0.0, 0.5);
         assert!((x - 1.0).abs() < 1e-15 && (y - 3.0).abs() < 1e-15);
         assert_eq!(th, PI / 2.0);
+    }
+
+    #[test]
+    fn rotation_step_matches_the_trigonometric_step() {
+        // The fixed-rotation integrator against unicycle_step over 5000 steps of
+        // bang-bang turning: the same trajectory to rounding.
+        let turn = Turn::new(2.0, 0.01);
+        let (mut x, mut y, mut th, mut c, mut s) = (
+            [0.3],
+            [-0.2],
+            [1.0],
+            [libm::cos(1.0)],
+            [libm::sin(1.0)],
+        );
+        let (mut rx, mut ry, mut rth) = (0.3, -0.2, 1.0);
+        for k in 0..5000u32 {
+            let w =
+                [2.0, -2.0, 0.0, 2.0, 2.0][(k % 5) as usize] * if k % 7 == 0 { -1.0 } else { 1.0 };
+            let v = if k % 3 == 0 { 1.5 } else { 0.2 };
+            let kin = KinSlices {
+                x: &mut x,
+                y: &mut y,
+                theta: &mut th,
+                cos: &mut c,
+                sin: &mut s,
+            };
+            rotate_chunk(&turn, kin, |_| (v, w));
+            (rx, ry, rth) = unicycle_step(rx, ry, rth, v, w, 0.01);
+        }
+        assert!(
+            (x[0] - rx).abs() < 1e-9 && (y[0] - ry).abs() < 1e-9,
+            "({}, {}) vs ({rx}, {ry})",
+            x[0],
+            y[0]
+        );
+        assert!((wrap_angle(th[0] - rth)).abs() < 1e-9);
+        assert!((c[0] - libm::cos(th[0])).abs() < 1e-9 && (s[0] - libm::sin(th[0])).abs() < 1e-9);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The range sensor (ALGORITHM.md §4): a field of view centred on the heading with
 //! range r_s, against disc obstacles, in closed form.
 
-use super::geometry::{circle_circle, ray_circle, signed_angle, CircleIntersection, V2};
+use crate::geometry::{circle_circle, ray_circle, signed_angle, CircleIntersection, V2};
 
 /// A disc obstacle: centre (m) and radius r_o (m).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,8 +2,10 @@
 
 use serde::Serialize;
 
+use super::formation::TravelFrame;
 use super::graph::Neighbours;
 use super::CONVERGED_ERROR;
+use crate::frame::Mode;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Spread {
@@ -55,6 +57,8 @@ pub struct ObstacleSummary {
     pub in_avoid_at_end: usize,
 }
 
+/// Consecutive robots i, j = i + 1 at the last sample: their offset and the offset
+/// R (C_i − C_j) the formation asks for (R: the frame of travel at the mean θ̃).
 #[derive(Clone, Debug, Serialize)]
 pub struct PairSummary {
     pub i: usize,
@@ -217,6 +221,85 @@ impl Stats {
             None => Some(0.0),
             Some(s) if s >= self.last_step => None,
             Some(s) => Some((s + 1) as f64 * dt),
+        }
+    }
+}
+
+impl super::Sim {
+    /// The run's summary so far (call at the end for the `summary.json` contract).
+    pub fn summary(&self) -> Summary {
+        use super::consensus::spread;
+        let n = self.robot_count();
+        let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
+        let expected = |i: usize| frame.expected_offset(self.offsets[i]);
+        let pairs = (1..n)
+            .map(|j| {
+                let i = j - 1;
+                let (ei, ej) = (expected(i), expected(j));
+                PairSummary {
+                    i: i + 1,
+                    j: j + 1,
+                    dx: self.kin.x[i] - self.kin.x[j],
+                    dy: self.kin.y[i] - self.kin.y[j],
+                    expected_dx: ei.x - ej.x,
+                    expected_dy: ei.y - ej.y,
+                }
+            })
+            .collect();
+        let st = &self.stats;
+        let c = &self.cons;
+        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
+        let k = st.window_count().max(1) as f64;
+        Summary {
+            scenario: self.name.clone(),
+            robots: n,
+            steps: self.steps,
+            duration: self.steps as f64 * self.p.dt,
+            digest: format!("{:016x}", self.digest()),
+            consensus: ConsensusSummary {
+                heading: first(&c.theta_c),
+                speed: first(&c.v_c),
+                ref_x: first(&c.ref_x),
+                ref_y: first(&c.ref_y),
+                spread: Spread {
+                    heading: spread(&c.theta_c),
+                    speed: spread(&c.v_c),
+                    ref_x: spread(&c.ref_x),
+                    ref_y: spread(&c.ref_y),
+                },
+            },
+            final_: FinalSummary {
+                formation_error: st.last_error,
+                max_abs_heading: self.kin.th.iter().fold(0.0, |m: f64, t| m.max(t.abs())),
+                mean_abs_heading_last_5s: self
+                    .robots
+                    .iter()
+                    .fold(0.0, |m: f64, r| m.max(r.sum_abs_theta / k)),
+                mean_speed_last_5s: self.robots.iter().map(|r| r.sum_v / k).collect(),
+            },
+            formation_converged_at: st.converged_at(self.p.dt),
+            graph: GraphSummary {
+                connected_throughout: st.first_disconnected_at.is_none(),
+                first_disconnected_at: st.first_disconnected_at,
+                max_components: st.max_components,
+            },
+            obstacles: ObstacleSummary {
+                min_clearance: if self.p.obstacles.is_empty() || !st.min_clearance.is_finite() {
+                    None
+                } else {
+                    Some(st.min_clearance)
+                },
+                collisions: st.collisions,
+                avoid_episodes: st.avoid_episodes,
+                in_avoid_at_end: self
+                    .robots
+                    .iter()
+                    .filter(|r| r.behaviour.mode() == Mode::Avoid)
+                    .count(),
+            },
+            robots_min_distance: st.min_distance,
+            robot_collisions: st.robot_collisions,
+            pairs,
         }
     }
 }

@@ -126,7 +126,7 @@ fn consensus_travel_mode_heads_along_the_agreed_heading() {
     );
     let f = sim.frame();
     for r in &f.robots {
-        let off = formation_sim::sim::geometry::wrap_angle(r.theta - sum.consensus.heading);
+        let off = formation_sim::geometry::wrap_angle(r.theta - sum.consensus.heading);
         assert!(
             off.abs() < 0.05,
             "heading {} vs θ̃ {}",

@@ -1,0 +1,47 @@
+//! `check`: validate scenarios and print their warnings; writes nothing.
+
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+use crate::scenario;
+
+#[derive(Debug, Clone)]
+pub struct CheckRequest {
+    pub scenarios: Vec<PathBuf>,
+}
+
+pub(super) fn run(req: CheckRequest) -> Result<()> {
+    let paths = &req.scenarios;
+    let mut bad = 0;
+    for p in paths {
+        match scenario::load(p) {
+            Ok(s) => {
+                let obstacles = s.sim.obstacles.len();
+                println!(
+                    "ok: {} ({}: {} robots, {} s, {} obstacle{})",
+                    p.display(),
+                    s.name,
+                    s.robot_count(),
+                    s.sim.duration,
+                    obstacles,
+                    if obstacles == 1 { "" } else { "s" }
+                );
+                for w in scenario::warnings(&s) {
+                    println!("warning: {}: {w}", p.display());
+                }
+            }
+            Err(e) => {
+                bad += 1;
+                eprintln!("error: {e}");
+            }
+        }
+    }
+    if bad > 0 {
+        return Err(Error::Usage(format!(
+            "{bad} of {} scenario{} invalid",
+            paths.len(),
+            if paths.len() == 1 { " is" } else { "s are" }
+        )));
+    }
+    Ok(())
+}

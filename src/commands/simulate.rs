@@ -1,0 +1,43 @@
+//! `simulate`: run a scenario and write summary.json and telemetry.csv.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::{out_dir, print_claims, write_summary};
+use crate::error::Result;
+use crate::output::telemetry::{Telemetry, TelemetrySettings};
+use crate::output::OutputDir;
+use crate::scenario;
+use crate::stream::FrameStream;
+
+#[derive(Debug, Clone)]
+pub struct SimulateRequest {
+    pub scenario: PathBuf,
+    pub out: Option<PathBuf>,
+    pub telemetry_every: usize,
+    pub force: bool,
+}
+
+pub(super) fn run(req: SimulateRequest) -> Result<()> {
+    let scn = scenario::load(&req.scenario)?;
+    let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;
+    dir.create()?;
+    let start = Instant::now();
+    let settings = TelemetrySettings {
+        every: req.telemetry_every,
+    };
+    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), settings)?;
+    let summary = FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut tel])?;
+    tel.finish()?;
+    write_summary(&dir, &summary)?;
+    eprintln!(
+        "Simulated {} ({} robots, {} steps) in {:.2} s; wrote summary.json and telemetry.csv to {}",
+        scn.name,
+        summary.robots,
+        summary.steps,
+        start.elapsed().as_secs_f64(),
+        dir.path().display()
+    );
+    print_claims(&summary);
+    Ok(())
+}

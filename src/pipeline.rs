@@ -1,0 +1,202 @@
+//! From the frame stream to pixels and on to the sinks: the one path that `render` and
+//! the golden-image tests share. [`FramePainter`] observes a [`crate::stream::FrameStream`],
+//! keeps the trails, builds each frame's scene, hands it to the [`Renderer`] and passes
+//! every finished frame, in order, to each [`FrameSink`] (PNG sequence, video, golden
+//! capture, progress).
+
+use crate::error::Result;
+use crate::frame::Frame;
+use crate::geometry::V2;
+use crate::render::camera::{self, CameraPlan, View};
+use crate::render::scene::{self, HudInfo, Scene, Trails};
+use crate::render::settings::LayerSet;
+use crate::render::style::Style;
+use crate::render::{FramePixels, Renderer};
+use crate::scenario::Scenario;
+use crate::stream::{FrameStream, Observer};
+
+/// A consumer of finished frames.
+pub trait FrameSink {
+    /// How many frames this sink may keep alive after [`FrameSink::accept`] returns
+    /// (clones of [`FramePixels`] sent to worker threads, say). The renderer keeps that
+    /// many staging buffers spare; holding more is reported as an error, never waited
+    /// for. Default 0: the sink copies what it needs.
+    fn frames_held(&self) -> usize {
+        0
+    }
+    /// Takes frame `frame.k`; frames come in order.
+    fn accept(&mut self, frame: &FramePixels) -> Result<()>;
+}
+
+/// Frames `start..end` (end exclusive) of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameRange {
+    pub start: usize,
+    pub end: usize,
+}
+
+impl FrameRange {
+    pub fn contains(&self, k: usize) -> bool {
+        (self.start..self.end).contains(&k)
+    }
+}
+
+/// What the painter draws and how it looks, fixed for a run.
+pub struct PaintSpec<'a> {
+    /// The scenario's name, for the HUD.
+    pub name: &'a str,
+    /// How many frames the whole run has (the HUD shows "frame k / last").
+    pub frame_count: usize,
+    pub range: FrameRange,
+    pub camera: CameraPlan,
+    pub layers: LayerSet,
+    pub style: Style,
+    /// Seconds of trail, and the frame rate the trail history is kept at.
+    pub trail: f64,
+    pub fps: f64,
+}
+
+/// Draws the frames of `spec.range` and feeds the sinks. Every frame of the stream
+/// extends the trails, so frames drawn from the middle of a run look the same as in a
+/// whole run.
+pub struct FramePainter<'a> {
+    renderer: &'a mut Renderer,
+    spec: PaintSpec<'a>,
+    trails: Trails,
+    scene: Scene,
+    sinks: Vec<&'a mut dyn FrameSink>,
+    drawn: usize,
+}
+
+impl<'a> FramePainter<'a> {
+    pub fn new(
+        renderer: &'a mut Renderer,
+        spec: PaintSpec<'a>,
+        sinks: Vec<&'a mut dyn FrameSink>,
+    ) -> FramePainter<'a> {
+        FramePainter {
+            trails: Trails::new(spec.trail, spec.fps),
+            renderer,
+            spec,
+            scene: Scene::default(),
+            sinks,
+            drawn: 0,
+        }
+    }
+
+    /// The view frame `frame` is drawn with.
+    pub fn view(&self, frame: &Frame) -> View {
+        let pad = self.renderer.pad;
+        self.spec.camera.view(frame, pad.width, pad.height)
+    }
+
+    fn deliver(&mut self, frames: impl IntoIterator<Item = FramePixels>) -> Result<()> {
+        for f in frames {
+            for s in self.sinks.iter_mut() {
+                s.accept(&f)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Finishes the frames still in flight and hands them to the sinks. Returns how
+    /// many frames were drawn.
+    pub fn finish(mut self) -> Result<usize> {
+        let rest = self.renderer.flush()?;
+        self.deliver(rest)?;
+        Ok(self.drawn)
+    }
+}
+
+impl Observer for FramePainter<'_> {
+    fn frame(&mut self, k: usize, frame: &Frame) -> Result<()> {
+        self.trails.push(frame);
+        if !self.spec.range.contains(k) {
+            return Ok(());
+        }
+        let view = self.view(frame);
+        let hud = HudInfo {
+            scenario: self.spec.name,
+            frame: k,
+            last_frame: self.spec.frame_count.saturating_sub(1),
+        };
+        scene::build(
+            &scene::Inputs {
+                frame,
+                view: &view,
+                trails: &self.trails,
+                layers: self.spec.layers,
+                style: &self.spec.style,
+                atlas: &self.renderer.atlas,
+                hud: &hud,
+            },
+            &mut self.scene,
+        );
+        let done = self.renderer.submit(&self.scene, k)?;
+        self.drawn += 1;
+        self.deliver(done)
+    }
+}
+
+impl<'a> PaintSpec<'a> {
+    /// The spec of `scn`'s frames `range`, with the scenario's camera, layers and sensor
+    /// fill. A `fit` camera needs the whole run's bounds: one pre-pass of the
+    /// simulation, without frames (see [`run_bounds`]).
+    pub fn for_scenario(scn: &'a Scenario, range: FrameRange) -> Result<PaintSpec<'a>> {
+        let r = &scn.render;
+        let mut bounds_err = None;
+        let camera = camera::plan(&r.camera, &scn.extent(), r.width, r.height, || {
+            run_bounds(scn).unwrap_or_else(|e| {
+                bounds_err = Some(e);
+                (V2::default(), V2::default())
+            })
+        });
+        if let Some(e) = bounds_err {
+            return Err(e);
+        }
+        Ok(PaintSpec {
+            name: &scn.name,
+            frame_count: scn.schedule().len(),
+            range,
+            camera,
+            layers: r.layers,
+            style: Style {
+                sensor_fill: r.sensor_fill,
+                ..Style::default()
+            },
+            trail: r.trail,
+            fps: r.fps,
+        })
+    }
+}
+
+/// The whole run's bounding box of robot positions (at frame times) and obstacles.
+pub fn run_bounds(scn: &Scenario) -> Result<(V2, V2)> {
+    struct Bounds {
+        lo: V2,
+        hi: V2,
+    }
+    impl Bounds {
+        fn add(&mut self, x: f64, y: f64, r: f64) {
+            self.lo = V2::new(self.lo.x.min(x - r), self.lo.y.min(y - r));
+            self.hi = V2::new(self.hi.x.max(x + r), self.hi.y.max(y + r));
+        }
+    }
+    impl Observer for Bounds {
+        fn frame(&mut self, _k: usize, frame: &Frame) -> Result<()> {
+            for r in &frame.robots {
+                self.add(r.x, r.y, 0.0);
+            }
+            Ok(())
+        }
+    }
+    let mut b = Bounds {
+        lo: V2::new(f64::MAX, f64::MAX),
+        hi: V2::new(f64::MIN, f64::MIN),
+    };
+    for o in &scn.sim.obstacles {
+        b.add(o.center.x, o.center.y, o.radius);
+    }
+    FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut b])?;
+    Ok((b.lo, b.hi))
+}

@@ -1,0 +1,140 @@
+//! What a run's frames look like: size, rate, camera, layers, sensor fill. The
+//! renderer owns these settings; the scenario layer fills them from `[render]`.
+
+use crate::geometry::V2;
+
+/// The drawable layers, back to front.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Layer {
+    Grid,
+    Trails,
+    Edges,
+    Sensors,
+    Obstacles,
+    Slots,
+    Targets,
+    Robots,
+    Hud,
+}
+
+impl Layer {
+    /// Every layer, back to front.
+    pub const ALL: [Layer; 9] = [
+        Layer::Grid,
+        Layer::Trails,
+        Layer::Edges,
+        Layer::Sensors,
+        Layer::Obstacles,
+        Layer::Slots,
+        Layer::Targets,
+        Layer::Robots,
+        Layer::Hud,
+    ];
+
+    /// The name used in `render.layers`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layer::Grid => "grid",
+            Layer::Trails => "trails",
+            Layer::Edges => "edges",
+            Layer::Sensors => "sensors",
+            Layer::Obstacles => "obstacles",
+            Layer::Slots => "slots",
+            Layer::Targets => "targets",
+            Layer::Robots => "robots",
+            Layer::Hud => "hud",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Layer> {
+        Layer::ALL.into_iter().find(|l| l.name() == name)
+    }
+
+    fn bit(self) -> u16 {
+        1 << self as u16
+    }
+}
+
+/// A set of layers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LayerSet(u16);
+
+impl LayerSet {
+    pub const ALL: LayerSet = LayerSet((1 << 9) - 1);
+    pub const NONE: LayerSet = LayerSet(0);
+
+    pub fn only(layer: Layer) -> LayerSet {
+        LayerSet(layer.bit())
+    }
+    pub fn contains(self, layer: Layer) -> bool {
+        self.0 & layer.bit() != 0
+    }
+    pub fn with(self, layer: Layer) -> LayerSet {
+        LayerSet(self.0 | layer.bit())
+    }
+    pub fn without(self, layer: Layer) -> LayerSet {
+        LayerSet(self.0 & !layer.bit())
+    }
+}
+
+impl FromIterator<Layer> for LayerSet {
+    fn from_iter<I: IntoIterator<Item = Layer>>(iter: I) -> Self {
+        iter.into_iter().fold(LayerSet::NONE, LayerSet::with)
+    }
+}
+
+/// How each frame's view is chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Camera {
+    /// Track the formation centroid at a fixed scale.
+    Follow,
+    /// Frame the whole run's bounding box.
+    Fit,
+    /// A fixed world rectangle [[x0, y0], [x1, y1]].
+    Fixed([V2; 2]),
+}
+
+/// When a sensor's sector is filled; otherwise only its arc at range r_s is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SensorFill {
+    /// While the sensor sees an obstacle ("sensing"): the sectors light up.
+    #[default]
+    Sensing,
+    /// Always, brighter while sensing ("always"): shows coverage, at a cost in
+    /// rendering time (each filled sector is a large translucent area).
+    Always,
+}
+
+/// Render settings from the scenario's `[render]` table.
+#[derive(Clone, Debug)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Frames per second of simulated time (default 30); also the telemetry rate.
+    pub fps: f64,
+    pub camera: Camera,
+    /// Seconds of trail drawn behind each robot (default 10).
+    pub trail: f64,
+    pub layers: LayerSet,
+    /// When sensor sectors are filled (default: while they see an obstacle).
+    pub sensor_fill: SensorFill,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layer_names_round_trip_and_sets_hold_what_was_put_in() {
+        for l in Layer::ALL {
+            assert_eq!(Layer::from_name(l.name()), Some(l));
+            assert!(LayerSet::ALL.contains(l));
+            assert!(!LayerSet::ALL.without(l).contains(l));
+            assert_eq!(LayerSet::only(l).with(l), LayerSet::only(l));
+        }
+        let set: LayerSet = [Layer::Grid, Layer::Hud].into_iter().collect();
+        assert!(set.contains(Layer::Grid) && set.contains(Layer::Hud));
+        assert!(!set.contains(Layer::Robots));
+        assert_eq!(Layer::from_name("nope"), None);
+    }
+}

@@ -1,0 +1,138 @@
+//! The per-robot state the core keeps between steps: kinematics as structure of
+//! arrays, controls, behaviour and statistics as one record per robot, and what one
+//! chunk of a step reports back.
+
+use super::avoidance::Behaviour;
+use super::robot::{KinSlices, Pose};
+use crate::geometry::V2;
+
+/// Per-robot controls, behaviour and statistics (array of structs: written together).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Robot {
+    pub v: f64,
+    pub w: f64,
+    pub behaviour: Behaviour,
+    pub slot: V2,
+    pub target: V2,
+    pub sensing: bool,
+    /// Measured distance to the nearest obstacle boundary, m (infinite if none near).
+    pub clearance: f64,
+    /// Whether the body touched an obstacle at the last sample (to count collisions).
+    pub touching: bool,
+    /// Sums over the last-5-s window of |θ_i| and v_i.
+    pub sum_abs_theta: f64,
+    pub sum_v: f64,
+}
+
+impl Default for Robot {
+    /// At rest in FORM, nothing sensed, no statistics yet.
+    fn default() -> Self {
+        Robot {
+            v: 0.0,
+            w: 0.0,
+            behaviour: Behaviour::Form,
+            slot: V2::default(),
+            target: V2::default(),
+            sensing: false,
+            clearance: f64::INFINITY,
+            touching: false,
+            sum_abs_theta: 0.0,
+            sum_v: 0.0,
+        }
+    }
+}
+
+/// Positions and headings, structure of arrays.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Kin {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub th: Vec<f64>,
+    /// cos θ and sin θ, advanced by rotation and renormalised every step.
+    pub cos: Vec<f64>,
+    pub sin: Vec<f64>,
+}
+
+impl Kin {
+    pub fn new(initial: &[Pose]) -> Kin {
+        let th: Vec<f64> = initial.iter().map(|p| p.theta).collect();
+        Kin {
+            x: initial.iter().map(|p| p.x).collect(),
+            y: initial.iter().map(|p| p.y).collect(),
+            cos: th.iter().map(|&t| libm::cos(t)).collect(),
+            sin: th.iter().map(|&t| libm::sin(t)).collect(),
+            th,
+        }
+    }
+
+    /// The arrays as one chunk per `size` robots, in order.
+    pub fn chunks_mut(&mut self, size: usize) -> impl Iterator<Item = KinSlices<'_>> {
+        self.x
+            .chunks_mut(size)
+            .zip(self.y.chunks_mut(size))
+            .zip(self.th.chunks_mut(size))
+            .zip(self.cos.chunks_mut(size))
+            .zip(self.sin.chunks_mut(size))
+            .map(|((((x, y), theta), cos), sin)| KinSlices {
+                x,
+                y,
+                theta,
+                cos,
+                sin,
+            })
+    }
+}
+
+impl Kin {
+    /// As [`Kin::chunks_mut`], for rayon: `(chunk index, chunk)`.
+    pub fn par_chunks_mut(
+        &mut self,
+        size: usize,
+    ) -> impl rayon::iter::ParallelIterator<Item = (usize, KinSlices<'_>)> {
+        use rayon::prelude::*;
+        self.x
+            .par_chunks_mut(size)
+            .zip(self.y.par_chunks_mut(size))
+            .zip(self.th.par_chunks_mut(size))
+            .zip(self.cos.par_chunks_mut(size))
+            .zip(self.sin.par_chunks_mut(size))
+            .enumerate()
+            .map(|(i, ((((x, y), theta), cos), sin))| {
+                (
+                    i,
+                    KinSlices {
+                        x,
+                        y,
+                        theta,
+                        cos,
+                        sin,
+                    },
+                )
+            })
+    }
+}
+
+/// What one chunk of a step reports back; chunks are combined in order.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct StepTotals {
+    /// FORM → AVOID switches.
+    pub episodes: usize,
+    /// Robots whose body came to touch an obstacle.
+    pub collisions: usize,
+    pub min_clearance: f64,
+    /// Σ z_i and Σ R C_i over the chunk (for the formation error's means).
+    pub sum_position: V2,
+    pub sum_offset: V2,
+}
+
+impl Default for StepTotals {
+    fn default() -> Self {
+        StepTotals {
+            episodes: 0,
+            collisions: 0,
+            min_clearance: f64::INFINITY,
+            sum_position: V2::default(),
+            sum_offset: V2::default(),
+        }
+    }
+}

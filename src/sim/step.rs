@@ -1,0 +1,197 @@
+//! One step of the core (docs/algorithm.md, "Order of one step"), chunk by chunk:
+//! sense, switch modes, decide every robot's (v, w) and gather statistics; then
+//! integrate. Chunks are fixed in size and combined in order, so every thread count
+//! gives the same bits.
+
+use rayon::prelude::*;
+
+use super::avoidance::{self, Behaviour};
+use super::consensus::Consensus;
+use super::formation::{self, LawInput, TravelFrame};
+use super::robot;
+use super::state::{Kin, Robot, StepTotals};
+use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
+use crate::geometry::V2;
+
+/// What every chunk of a decision reads.
+struct Shared<'a> {
+    p: &'a Params,
+    kin: &'a Kin,
+    cons: &'a Consensus,
+    offsets: &'a [V2],
+    /// The heading of the frame of travel of the formation error (mean θ̃).
+    mean_theta_c: f64,
+    t: f64,
+    /// Whether this sample counts towards the last-5-s means.
+    in_window: bool,
+}
+
+impl Sim {
+    /// Steps (2)–(5) of a step at the current time: sense, switch modes, decide every
+    /// robot's (v, w), record statistics.
+    pub(super) fn decide(&mut self) {
+        let shared = Shared {
+            p: &self.p,
+            kin: &self.kin,
+            cons: &self.cons,
+            offsets: &self.offsets,
+            mean_theta_c: self.mean_theta_c,
+            t: self.time(),
+            in_window: self.stats.in_window(self.step),
+        };
+        let chunks = self.robots.len().div_ceil(CHUNK);
+        let work = |(ci, chunk): (usize, &mut [Robot])| decide_chunk(&shared, ci * CHUNK, chunk);
+        let mut totals = std::mem::take(&mut self.totals);
+        totals.clear();
+        if chunks <= 1 {
+            totals.extend(self.robots.chunks_mut(CHUNK).enumerate().map(work));
+        } else {
+            let robots = &mut self.robots;
+            Self::in_pool(&self.pool, || {
+                robots
+                    .par_chunks_mut(CHUNK)
+                    .enumerate()
+                    .map(work)
+                    .collect_into_vec(&mut totals)
+            });
+        }
+        // Formation error: means combined in chunk order, then the max deviation.
+        let n = self.robot_count().max(1) as f64;
+        let (mut sum_z, mut sum_c) = (V2::default(), V2::default());
+        for o in &totals {
+            sum_z = sum_z + o.sum_position;
+            sum_c = sum_c + o.sum_offset;
+            self.stats.avoid_episodes += o.episodes;
+            self.stats.collisions += o.collisions;
+            self.stats.min_clearance = self.stats.min_clearance.min(o.min_clearance);
+        }
+        self.totals = totals;
+        let (mz, mc) = (
+            V2::new(sum_z.x / n, sum_z.y / n),
+            V2::new(sum_c.x / n, sum_c.y / n),
+        );
+        let err2 = self.max_deviation2(mz, mc);
+        self.stats.record(self.step, libm::sqrt(err2));
+        if self.robot_count() <= PAIRS_EVERY_STEP_MAX {
+            self.stats
+                .pairs_all(&self.kin.x, &self.kin.y, self.p.body_radius);
+        }
+    }
+
+    /// max_i |(z_i − mean z) − (R C_i − mean R C)|², the square of the formation error.
+    fn max_deviation2(&self, mz: V2, mc: V2) -> f64 {
+        let n = self.robot_count();
+        let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
+        let dev = |start: usize| {
+            let mut worst: f64 = 0.0;
+            for i in start..(start + CHUNK).min(n) {
+                let rc = frame.expected_offset(self.offsets[i]);
+                let d = (V2::new(self.kin.x[i], self.kin.y[i]) - mz) - (rc - mc);
+                worst = worst.max(d.norm2());
+            }
+            worst
+        };
+        if n <= CHUNK {
+            dev(0)
+        } else {
+            // max is exact in any order.
+            Self::in_pool(&self.pool, || {
+                (0..n)
+                    .into_par_iter()
+                    .step_by(CHUNK)
+                    .map(dev)
+                    .reduce(|| 0.0, f64::max)
+            })
+        }
+    }
+
+    /// Step (6): every robot to t + dt with its controls held.
+    pub(super) fn integrate(&mut self) {
+        let (turn, robots) = (&self.p.turn, &self.robots);
+        let n = robots.len();
+        let work = |(ci, k): (usize, robot::KinSlices)| {
+            let rs = &robots[ci * CHUNK..];
+            robot::rotate_chunk(turn, k, |i| (rs[i].v, rs[i].w));
+        };
+        if n <= CHUNK {
+            self.kin.chunks_mut(CHUNK).enumerate().for_each(work);
+        } else {
+            let kin = &mut self.kin;
+            Self::in_pool(&self.pool, || kin.par_chunks_mut(CHUNK).for_each(work));
+        }
+    }
+}
+
+/// Sense, switch modes and decide the controls of robots `first..first + chunk.len()`.
+fn decide_chunk(s: &Shared, first: usize, chunk: &mut [Robot]) -> StepTotals {
+    let p = s.p;
+    let mut out = StepTotals::default();
+    let fixed = formation::travel_frame(p.travel, 0.0);
+    let formation_frame = TravelFrame::of_formation(p.travel, s.mean_theta_c);
+    for (k, r) in chunk.iter_mut().enumerate() {
+        let i = first + k;
+        let z = V2::new(s.kin.x[i], s.kin.y[i]);
+        let u = V2::new(s.kin.cos[i], s.kin.sin[i]);
+        let (e, nrm) = match p.travel {
+            TravelMode::XAxis => fixed,
+            TravelMode::Consensus => formation::travel_frame(p.travel, s.cons.theta_c[i]),
+        };
+        let law = formation::control(
+            &p.law,
+            &LawInput {
+                z,
+                u,
+                reference: V2::new(s.cons.ref_x[i], s.cons.ref_y[i]),
+                speed: s.cons.v_c[i],
+                offset: s.offsets[i],
+                e,
+                n: nrm,
+                t: s.t,
+            },
+        );
+        r.slot = law.slot;
+        r.target = law.target;
+        // Sense: the nearest boundary, and whether any is in the sensor's view.
+        let mut seen = false;
+        let mut least = f64::INFINITY;
+        let near = p.index.near(z);
+        for &k in near {
+            let o = &p.obstacles[k as usize];
+            least = least.min(o.clearance(z));
+            seen = seen || p.avoid.sensor.sees(z, u, o);
+        }
+        r.sensing = seen;
+        r.clearance = least;
+        let (behaviour, entered) = avoidance::switch(
+            &p.avoid,
+            r.behaviour,
+            seen,
+            (z, u, law.target),
+            near,
+            &p.obstacles,
+        );
+        r.behaviour = behaviour;
+        out.episodes += usize::from(entered);
+        (r.v, r.w) = match behaviour {
+            Behaviour::Form => (law.v, law.w),
+            Behaviour::Avoid { obstacle, side } => {
+                avoidance::avoid_controls(&p.avoid, z, u, side, &p.obstacles[obstacle as usize])
+            }
+        };
+        // Statistics.
+        if s.in_window {
+            r.sum_abs_theta += s.kin.th[i].abs();
+            r.sum_v += r.v;
+        }
+        out.min_clearance = out.min_clearance.min(least);
+        let touch = least < p.body_radius;
+        if touch && !r.touching {
+            out.collisions += 1;
+        }
+        r.touching = touch;
+        let rc = formation_frame.expected_offset(s.offsets[i]);
+        out.sum_position = out.sum_position + z;
+        out.sum_offset = out.sum_offset + rc;
+    }
+    out
+}
