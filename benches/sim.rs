@@ -45,12 +45,12 @@ fn bench(c: &mut Criterion) {
             let steps = 10u64;
             g.throughput(Throughput::Elements(n as u64 * steps));
             let scn = scenario(n, obstacles);
-            let mut sim = Sim::new(&scn);
+            let mut sim = Sim::new(&scn.sim);
             g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
                 b.iter(|| {
                     if sim.steps() - sim.step_index() < steps {
                         // Rare (10^7 steps): start over so every iteration steps.
-                        sim = Sim::new(&scn);
+                        sim = Sim::new(&scn.sim);
                     }
                     for _ in 0..steps {
                         sim.step();

@@ -6,9 +6,37 @@
 
 use std::time::Instant;
 
-use formation_sim::commands::render::{render_frames, FrameRange};
-use formation_sim::render::{style::Style, Renderer};
+use formation_sim::output::png_fast::FrameEncoder;
+use formation_sim::pipeline::{paint_scenario, FrameRange, FrameSink};
+use formation_sim::render::settings::Layer;
+use formation_sim::render::{style::Style, FramePixels, Renderer};
 use formation_sim::scenario;
+
+/// What each mode does with a finished frame.
+struct Consume<'a> {
+    mode: &'a str,
+    rgb: Vec<u8>,
+    png: Vec<u8>,
+    enc: FrameEncoder,
+    bytes: usize,
+}
+
+impl FrameSink for Consume<'_> {
+    fn accept(&mut self, f: &FramePixels) -> formation_sim::Result<()> {
+        let rows = f.rows();
+        if self.mode == "+copy" {
+            self.rgb.clear();
+            self.rgb.extend_from_slice(rows);
+        }
+        if self.mode == "+png" {
+            let (w, h) = (f.pad.width, f.pad.height);
+            self.enc
+                .encode_rgba(w, h, rows, f.pad.padded as usize, &mut self.png)?;
+            self.bytes += self.png.len();
+        }
+        Ok(())
+    }
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -29,7 +57,13 @@ fn main() {
     }
     if let Ok(off) = std::env::var("LAYERS_OFF") {
         for l in off.split(',').filter(|l| !l.is_empty()) {
-            scn.render.layers = scn.render.layers.without(l);
+            match Layer::from_name(l) {
+                Some(l) => scn.render.layers = scn.render.layers.without(l),
+                None => {
+                    eprintln!("LAYERS_OFF: unknown layer {l:?}");
+                    std::process::exit(2);
+                }
+            }
         }
     }
     let mut renderer = match Renderer::new(scn.render.width, scn.render.height, &Style::default()) {
@@ -39,40 +73,23 @@ fn main() {
             std::process::exit(1);
         }
     };
-    let count =
-        formation_sim::frame::frame_steps(scn.duration, scn.dt, scn.steps, scn.render.fps).len();
+    let count = scn.schedule().len();
     let range = FrameRange {
         start: 0,
         end: count,
     };
-    let (w, h) = (scn.render.width, scn.render.height);
     let modes = std::env::var("MODES").unwrap_or_else(|_| "draw+readback,+copy,+png".into());
     for mode in modes.split(',') {
-        let mut rgb = Vec::new();
-        let mut png = Vec::new();
-        let mut enc = formation_sim::output::png_fast::FrameEncoder::new();
-        let mut bytes = 0usize;
+        let mut sink = Consume {
+            mode,
+            rgb: Vec::new(),
+            png: Vec::new(),
+            enc: FrameEncoder::new(),
+            bytes: 0,
+        };
         let t = Instant::now();
-        let res = render_frames(
-            &scn,
-            &mut renderer,
-            range,
-            None,
-            &Style::default(),
-            |_, _| {},
-            |_, rows, pad| {
-                if mode == "+copy" {
-                    rgb.clear();
-                    rgb.extend_from_slice(&rows);
-                }
-                if mode == "+png" {
-                    enc.encode_rgba(w, h, &rows, pad.padded as usize, &mut png)?;
-                    bytes += png.len();
-                }
-                Ok(())
-            },
-            |_| {},
-        );
+        let res = paint_scenario(&scn, &mut renderer, range, vec![&mut sink], &mut []);
+        let bytes = sink.bytes;
         if let Err(e) = res {
             eprintln!("{e}");
             std::process::exit(1);

@@ -104,16 +104,15 @@ fn main() {
             shapes,
             ..Default::default()
         };
-        let mut done = |_: formation_sim::render::Readback| Ok(());
         for k in 0..20 {
-            r.submit(&scene, k, &mut done).unwrap();
+            r.submit(&scene, k).unwrap();
         }
-        r.flush(&mut done).unwrap();
+        r.flush().unwrap();
         let (t, c0) = (Instant::now(), cpu_s());
         for k in 0..n {
-            r.submit(&scene, k, &mut done).unwrap();
+            r.submit(&scene, k).unwrap();
         }
-        r.flush(&mut done).unwrap();
+        r.flush().unwrap();
         let (wall, cpu) = (t.elapsed().as_secs_f64(), cpu_s() - c0);
         println!(
             "{name:>24}: cpu {:.2} ms/frame, wall {:.2} ms/frame",

@@ -38,9 +38,9 @@ fn main() {
         }
     };
     let mut sim = if threads > 0 {
-        Sim::with_threads(&scn, threads)
+        Sim::with_threads(&scn.sim, threads)
     } else {
-        Sim::new(&scn)
+        Sim::new(&scn.sim)
     };
     let setup = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

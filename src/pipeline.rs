@@ -200,3 +200,22 @@ pub fn run_bounds(scn: &Scenario) -> Result<(V2, V2)> {
     FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut b])?;
     Ok((b.lo, b.hi))
 }
+
+/// Runs `scn` once and paints frames `range` into `sinks`, showing the stream to
+/// `others` too (telemetry, say). Returns the summary and the number of frames drawn.
+pub fn paint_scenario<'a>(
+    scn: &'a Scenario,
+    renderer: &'a mut Renderer,
+    range: FrameRange,
+    sinks: Vec<&'a mut dyn FrameSink>,
+    others: &mut [&mut dyn Observer],
+) -> Result<(crate::sim::Summary, usize)> {
+    let spec = PaintSpec::for_scenario(scn, range)?;
+    let mut painter = FramePainter::new(renderer, spec, sinks);
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut painter];
+    observers.extend(others.iter_mut().map(|o| &mut **o as &mut dyn Observer));
+    let summary = FrameStream::new(&scn.sim, scn.schedule()).run(&mut observers)?;
+    drop(observers);
+    let drawn = painter.finish()?;
+    Ok((summary, drawn))
+}
