@@ -100,10 +100,8 @@ fn main() {
         scenes.retain(|(n, _)| args.iter().any(|a| n.contains(a.as_str())));
     }
     for (name, shapes) in scenes {
-        let scene = Scene {
-            shapes,
-            ..Default::default()
-        };
+        let mut scene = Scene::default();
+        scene.shapes = shapes;
         for k in 0..20 {
             r.submit(&scene, k).unwrap();
         }

@@ -108,13 +108,15 @@ impl<'a> FramePainter<'a> {
     }
 }
 
-impl Observer for FramePainter<'_> {
-    fn frame(&mut self, k: usize, frame: &Frame) -> Result<()> {
+impl FramePainter<'_> {
+    /// Adds frame `frame` to the trails (every frame of the run, drawn or not).
+    pub fn remember(&mut self, frame: &Frame) {
         self.trails.push(frame);
-        if !self.spec.range.contains(k) {
-            return Ok(());
-        }
-        let view = self.view(frame);
+    }
+
+    /// Draws `frame` as frame `k` through `view` and passes what the renderer finished
+    /// on to the sinks.
+    pub fn draw(&mut self, k: usize, frame: &Frame, view: &View) -> Result<()> {
         let hud = HudInfo {
             scenario: self.spec.name,
             frame: k,
@@ -123,7 +125,7 @@ impl Observer for FramePainter<'_> {
         scene::build(
             &scene::Inputs {
                 frame,
-                view: &view,
+                view,
                 trails: &self.trails,
                 layers: self.spec.layers,
                 style: &self.spec.style,
@@ -135,6 +137,22 @@ impl Observer for FramePainter<'_> {
         let done = self.renderer.submit(&self.scene, k)?;
         self.drawn += 1;
         self.deliver(done)
+    }
+
+    /// Whether frame k is to be drawn.
+    pub fn in_range(&self, k: usize) -> bool {
+        self.spec.range.contains(k)
+    }
+}
+
+impl Observer for FramePainter<'_> {
+    fn frame(&mut self, k: usize, frame: &Frame) -> Result<()> {
+        self.remember(frame);
+        if !self.in_range(k) {
+            return Ok(());
+        }
+        let view = self.view(frame);
+        self.draw(k, frame, &view)
     }
 }
 

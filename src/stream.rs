@@ -62,7 +62,10 @@ impl FrameStream {
         loop {
             let step = self.sim.step_index();
             let frame = |built: &mut Option<Frame>, sim: &Sim| -> Frame {
-                built.take().filter(|f| f.step == step).unwrap_or_else(|| sim.frame())
+                built
+                    .take()
+                    .filter(|f| f.step == step)
+                    .unwrap_or_else(|| sim.frame())
             };
             if talks && step % talk_every == 0 {
                 let f = frame(&mut built, &self.sim);

@@ -219,7 +219,13 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
         PngSequence::frames_held_by(threads)
     };
     let mut renderer = if draw {
-        Some(Renderer::with_options(w, h, &Style::default(), held, lanes)?)
+        Some(Renderer::with_options(
+            w,
+            h,
+            &Style::default(),
+            held,
+            lanes,
+        )?)
     } else {
         None
     };
@@ -261,9 +267,7 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
         sinks.push(p);
     }
     sinks.push(&mut progress);
-    let mut painter = renderer
-        .as_mut()
-        .map(|r| FramePainter::new(r, spec, sinks));
+    let mut painter = renderer.as_mut().map(|r| FramePainter::new(r, spec, sinks));
     let mut observers: Vec<&mut dyn Observer> = vec![&mut tel];
     if let Some(p) = painter.as_mut() {
         observers.push(p);
@@ -292,7 +296,10 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
     write_summary(&dir, &summary)?;
     progress.finish();
     let secs = start.elapsed().as_secs_f64();
-    let adapter = renderer.as_ref().map(|r| r.adapter_name()).unwrap_or_default();
+    let adapter = renderer
+        .as_ref()
+        .map(|r| r.adapter_name())
+        .unwrap_or_default();
     match &frames_dir {
         Some(fd) => eprintln!(
             "Wrote {written} frames ({w}x{h}) to {} in {secs:.1} s ({:.0} frames/s, {:.1} MiB, {adapter})",

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::frame::Frame;
 use crate::output::dir::write_atomic;
 use crate::render::style::ROBOT_HEX;
 use crate::render::text::FONT_BYTES;
-use crate::frame::Frame;
 use crate::sim::formation::TravelFrame;
 use crate::sim::{SimConfig, TravelMode};
 use crate::stream::Observer;

@@ -62,7 +62,6 @@ impl Telemetry {
         Error::io(format!("cannot write '{}'", self.tmp.display()), e)
     }
 
-
     /// Rows for every robot of `frame` (robot indices 1-based; `clearance` empty
     /// without obstacles). Numbers print in Rust's shortest round-trip form.
     pub fn write(&mut self, frame: &Frame) -> Result<()> {

@@ -5,9 +5,9 @@ use std::collections::VecDeque;
 
 use super::camera::View;
 use super::primitives::{GlyphInstance, ShapeInstance};
+use super::settings::{Layer, LayerSet, SensorFill};
 use super::style::{to_srgb8, Style};
 use super::text::Atlas;
-use super::settings::{Layer, LayerSet, SensorFill};
 use crate::frame::{Frame, Mode};
 use crate::geometry::V2;
 
@@ -907,8 +907,8 @@ fn hud_panels(
 mod tests {
     use super::*;
     use crate::frame::{ObstacleFrame, RobotFrame};
-    use crate::render::primitives::Kind;
     use crate::geometry::V2;
+    use crate::render::primitives::Kind;
 
     fn robot(x: f64, y: f64, theta: f64, mode: Mode, sensing: bool) -> RobotFrame {
         RobotFrame {
@@ -997,18 +997,32 @@ mod tests {
     #[test]
     fn instance_counts_per_layer() {
         let s = built(LayerSet::ALL);
-                assert_eq!(s.count(Layer::Trails), 3 * 3, "trails: 3 robots × (4 samples − 1) segments");
+        assert_eq!(
+            s.count(Layer::Trails),
+            3 * 3,
+            "trails: 3 robots × (4 samples − 1) segments"
+        );
         assert_eq!(s.count(Layer::Edges), 2, "one capsule per edge");
         assert_eq!(
-            s.count(Layer::Sensors), 4,
+            s.count(Layer::Sensors),
+            4,
             "an arc per robot, and robot 2's sector, filled: it senses"
         );
-        assert_eq!(s.count(Layer::Obstacles), 3, "fill, outline and clearance ring");
+        assert_eq!(
+            s.count(Layer::Obstacles),
+            3,
+            "fill, outline and clearance ring"
+        );
         assert_eq!(s.count(Layer::Slots), 3, "one slot ring per robot");
         assert_eq!(s.count(Layer::Targets), 6, "two strokes per target cross");
-        assert_eq!(s.count(Layer::Robots), 9, "outline, body and arrow per robot");
         assert_eq!(
-            s.count(Layer::Grid), 0,
+            s.count(Layer::Robots),
+            9,
+            "outline, body and arrow per robot"
+        );
+        assert_eq!(
+            s.count(Layer::Grid),
+            0,
             "at whole pixels per metre the grid is the backdrop"
         );
         assert!(matches!(s.backdrop, Backdrop::Grid(_)));
@@ -1228,10 +1242,22 @@ mod tests {
             },
             &mut s,
         );
-                assert_eq!(s.count(Layer::Robots), 3000, "one dot per robot");
-        assert_eq!(s.count(Layer::Sensors), 1, "only the sensing robot's sector");
-        assert_eq!(s.count(Layer::Slots) + s.count(Layer::Targets), 0, "no slots or targets");
-        assert_eq!(s.count(Layer::Edges), 2999, "edges within the budget are drawn");
+        assert_eq!(s.count(Layer::Robots), 3000, "one dot per robot");
+        assert_eq!(
+            s.count(Layer::Sensors),
+            1,
+            "only the sensing robot's sector"
+        );
+        assert_eq!(
+            s.count(Layer::Slots) + s.count(Layer::Targets),
+            0,
+            "no slots or targets"
+        );
+        assert_eq!(
+            s.count(Layer::Edges),
+            2999,
+            "edges within the budget are drawn"
+        );
     }
 
     #[test]

@@ -34,7 +34,12 @@ impl Scenario {
 
     /// The frames of a run at `render.fps` (telemetry is sampled at the same rate).
     pub fn schedule(&self) -> FrameSchedule {
-        FrameSchedule::new(self.sim.duration, self.sim.dt, self.sim.steps, self.render.fps)
+        FrameSchedule::new(
+            self.sim.duration,
+            self.sim.dt,
+            self.sim.steps,
+            self.render.fps,
+        )
     }
 
     /// What the cameras keep in view besides the robots.

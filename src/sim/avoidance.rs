@@ -205,7 +205,10 @@ mod tests {
             center: V2::new(1.8, 0.3),
             radius: 0.75,
         };
-        assert_eq!(should_enter(&p, z, u, V2::new(5.0, 0.0), &above), Some(Side::Left));
+        assert_eq!(
+            should_enter(&p, z, u, V2::new(5.0, 0.0), &above),
+            Some(Side::Left)
+        );
         let below = Disc {
             center: V2::new(1.8, -0.3),
             radius: 0.75,

@@ -28,7 +28,9 @@ mod state;
 mod step;
 mod summary;
 
-pub use config::{AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, SimConfig, TravelMode};
+pub use config::{
+    AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, SimConfig, TravelMode,
+};
 pub use summary::{
     ConsensusSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
 };
@@ -236,7 +238,8 @@ impl Sim {
     }
 
     fn find_neighbours(&mut self) {
-        let (kin, range, scratch, nb) = (&self.kin, self.comm_range, &mut self.scratch, &mut self.nb);
+        let (kin, range, scratch, nb) =
+            (&self.kin, self.comm_range, &mut self.scratch, &mut self.nb);
         Self::in_pool(&self.pool, || {
             graph::neighbours_grid(&kin.x, &kin.y, range, scratch, nb)
         });

@@ -2,8 +2,8 @@
 //! each cell lists the obstacles whose disc, enlarged by the reach that matters (sensor
 //! range plus clearance), overlaps it.
 
-use crate::geometry::V2;
 use super::sensor::Disc;
+use crate::geometry::V2;
 
 /// Up to this many obstacles every robot simply checks all of them (exact clearances
 /// at any distance, as telemetry reports them).

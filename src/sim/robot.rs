@@ -146,13 +146,8 @@ mod tests {
         // The fixed-rotation integrator against unicycle_step over 5000 steps of
         // bang-bang turning: the same trajectory to rounding.
         let turn = Turn::new(2.0, 0.01);
-        let (mut x, mut y, mut th, mut c, mut s) = (
-            [0.3],
-            [-0.2],
-            [1.0],
-            [libm::cos(1.0)],
-            [libm::sin(1.0)],
-        );
+        let (mut x, mut y, mut th, mut c, mut s) =
+            ([0.3], [-0.2], [1.0], [libm::cos(1.0)], [libm::sin(1.0)]);
         let (mut rx, mut ry, mut rth) = (0.3, -0.2, 1.0);
         for k in 0..5000u32 {
             let w =

@@ -10,7 +10,7 @@ fn run(name: &str, seed: i64, dt: f64) -> Summary {
         name,
         &[("sim", "seed", seed.into()), ("sim", "dt", dt.into())],
     );
-    let mut sim = Sim::new(&s);
+    let mut sim = Sim::new(&s.sim);
     sim.run_to_end();
     sim.summary()
 }
@@ -116,7 +116,7 @@ fn delta_formation_reaches_the_claims_of_eq5() {
 #[test]
 fn consensus_travel_mode_heads_along_the_agreed_heading() {
     let s = load_with("delta_consensus", &[]);
-    let mut sim = Sim::new(&s);
+    let mut sim = Sim::new(&s.sim);
     sim.run_to_end();
     let sum = sim.summary();
     assert!(

@@ -70,3 +70,36 @@ pub fn temp_dir(name: &str) -> PathBuf {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Whether every test must run: CI sets FORMATION_SIM_REQUIRE_TOOLS=1 (see `.ci/run`),
+/// under which a missing system tool fails the test that needs it instead of skipping.
+pub fn tools_required() -> bool {
+    match std::env::var("FORMATION_SIM_REQUIRE_TOOLS").as_deref() {
+        Err(_) | Ok("") | Ok("0") => false,
+        Ok("1") => true,
+        Ok(v) => panic!("FORMATION_SIM_REQUIRE_TOOLS must be 0 or 1 (got {v:?})"),
+    }
+}
+
+/// Reports that `tool` is missing: one line on stderr and the caller skips, or a
+/// failure under FORMATION_SIM_REQUIRE_TOOLS=1.
+pub fn missing_tool(tool: &str, install: &str, detail: &str) {
+    let detail = detail.lines().next().unwrap_or_default();
+    if tools_required() {
+        panic!("{tool} is missing ({detail}); FORMATION_SIM_REQUIRE_TOOLS=1 forbids skipping: install it with `{install}`");
+    }
+    eprintln!("skipped: {tool} is missing ({detail}); install it with `{install}`");
+}
+
+/// Whether the program `name` runs (`name -version`), reporting it missing otherwise.
+pub fn have_program(name: &str, install: &str) -> bool {
+    let ok = Command::new(name)
+        .arg("-version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !ok {
+        missing_tool(name, install, &format!("`{name}` not found on PATH"));
+    }
+    ok
+}

@@ -18,7 +18,7 @@ const SCENARIOS: [&str; 5] = [
 #[test]
 fn two_runs_are_bit_identical_at_every_step() {
     let s = load_with("delta_obstacle", &[]);
-    let (mut a, mut b) = (Sim::new(&s), Sim::new(&s));
+    let (mut a, mut b) = (Sim::new(&s.sim), Sim::new(&s.sim));
     while !a.done() {
         let (fa, fb) = (a.frame(), b.frame());
         for (ra, rb) in fa.robots.iter().zip(&fb.robots) {
@@ -35,7 +35,7 @@ fn two_runs_are_bit_identical_at_every_step() {
 #[test]
 fn seeds_give_different_runs() {
     let d = |seed: i64| {
-        let mut sim = Sim::new(&load_with("delta", &[("sim", "seed", seed.into())]));
+        let mut sim = Sim::new(&load_with("delta", &[("sim", "seed", seed.into())]).sim);
         sim.run_to_end();
         sim.digest()
     };
@@ -48,7 +48,7 @@ fn shipped_scenarios_match_their_committed_digests() {
     let mut got = BTreeMap::new();
     for name in SCENARIOS {
         let scn = formation_sim::scenario::load(&scenario_path(name)).expect("shipped scenario");
-        let mut sim = Sim::new(&scn);
+        let mut sim = Sim::new(&scn.sim);
         sim.run_to_end();
         got.insert(name.to_string(), format!("{:016x}", sim.digest()));
     }

@@ -24,12 +24,15 @@
 
 use std::path::PathBuf;
 
-use formation_sim::commands::render::{render_frames, FrameRange};
 use formation_sim::compare::{self, Rgb, Tolerance};
 use formation_sim::frame::Frame;
+use formation_sim::pipeline::{FramePainter, FrameRange, FrameSink, PaintSpec};
 use formation_sim::render::camera::View;
+use formation_sim::render::settings::{Layer, LayerSet};
 use formation_sim::render::style::{srgb, Style};
-use formation_sim::scenario::{self, Layers, Scenario, LAYER_NAMES};
+use formation_sim::render::FramePixels;
+use formation_sim::scenario::{self, Scenario};
+use formation_sim::stream::{FrameStream, Observer};
 
 use crate::common::{repo, run, scenario_path, stderr, temp_dir};
 use crate::render::renderer;
@@ -75,7 +78,45 @@ fn shipped(name: &str) -> Scenario {
     s
 }
 
-/// Renders frame t of `scn` exactly as `render` would, with optional mutations.
+/// Keeps the last frame it is given.
+struct Capture(Option<Rgb>);
+
+impl FrameSink for Capture {
+    fn accept(&mut self, f: &FramePixels) -> formation_sim::Result<()> {
+        let mut data = Vec::new();
+        f.unpad_rgb(&mut data);
+        self.0 = Some(Rgb {
+            width: f.pad.width,
+            height: f.pad.height,
+            data,
+        });
+        Ok(())
+    }
+}
+
+/// The painter `render` uses, with each drawn frame changed by `tweak` (given the view
+/// the unchanged frame is drawn with) after the trails have taken the unchanged frame.
+struct Tweaked<'p, 'a, F> {
+    painter: &'p mut FramePainter<'a>,
+    tweak: F,
+}
+
+impl<F: FnMut(&mut Frame, &View)> Observer for Tweaked<'_, '_, F> {
+    fn frame(&mut self, k: usize, frame: &Frame) -> formation_sim::Result<()> {
+        self.painter.remember(frame);
+        if !self.painter.in_range(k) {
+            return Ok(());
+        }
+        let view = self.painter.view(frame);
+        let mut changed = frame.clone();
+        (self.tweak)(&mut changed, &view);
+        self.painter.draw(k, &changed, &view)
+    }
+}
+
+/// Renders frame t of `scn` exactly as `render` would, in `style`, with each frame
+/// changed by `tweak` first. None only when the GPU tests are skipped (said so on
+/// stderr); a t outside the run is an error.
 fn render_at(
     scn: &Scenario,
     t: f64,
@@ -84,31 +125,32 @@ fn render_at(
 ) -> Option<Rgb> {
     let mut r = renderer(WIDTH, HEIGHT)?;
     let k = (t * scn.render.fps).round() as usize;
-    let mut out = None;
-    render_frames(
-        scn,
-        &mut r,
-        FrameRange {
-            start: k,
-            end: k + 1,
-        },
-        None,
-        style,
+    let count = scn.schedule().len();
+    assert!(
+        k < count,
+        "golden t = {t} s of {} is frame {k}, past the run's {count} frames",
+        scn.name
+    );
+    let range = FrameRange {
+        start: k,
+        end: k + 1,
+    };
+    let mut spec = PaintSpec::for_scenario(scn, range).expect("camera plan");
+    spec.style = Style {
+        sensor_fill: scn.render.sensor_fill,
+        ..style.clone()
+    };
+    let mut capture = Capture(None);
+    let mut painter = FramePainter::new(&mut r, spec, vec![&mut capture]);
+    let mut tweaked = Tweaked {
+        painter: &mut painter,
         tweak,
-        |_, rows, pad| {
-            let mut data = Vec::new();
-            pad.unpad_rgb(&rows, &mut data);
-            out = Some(Rgb {
-                width: WIDTH,
-                height: HEIGHT,
-                data,
-            });
-            Ok(())
-        },
-        |_| {},
-    )
-    .expect("renders");
-    out
+    };
+    FrameStream::new(&scn.sim, scn.schedule())
+        .run(&mut [&mut tweaked])
+        .expect("renders");
+    assert_eq!(painter.finish().expect("renders"), 1, "one frame drawn");
+    Some(capture.0.expect("the drawn frame reached the sink"))
 }
 
 fn update_requested() -> bool {
@@ -236,13 +278,13 @@ fn a_colour_changed_by_ten_levels_on_one_layer_is_caught() {
 
 #[test]
 fn any_one_layer_dropped_is_caught() {
-    for layer in LAYER_NAMES {
+    for layer in Layer::ALL {
         let mut s = shipped("delta_obstacle");
-        s.render.layers = Layers::ALL.without(layer);
+        s.render.layers = LayerSet::ALL.without(layer);
         let Some(got) = render_at(&s, 17.3, &Style::default(), |_, _| {}) else {
             return;
         };
-        rejected(&format!("layer {layer} dropped"), &got);
+        rejected(&format!("layer {} dropped", layer.name()), &got);
     }
 }
 

@@ -28,7 +28,7 @@ fn disc_on_path(radius: f64, law: &str) -> formation_sim::scenario::Scenario {
 fn sliding_law_keeps_clearance_and_the_formation_reforms() {
     for radius in [0.75, 1.5, 3.0] {
         let s = disc_on_path(radius, "sliding");
-        let mut sim = Sim::new(&s);
+        let mut sim = Sim::new(&s.sim);
         let n = sim.robot_count();
         let mut entered = vec![false; n];
         while !sim.done() {
@@ -64,7 +64,7 @@ fn sliding_law_keeps_clearance_and_the_formation_reforms() {
 #[test]
 fn shipped_delta_obstacle_has_two_robots_avoiding() {
     let s = load_with("delta_obstacle", &[]);
-    let mut sim = Sim::new(&s);
+    let mut sim = Sim::new(&s.sim);
     sim.run_to_end();
     let sum = sim.summary();
     assert!(
@@ -79,9 +79,10 @@ fn shipped_delta_obstacle_has_two_robots_avoiding() {
 #[test]
 fn angle_law_holds_its_equilibrium_clearance_on_a_large_disc() {
     let s = load_with("line_obstacle_angle", &[]);
-    let (d_o, r_s, r_o) = (s.clearance, s.sensor_range, s.obstacles[0].radius);
+    let c = &s.sim;
+    let (d_o, r_s, r_o) = (c.avoidance.standoff, c.sensor.range, c.obstacles[0].radius);
     let predicted = d_o + (d_o * d_o - r_s * r_s + r_o * r_o).sqrt() - r_o;
-    let mut sim = Sim::new(&s);
+    let mut sim = Sim::new(&s.sim);
     // Per robot, the clearance at every step of its (last) AVOID episode.
     let n = sim.robot_count();
     let mut episode: Vec<Vec<f64>> = vec![Vec::new(); n];
@@ -128,7 +129,7 @@ fn angle_law_collides_with_a_small_disc() {
         warnings.iter().any(|w| w.contains("obstacles[0].radius")),
         "check should warn: {warnings:?}"
     );
-    let mut sim = Sim::new(&s);
+    let mut sim = Sim::new(&s.sim);
     sim.run_to_end();
     let sum = sim.summary();
     assert!(
@@ -136,5 +137,5 @@ fn angle_law_collides_with_a_small_disc() {
         "expected a collision: {:?}",
         sum.obstacles
     );
-    assert!(sum.obstacles.min_clearance.unwrap() < s.robots.body_radius);
+    assert!(sum.obstacles.min_clearance.unwrap() < s.sim.robots.body_radius);
 }

@@ -1,33 +1,33 @@
 //! The renderer, pixel by pixel, on whatever adapter this machine has (lavapipe in CI).
-//! With no adapter these tests fail; set FORMATION_SIM_SKIP_GPU=1 to skip them instead.
+//! Without an adapter these tests print one line saying so and are skipped, except
+//! under FORMATION_SIM_REQUIRE_TOOLS=1 (as CI runs them), where they fail.
 
 use formation_sim::frame::{Frame, Mode, ObstacleFrame, RobotFrame};
+use formation_sim::geometry::V2;
 use formation_sim::render::camera::{self, View};
 use formation_sim::render::scene::{self, HudInfo, Scene, Trails};
+use formation_sim::render::settings::{Layer, LayerSet};
 use formation_sim::render::style::{Style, ROBOT_HEX};
 use formation_sim::render::Renderer;
-use formation_sim::scenario::Layers;
-use formation_sim::sim::{Sim, V2};
+use formation_sim::sim::Sim;
+use formation_sim::Error;
 
-use crate::common::{load_with, run, scenario_path, stderr, temp_dir};
+use crate::common::{load_with, missing_tool, run, scenario_path, stderr, temp_dir};
 
-/// A renderer, or None when the documented skip variable is set and no adapter exists.
+/// A renderer, or None (with a printed skip) when this machine has no GPU adapter and
+/// skips are allowed; any other renderer error fails the test.
 pub fn renderer(w: u32, h: u32) -> Option<Renderer> {
     match Renderer::new(w, h, &Style::default()) {
         Ok(r) => Some(r),
-        Err(e) => {
-            let skip = match std::env::var("FORMATION_SIM_SKIP_GPU").as_deref() {
-                Err(_) | Ok("") | Ok("0") => false,
-                Ok("1") => true,
-                Ok(v) => panic!("FORMATION_SIM_SKIP_GPU must be 0 or 1 (got {v:?})"),
-            };
-            if skip {
-                eprintln!("skipped: no GPU adapter ({e})");
-                None
-            } else {
-                panic!("{e}\n(set FORMATION_SIM_SKIP_GPU=1 to skip GPU tests on a machine without an adapter)");
-            }
+        Err(e @ Error::NoAdapter { .. }) => {
+            missing_tool(
+                "a GPU adapter",
+                "apt-get install -y mesa-vulkan-drivers",
+                &e.to_string(),
+            );
+            None
         }
+        Err(e) => panic!("{e}"),
     }
 }
 
@@ -59,7 +59,7 @@ fn draw_with(
     frame: &Frame,
     view: &View,
     trails: &Trails,
-    layers: Layers,
+    layers: LayerSet,
 ) -> Image {
     let mut s = Scene::default();
     let hud = HudInfo {
@@ -68,13 +68,15 @@ fn draw_with(
         last_frame: 0,
     };
     scene::build(
-        frame,
-        view,
-        trails,
-        layers,
-        &Style::default(),
-        &r.atlas,
-        &hud,
+        &scene::Inputs {
+            frame,
+            view,
+            trails,
+            layers,
+            style: &Style::default(),
+            atlas: &r.atlas,
+            hud: &hud,
+        },
         &mut s,
     );
     Image {
@@ -83,22 +85,23 @@ fn draw_with(
     }
 }
 
-fn draw(r: &mut Renderer, frame: &Frame, view: &View, layers: Layers) -> Image {
+fn draw(r: &mut Renderer, frame: &Frame, view: &View, layers: LayerSet) -> Image {
     draw_with(r, frame, view, &Trails::default(), layers)
 }
 
 /// delta_obstacle at frame `k` (30 fps), with the camera and trails `render` would use.
 fn shipped_frame(k: usize, w: u32, h: u32) -> (Frame, View, Trails) {
     let s = load_with("delta_obstacle", &[]);
-    let mut sim = Sim::new(&s);
-    let steps = formation_sim::frame::frame_steps(s.duration, s.dt, s.steps, s.render.fps);
+    let mut sim = Sim::new(&s.sim);
     let mut trails = Trails::new(s.render.trail, s.render.fps);
-    for &step in &steps[..=k] {
+    for step in s.schedule().steps().take(k + 1) {
         sim.run_to(step);
         trails.push(&sim.frame());
     }
     let f = sim.frame();
-    let plan = camera::plan(&s, w, h, || unreachable!("follow camera"));
+    let plan = camera::plan(&s.render.camera, &s.extent(), w, h, || {
+        unreachable!("follow camera")
+    });
     let v = plan.view(&f, w, h);
     (f, v, trails)
 }
@@ -110,7 +113,7 @@ fn each_robot_colour_is_where_its_telemetry_puts_it() {
     };
     // t = 12 s: formed, before the obstacle; robots 0.5 m ≈ 12 px apart.
     let (f, v, _) = shipped_frame(360, 320, 180);
-    let only_robots = Layers(std::array::from_fn(|i| i == 7));
+    let only_robots = LayerSet::only(Layer::Robots);
     let img = draw(&mut r, &f, &v, only_robots);
     for (i, rb) in f.robots.iter().enumerate() {
         let [x, y] = v.to_px(rb.x, rb.y);
@@ -147,12 +150,18 @@ fn obstacle_fill_at_its_centre_and_layers_switch_off() {
     let o = &f.obstacles[0];
     let [ox, oy] = v.to_px(o.x, o.y);
     let fill = [57u8, 65, 84]; // Style::obstacle_fill, #394154
-    let obstacles_only = Layers(std::array::from_fn(|i| i == 4));
+    let obstacles_only = LayerSet::only(Layer::Obstacles);
     let img = draw(&mut r, &f, &v, obstacles_only);
     assert!(near(img.px(ox, oy), fill, 3), "{:?}", img.px(ox, oy));
     // All layers: the robots are drawn; without the robots layer their pixels go.
-    let all = draw_with(&mut r, &f, &v, &trails, Layers::ALL);
-    let no_robots = draw_with(&mut r, &f, &v, &trails, Layers::ALL.without("robots"));
+    let all = draw_with(&mut r, &f, &v, &trails, LayerSet::ALL);
+    let no_robots = draw_with(
+        &mut r,
+        &f,
+        &v,
+        &trails,
+        LayerSet::ALL.without(Layer::Robots),
+    );
     let mut changed = 0;
     for (i, rb) in f.robots.iter().enumerate() {
         let [x, y] = v.to_px(rb.x, rb.y);
@@ -171,11 +180,12 @@ fn obstacle_fill_at_its_centre_and_layers_switch_off() {
     }
     assert!(changed >= 3, "robots visible in the full frame: {changed}");
     // Without the obstacles layer the disc's centre shows no fill.
-    let no_obstacles = draw(&mut r, &f, &v, obstacles_only.without("obstacles"));
+    let no_obstacles = draw(&mut r, &f, &v, obstacles_only.without(Layer::Obstacles));
     assert!(!near(no_obstacles.px(ox, oy), fill, 3));
     // Every layer leaves pixels of its own: dropping any one changes the frame.
-    for name in formation_sim::scenario::LAYER_NAMES {
-        let without = draw_with(&mut r, &f, &v, &trails, Layers::ALL.without(name));
+    for layer in Layer::ALL {
+        let name = layer.name();
+        let without = draw_with(&mut r, &f, &v, &trails, LayerSet::ALL.without(layer));
         let changed = without
             .rgba
             .iter()
@@ -215,9 +225,10 @@ fn heading_arrows_point_the_way_theta_says() {
         edges: vec![],
         obstacles: vec![] as Vec<ObstacleFrame>,
         formation_error: 0.0,
+        travel_heading: 0.0,
         sensor_range: 1.5,
         sensor_half_fov: std::f64::consts::FRAC_PI_2,
-        clearance: 0.5,
+        standoff: 0.5,
         body_radius: 0.1,
     };
     let v = View {
@@ -226,7 +237,7 @@ fn heading_arrows_point_the_way_theta_says() {
         width: 200,
         height: 120,
     };
-    let img = draw(&mut r, &f, &v, Layers(std::array::from_fn(|i| i == 7)));
+    let img = draw(&mut r, &f, &v, LayerSet::only(Layer::Robots));
     // The arrow is dark over the bright body (all channels well below the body's).
     let dark = |p: [u8; 3]| p.iter().all(|&c| c < 100);
     let body = |i: usize| hex(ROBOT_HEX[i]);

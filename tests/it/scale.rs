@@ -25,14 +25,14 @@ fn one_two_and_four_threads_give_the_same_bits() {
             ("sim", "duration", 0.6.into()),
         ],
     );
-    s.obstacles = (0..12)
+    s.sim.obstacles = (0..12)
         .map(|k| formation_sim::sim::Disc {
-            center: formation_sim::sim::V2::new(5.0 + 5.0 * k as f64, 31.0),
+            center: formation_sim::geometry::V2::new(5.0 + 5.0 * k as f64, 31.0),
             radius: 1.0,
         })
         .collect();
     let run = |threads: usize| {
-        let mut sim = Sim::with_threads(&s, threads);
+        let mut sim = Sim::with_threads(&s.sim, threads);
         let mut trace = Vec::new();
         while !sim.done() {
             sim.step();

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use formation_sim::compare;
 use formation_sim::render::style::ROBOT_HEX;
 
-use crate::common::{run, stderr, temp_dir, toml_with};
+use crate::common::{have_program, run, stderr, temp_dir, toml_with};
 use crate::render::renderer;
 
 /// delta_obstacle cut to 2 s, written into `dir`.
@@ -41,6 +41,10 @@ fn ffprobe(path: &Path) -> serde_json::Value {
 
 #[test]
 fn mp4_has_every_frame_at_the_requested_size() {
+    let install = "apt-get install -y ffmpeg";
+    if !have_program("ffmpeg", install) || !have_program("ffprobe", install) {
+        return;
+    }
     if renderer(16, 16).is_none() {
         return;
     }
