@@ -2,6 +2,13 @@
 //! prints ms/frame and KiB/frame for the png crate's presets (from packed RGB) and for
 //! FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
 //! picks encoders.
+
+#![allow(
+    clippy::print_stdout,
+    clippy::print_stderr,
+    clippy::unwrap_used,
+    reason = "a measuring tool: prints its numbers and stops on a broken set-up"
+)]
 use formation_sim::output::png_fast::FrameEncoder;
 use std::time::Instant;
 

@@ -4,6 +4,13 @@
 //! (single-threaded, no files). `MODES=draw+readback,+copy,+png` picks the ways;
 //! `LAYERS_OFF=sensors,hud` switches layers off.
 
+#![allow(
+    clippy::print_stdout,
+    clippy::print_stderr,
+    clippy::unwrap_used,
+    reason = "a measuring tool: prints its numbers and stops on a broken set-up"
+)]
+
 use std::time::Instant;
 
 use formation_sim::output::png_fast::FrameEncoder;

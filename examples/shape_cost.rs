@@ -1,5 +1,12 @@
 //! Micro-benchmark of what each primitive costs the rasteriser: renders synthetic scenes
 //! at 1280x720 and prints CPU ms per frame (all threads) and wall ms per frame.
+
+#![allow(
+    clippy::print_stdout,
+    clippy::print_stderr,
+    clippy::unwrap_used,
+    reason = "a measuring tool: prints its numbers and stops on a broken set-up"
+)]
 use formation_sim::render::primitives::ShapeInstance;
 use formation_sim::render::scene::Scene;
 use formation_sim::render::{style::Style, Renderer};

@@ -3,6 +3,13 @@
 //! the numpy baseline (scripts/formation_numpy.py: side = 1.2·√N), optionally
 //! with OBSTACLES random discs, runs STEPS steps and prints robot-steps per second.
 
+#![allow(
+    clippy::print_stdout,
+    clippy::print_stderr,
+    clippy::unwrap_used,
+    reason = "a measuring tool: prints its numbers and stops on a broken set-up"
+)]
+
 use std::time::Instant;
 
 use formation_sim::scenario;
@@ -18,7 +25,8 @@ fn main() {
          [initial]\nregion = [[0.0, 0.0], [{side}, {side}]]\nrequire_connected = false\n",
         steps as f64 * 0.01
     );
-    // Obstacles on a jittered lattice over the region, radius 0.5–1.5 m.
+    // Obstacles on a regular lattice (cell centres) over the right half of the region
+    // and beyond, radius 0.5, 1 or 1.5 m in turn.
     let k = (obstacles as f64).sqrt().ceil() as usize;
     for o in 0..obstacles {
         let (gx, gy) = ((o % k) as f64 + 0.5, (o / k) as f64 + 0.5);

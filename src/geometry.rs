@@ -1,7 +1,7 @@
 //! Plane geometry in f64: a small vector type, angles, circle and ray intersections.
 //!
 //! Everything here is closed form and uses `libm` for transcendental functions so that
-//! results are bit-identical on every platform (see ALGORITHM.md §6).
+//! results are bit-identical on every platform (see docs/algorithm.md, "Initial conditions and determinism").
 
 use std::ops::{Add, Mul, Neg, Sub};
 

@@ -1,5 +1,7 @@
 //! Thin entry point: parse the command line, run, print the error once, exit 0/1/2.
 
+#![allow(clippy::print_stderr, reason = "the one place that prints the error")]
+
 use clap::Parser;
 
 fn main() {

@@ -1,6 +1,12 @@
 //! What each subcommand does, from a request the command line has already parsed.
 //! Library code returns values; printing happens here and in `main.rs` only.
 
+#![allow(
+    clippy::print_stdout,
+    clippy::print_stderr,
+    reason = "the commands are where the program talks to its user"
+)]
+
 mod check;
 mod compare;
 mod plot;

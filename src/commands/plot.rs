@@ -55,7 +55,7 @@ impl PlotsDir {
 
     /// Removes the old plots (only with `force`, checked in [`PlotsDir::check`]).
     pub fn clear(&mut self) -> Result<()> {
-        if self.stale {
+        if self.stale && self.path.exists() {
             std::fs::remove_dir_all(&self.path).map_err(|e| {
                 Error::io(format!("cannot remove old '{}'", self.path.display()), e)
             })?;

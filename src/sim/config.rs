@@ -8,7 +8,7 @@ pub use super::formation::TravelMode;
 pub use super::robot::Pose;
 pub use super::sensor::{Disc, SensorSpec};
 
-/// Robot limits and parameters (ALGORITHM.md §1, §3).
+/// Robot limits and parameters (docs/algorithm.md, "Robots" and "Formation control law").
 #[derive(Clone, Debug)]
 pub struct RobotParams {
     /// V_M, m/s (default 1.5).
@@ -25,7 +25,7 @@ pub struct RobotParams {
     pub lookahead: f64,
 }
 
-/// The avoidance behaviour (ALGORITHM.md §4).
+/// The avoidance behaviour (docs/algorithm.md, "Obstacle avoidance").
 #[derive(Clone, Copy, Debug)]
 pub struct AvoidConfig {
     pub law: AvoidLaw,

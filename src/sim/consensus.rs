@@ -1,4 +1,4 @@
-//! The four consensus variables of ALGORITHM.md §2 and their synchronous update.
+//! The four consensus variables of docs/algorithm.md ("Consensus") and their synchronous update.
 
 use super::graph::Neighbours;
 

@@ -1,5 +1,5 @@
 //! The decentralised formation control law with the fictitious target
-//! (ALGORITHM.md §3, the review's eqs. 6–9).
+//! (docs/algorithm.md, "Formation control law"; the review's eqs. 6–9).
 
 use crate::geometry::V2;
 

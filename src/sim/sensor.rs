@@ -1,4 +1,4 @@
-//! The range sensor (ALGORITHM.md §4): a field of view centred on the heading with
+//! The range sensor (docs/algorithm.md, "Obstacle avoidance"): a field of view centred on the heading with
 //! range r_s, against disc obstacles, in closed form.
 
 use crate::geometry::{circle_circle, ray_circle, signed_angle, CircleIntersection, V2};

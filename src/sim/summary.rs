@@ -1,4 +1,4 @@
-//! Run statistics gathered every step, and the `summary.json` contract of DESIGN.md.
+//! Run statistics gathered every step, and the `summary.json` contract (README.md, "Output files").
 
 use serde::Serialize;
 
@@ -69,7 +69,7 @@ pub struct PairSummary {
     pub expected_dy: f64,
 }
 
-/// `summary.json`: see DESIGN.md for every field.
+/// `summary.json`: README.md ("Output files") and docs/algorithm.md define every field.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
     pub scenario: String,

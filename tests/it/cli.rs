@@ -1,4 +1,4 @@
-//! The `simulate` output contracts of DESIGN.md: files, JSON fields, CSV header, 1-based
+//! The `simulate` output contracts of README.md ("Output files"): files, JSON fields, CSV header, 1-based
 //! robots, and the refusal to overwrite without --force.
 
 use crate::common::{run, scenario_path, stderr, temp_dir};

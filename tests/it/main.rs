@@ -9,6 +9,13 @@
 //! - `video`       MP4 (ffprobe), GIF frame count, the plots and their colours
 //! - `scale`       swarms: 1, 2 and 4 threads bit-identical
 //! - `render`      pixels where telemetry says, layers, arrows; the `render` command end to end
+//! - `shaders`     the WGSL shaders validate with naga, no adapter needed
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::print_stderr,
+    reason = "test helpers panic with the failure; skips and measured margins are printed for the reader"
+)]
 
 mod claims;
 mod cli;
@@ -18,5 +25,6 @@ mod golden;
 mod obstacles;
 mod render;
 mod scale;
+mod shaders;
 mod validation;
 mod video;

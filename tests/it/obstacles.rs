@@ -38,8 +38,15 @@ fn sliding_law_keeps_clearance_and_the_formation_reforms() {
             sim.step();
         }
         let sum = sim.summary();
+        // "Within a few cm of d_o", both sides: not closer (a dip), and not staying
+        // far out (a law that never approaches would pass a lower bound alone).
+        // Measured: 0.531, 0.513, 0.504 m at r_o = 0.75, 1.5, 3 m.
         let min = sum.obstacles.min_clearance.expect("one obstacle");
-        assert!(min >= 0.4, "r_o = {radius}: min clearance {min} m < 0.4 m");
+        let d_o = s.sim.avoidance.standoff;
+        assert!(
+            (min - d_o).abs() <= 0.05,
+            "r_o = {radius}: min clearance {min:.3} m, not within 5 cm of d_o = {d_o} m"
+        );
         assert!(
             entered.iter().filter(|&&e| e).count() >= 2,
             "r_o = {radius}: fewer than two robots entered AVOID ({entered:?})"
@@ -65,13 +72,16 @@ fn sliding_law_keeps_clearance_and_the_formation_reforms() {
 fn shipped_delta_obstacle_has_two_robots_avoiding() {
     let s = load_with("delta_obstacle", &[]);
     let mut sim = Sim::new(&s.sim);
-    sim.run_to_end();
+    let mut entered = vec![false; sim.robot_count()];
+    while !sim.done() {
+        for (i, e) in entered.iter_mut().enumerate() {
+            *e |= sim.mode(i) == Mode::Avoid;
+        }
+        sim.step();
+    }
     let sum = sim.summary();
-    assert!(
-        sum.obstacles.avoid_episodes >= 2,
-        "{}",
-        sum.obstacles.avoid_episodes
-    );
+    let robots = entered.iter().filter(|&&e| e).count();
+    assert!(robots >= 2, "robots that entered AVOID: {robots}");
     assert_eq!(sum.obstacles.in_avoid_at_end, 0);
     assert!(sum.formation_converged_at.is_some());
 }
