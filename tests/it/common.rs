@@ -88,7 +88,13 @@ pub fn missing_tool(tool: &str, install: &str, detail: &str) {
     if tools_required() {
         panic!("{tool} is missing ({detail}); FORMATION_SIM_REQUIRE_TOOLS=1 forbids skipping: install it with `{install}`");
     }
-    eprintln!("skipped: {tool} is missing ({detail}); install it with `{install}`");
+    // Straight to the stderr handle, past libtest's capture, so the skip shows in a
+    // passing run too.
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped: {tool} is missing ({detail}); install it with `{install}`"
+    );
 }
 
 /// Whether the program `name` runs (`name -version`), reporting it missing otherwise.

@@ -19,11 +19,11 @@ use crate::common::{load_with, missing_tool, run, scenario_path, stderr, temp_di
 pub fn renderer(w: u32, h: u32) -> Option<Renderer> {
     match Renderer::new(w, h, &Style::default()) {
         Ok(r) => Some(r),
-        Err(e @ Error::NoAdapter { .. }) => {
+        Err(Error::NoAdapter { .. }) => {
             missing_tool(
                 "a GPU adapter",
                 "apt-get install -y mesa-vulkan-drivers",
-                &e.to_string(),
+                "no wgpu adapter, Vulkan or GL",
             );
             None
         }
