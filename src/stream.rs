@@ -4,7 +4,7 @@
 //! stream, so a command runs the simulation once; each sample's [`Frame`] is built once
 //! and shown to every observer that wants it.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::{Frame, FrameSchedule};
 use crate::sim::{Sim, SimConfig, Summary};
 
@@ -48,6 +48,14 @@ impl FrameStream {
         FrameStream {
             sim: Sim::with_threads(cfg, threads),
             schedule,
+        }
+    }
+
+    /// A state that stopped being finite ends the run with an error, never a summary.
+    fn check(&self) -> Result<()> {
+        match self.sim.failure() {
+            Some(f) => Err(Error::Runtime(f.to_string())),
+            None => Ok(()),
         }
     }
 
@@ -98,8 +106,10 @@ impl FrameStream {
                 break;
             }
             self.sim.run_to(next);
+            self.check()?;
         }
         self.sim.run_to_end();
+        self.check()?;
         Ok(self.sim.summary())
     }
 }

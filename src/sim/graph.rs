@@ -39,8 +39,53 @@ pub struct GridScratch {
     sorted: Vec<u32>,
 }
 
-/// All pairs with |z_i − z_j| ≤ r, via a uniform grid of cell size r: O(n) for a
-/// bounded density. The result is identical to [`neighbours_brute`].
+/// The cells of a neighbour search: `cols × rows` cells of at least r on each side (so
+/// every neighbour within r lies in the 3 × 3 cells around a robot), never more than
+/// about 4n whatever the extent: memory is O(n) however far apart robots are.
+struct Grid {
+    cols: usize,
+    rows: usize,
+    cell: [f64; 2],
+}
+
+impl Grid {
+    fn over(width: f64, height: f64, r: f64, n: usize) -> Grid {
+        let cap = (4 * n + 16) as f64;
+        // Cells of side r where that fits the cap; else fewer, wider cells, shared out
+        // by the aspect ratio (an extreme one gets one row or column).
+        let count = |extent: f64| {
+            let c = libm::floor(extent / r) + 1.0;
+            if c.is_finite() {
+                c.max(1.0)
+            } else {
+                1.0
+            }
+        };
+        let (mut cols, mut rows) = (count(width), count(height));
+        if cols * rows > cap {
+            let c = libm::round(libm::sqrt(cap * cols / rows)).clamp(1.0, cols.min(cap));
+            rows = libm::floor(cap / c).clamp(1.0, rows);
+            cols = c;
+        }
+        let side = |extent: f64, k: f64| {
+            let s = extent / k;
+            if s.is_finite() {
+                s.max(r)
+            } else {
+                f64::INFINITY
+            }
+        };
+        Grid {
+            cols: cols as usize,
+            rows: rows as usize,
+            cell: [side(width, cols), side(height, rows)],
+        }
+    }
+}
+
+/// All pairs with |z_i − z_j| ≤ r, via a uniform grid of cells at least r wide: O(n)
+/// time for a bounded density and O(n) memory for any extent. The result is identical
+/// to [`neighbours_brute`].
 pub fn neighbours_grid(
     xs: &[f64],
     ys: &[f64],
@@ -62,19 +107,8 @@ pub fn neighbours_grid(
         x1 = x1.max(xs[i]);
         y1 = y1.max(ys[i]);
     }
-    // Cap the grid at about 4n cells; a sparse swarm then just has bigger cells.
-    let cell = {
-        let mut c = r;
-        let span = ((x1 - x0) / c + 1.0) * ((y1 - y0) / c + 1.0);
-        let cap = (4 * n + 16) as f64;
-        if span > cap {
-            c *= libm::sqrt(span / cap);
-        }
-        c
-    };
-    let cols = ((x1 - x0) / cell) as usize + 1;
-    let rows = ((y1 - y0) / cell) as usize + 1;
-    let cells = cols * rows;
+    let g = Grid::over(x1 - x0, y1 - y0, r, n);
+    let (cols, rows, cells) = (g.cols, g.rows, g.cols * g.rows);
     let GridScratch {
         cell_of,
         cell_start,
@@ -84,8 +118,8 @@ pub fn neighbours_grid(
     cell_start.clear();
     cell_start.resize(cells + 1, 0);
     for (&x, &y) in xs.iter().zip(ys) {
-        let cx = (((x - x0) / cell) as usize).min(cols - 1);
-        let cy = (((y - y0) / cell) as usize).min(rows - 1);
+        let cx = (((x - x0) / g.cell[0]) as usize).min(cols - 1);
+        let cy = (((y - y0) / g.cell[1]) as usize).min(rows - 1);
         let c = (cy * cols + cx) as u32;
         cell_of.push(c);
         cell_start[c as usize + 1] += 1;
@@ -253,6 +287,32 @@ mod tests {
         let want = neighbours_brute(&xs, &ys, 2.0);
         assert_eq!(got.start, want.start);
         assert_eq!(got.list, want.list);
+    }
+
+    #[test]
+    fn extreme_extents_keep_the_grid_small_and_the_answer_exact() {
+        // Issue 11: a region of [[0, 0], [4, 1e308]] overflowed the row count (a panic),
+        // and [[0, 0], [4, 9.2e18]] asked for tens of GB of cells.
+        for (w, h) in [(4.0, 1e308), (4.0, 9.2e18), (1e19, 3.0), (1e300, 1e300)] {
+            let xs = [0.0, 1.0, w, w * 0.5, 0.5];
+            let ys = [0.0, 1.0, h, h * 0.25, 0.5];
+            let g = Grid::over(w, h, 2.0, xs.len());
+            assert!(
+                g.cols * g.rows <= 4 * xs.len() + 16,
+                "{w} × {h}: {} cells",
+                g.cols * g.rows
+            );
+            assert!(g.cell[0] >= 2.0 && g.cell[1] >= 2.0);
+            let mut got = Neighbours::default();
+            neighbours_grid(&xs, &ys, 2.0, &mut GridScratch::default(), &mut got);
+            let want = neighbours_brute(&xs, &ys, 2.0);
+            assert_eq!((got.start, got.list), (want.start, want.list), "{w} × {h}");
+        }
+        // Non-finite positions do not panic either (the simulation reports them).
+        let xs = [0.0, f64::INFINITY, f64::NAN];
+        let mut nb = Neighbours::default();
+        neighbours_grid(&xs, &[0.0; 3], 2.0, &mut GridScratch::default(), &mut nb);
+        assert_eq!(nb.robots(), 3);
     }
 
     #[test]

@@ -43,6 +43,7 @@ use formation::LawParams;
 use graph::{GridScratch, Neighbours};
 use obstacle_index::ObstacleIndex;
 use robot::Turn;
+pub use state::NonFinite;
 use state::{Kin, Robot, StepTotals};
 
 /// Formation error under which the formation counts as converged, m.
@@ -90,6 +91,8 @@ pub struct Sim {
     pool: Option<rayon::ThreadPool>,
     /// Per-chunk results of a step, reused so a step allocates nothing.
     totals: Vec<StepTotals>,
+    /// Set when a robot's state stops being finite; the run stops there.
+    failure: Option<NonFinite>,
 }
 
 impl Sim {
@@ -158,6 +161,7 @@ impl Sim {
             stats: summary::Stats::new(cfg.steps, cfg.dt),
             pool,
             totals: Vec::new(),
+            failure: None,
         };
         sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
@@ -180,8 +184,14 @@ impl Sim {
     pub fn time(&self) -> f64 {
         self.step as f64 * self.p.dt
     }
+    /// Whether the run is over: at t = duration, or stopped by a [`Sim::failure`].
     pub fn done(&self) -> bool {
-        self.step >= self.steps
+        self.step >= self.steps || self.failure.is_some()
+    }
+
+    /// Why the run stopped early, if it did: a state that stopped being finite.
+    pub fn failure(&self) -> Option<&NonFinite> {
+        self.failure.as_ref()
     }
     /// Robots talk every this many steps.
     pub fn talk_every(&self) -> u64 {
@@ -230,9 +240,9 @@ impl Sim {
         }
     }
 
-    /// Runs until the given step (clamped to the end).
+    /// Runs until the given step (clamped to the end; stops early on a failure).
     pub fn run_to(&mut self, step: u64) {
-        while self.step < step.min(self.steps) {
+        while self.step < step.min(self.steps) && self.failure.is_none() {
             self.step();
         }
     }

@@ -123,6 +123,9 @@ pub(super) struct StepTotals {
     /// Σ z_i and Σ R C_i over the chunk (for the formation error's means).
     pub sum_position: V2,
     pub sum_offset: V2,
+    /// The first robot of the chunk whose state stopped being finite, and which
+    /// quantity.
+    pub nonfinite: Option<(usize, &'static str)>,
 }
 
 impl Default for StepTotals {
@@ -133,6 +136,34 @@ impl Default for StepTotals {
             min_clearance: f64::INFINITY,
             sum_position: V2::default(),
             sum_offset: V2::default(),
+            nonfinite: None,
         }
+    }
+}
+
+/// A run stopped because a robot's state stopped being a finite number (an overflow, or
+/// a NaN from values the scenario let through): which robot, where, what.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NonFinite {
+    /// 0-based robot index.
+    pub robot: usize,
+    pub step: u64,
+    pub t: f64,
+    /// The quantity, as telemetry names it (x, y, theta, v, w, theta_c, v_c, ref_x, ref_y).
+    pub quantity: &'static str,
+    pub value: f64,
+}
+
+impl std::fmt::Display for NonFinite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the simulation stopped at step {} (t = {} s): robot {}'s {} became {} (the scenario's numbers overflow; use smaller values)",
+            self.step,
+            self.t,
+            self.robot + 1,
+            self.quantity,
+            self.value
+        )
     }
 }

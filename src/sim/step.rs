@@ -9,7 +9,7 @@ use super::avoidance::{self, Behaviour};
 use super::consensus::Consensus;
 use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
-use super::state::{Kin, Robot, StepTotals};
+use super::state::{Kin, NonFinite, Robot, StepTotals};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
 use crate::geometry::V2;
 
@@ -59,6 +59,15 @@ impl Sim {
         let n = self.robot_count().max(1) as f64;
         let (mut sum_z, mut sum_c) = (V2::default(), V2::default());
         for o in &totals {
+            if let (None, Some((robot, quantity))) = (&self.failure, o.nonfinite) {
+                self.failure = Some(NonFinite {
+                    robot,
+                    step: self.step,
+                    t: self.time(),
+                    quantity,
+                    value: self.quantity(robot, quantity),
+                });
+            }
             sum_z = sum_z + o.sum_position;
             sum_c = sum_c + o.sum_offset;
             self.stats.avoid_episodes += o.episodes;
@@ -75,6 +84,22 @@ impl Sim {
         if self.robot_count() <= PAIRS_EVERY_STEP_MAX {
             self.stats
                 .pairs_all(&self.kin.x, &self.kin.y, self.p.body_radius);
+        }
+    }
+
+    /// Robot i's `quantity` (a telemetry column name) now.
+    fn quantity(&self, i: usize, quantity: &str) -> f64 {
+        let r = &self.robots[i];
+        match quantity {
+            "x" => self.kin.x[i],
+            "y" => self.kin.y[i],
+            "theta" => self.kin.th[i],
+            "v" => r.v,
+            "w" => r.w,
+            "theta_c" => self.cons.theta_c[i],
+            "v_c" => self.cons.v_c[i],
+            "ref_x" => self.cons.ref_x[i],
+            _ => self.cons.ref_y[i],
         }
     }
 
@@ -192,6 +217,22 @@ fn decide_chunk(s: &Shared, first: usize, chunk: &mut [Robot]) -> StepTotals {
         let rc = formation_frame.expected_offset(s.offsets[i]);
         out.sum_position = out.sum_position + z;
         out.sum_offset = out.sum_offset + rc;
+        // One sum tells whether anything is NaN or infinite (or overflows together);
+        // only then look at which.
+        let state = [
+            ("x", z.x),
+            ("y", z.y),
+            ("theta", s.kin.th[i]),
+            ("v", r.v),
+            ("w", r.w),
+            ("theta_c", s.cons.theta_c[i]),
+            ("v_c", s.cons.v_c[i]),
+            ("ref_x", s.cons.ref_x[i]),
+            ("ref_y", s.cons.ref_y[i]),
+        ];
+        if out.nonfinite.is_none() && !state.iter().map(|q| q.1).sum::<f64>().is_finite() {
+            out.nonfinite = state.iter().find(|q| !q.1.is_finite()).map(|q| (i, q.0));
+        }
     }
     out
 }
