@@ -296,3 +296,71 @@ fn plot_on_an_invalid_scenario_exits_2_and_writes_nothing() {
     );
     assert!(!out.exists());
 }
+
+/// Issue 11: an `ffmpeg` that fails at once, is killed mid-stream, writes garbage and
+/// exits 0, or never reads its input: each is exit 1 with a message saying what
+/// happened, and no file under the final name.
+#[test]
+fn broken_encoders_fail_cleanly_and_leave_no_video() {
+    if renderer(16, 16).is_none() {
+        return;
+    }
+    let dir = temp_dir("video-fake-encoders");
+    let scn = short_scenario(&dir);
+    let fakes = [
+        ("exit1", "#!/bin/sh\necho 'fake failure' >&2\nexit 1\n", "exit status 1"),
+        ("killed", "#!/bin/sh\nhead -c 100000 > /dev/null\nkill -9 $$\n", "killed by signal 9"),
+        (
+            "garbage",
+            "#!/bin/sh\ncat > /dev/null\nfor a; do last=$a; done\nhead -c 5000 /dev/urandom > \"$last\"\nexit 0\n",
+            "reported 0 of",
+        ),
+        ("stuck", "#!/bin/sh\nexec sleep 600\n", "took no input for 2 s"),
+    ];
+    for (name, script, says) in fakes {
+        let bin_dir = dir.join(name);
+        std::fs::create_dir_all(&bin_dir).unwrap();
+        let ffmpeg = bin_dir.join("ffmpeg");
+        std::fs::write(&ffmpeg, script).unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&ffmpeg, std::fs::Permissions::from_mode(0o755)).unwrap();
+        }
+        let path = format!(
+            "{}:{}",
+            bin_dir.display(),
+            std::env::var("PATH").unwrap_or_default()
+        );
+        let mp4 = dir.join(format!("{name}.mp4"));
+        let o = crate::common::bin()
+            .args(["render", scn.to_str().unwrap(), "--no-frames"])
+            .args(["--out", dir.join(format!("out-{name}")).to_str().unwrap()])
+            .args([
+                "--width",
+                "64",
+                "--height",
+                "36",
+                "--video",
+                mp4.to_str().unwrap(),
+            ])
+            .env("PATH", path)
+            .env("FORMATION_SIM_ENCODER_TIMEOUT", "2")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{name}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("{name}.mp4 was not written")),
+            "{name}: {}",
+            stderr(&o)
+        );
+        assert!(!mp4.exists(), "{name}: a video under the final name");
+        let parts = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".part"))
+            .count();
+        assert_eq!(parts, 0, "{name}: temporary files left");
+    }
+}
