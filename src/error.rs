@@ -39,12 +39,18 @@ pub enum Error {
     /// Images compared and found different (exit 1, like a failed check).
     #[error("{0}")]
     Mismatch(String),
+    /// Stopped by SIGINT / SIGTERM (exit 128 + the signal); `kept` says what was kept
+    /// and how to continue.
+    #[error("interrupted by {}{}{kept}", crate::interrupt::name(*signal), if kept.is_empty() { "" } else { ": " })]
+    Interrupted { signal: i32, kept: String },
 }
 
 impl Error {
-    /// 2 for bad input (usage, unreadable or invalid scenario), 1 for runtime failures.
+    /// 2 for bad input (usage, unreadable or invalid scenario), 1 for runtime failures,
+    /// 128 + the signal when interrupted (130 for SIGINT, 143 for SIGTERM).
     pub fn exit_code(&self) -> i32 {
         match self {
+            Error::Interrupted { signal, .. } => 128 + signal,
             Error::ReadScenario { .. }
             | Error::Toml { .. }
             | Error::Invalid { .. }

@@ -12,6 +12,7 @@ pub mod compare;
 pub mod error;
 pub mod frame;
 pub mod geometry;
+pub mod interrupt;
 pub mod output;
 pub mod pipeline;
 pub mod render;

@@ -20,6 +20,10 @@ fn main() {
             std::process::exit(code);
         }
     };
+    if let Err(e) = formation_sim::interrupt::install() {
+        eprintln!("error: {e}");
+        std::process::exit(e.exit_code());
+    }
     let lanes = std::env::var("FORMATION_SIM_LANES").ok();
     if let Err(e) = formation_sim::commands::run(cli.command.into_request(lanes)) {
         eprintln!("error: {e}");

@@ -107,6 +107,7 @@ impl FrameStream {
             }
             self.sim.run_to(next);
             self.check()?;
+            crate::interrupt::check()?;
         }
         self.sim.run_to_end();
         self.check()?;

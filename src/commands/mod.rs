@@ -63,10 +63,10 @@ pub fn write_summary(dir: &OutputDir, summary: &Summary) -> Result<()> {
 fn print_claims(s: &Summary) {
     let conv = s
         .formation_converged_at
-        .map(|t| format!("{t:.2} s"))
+        .map(|t| format!("converged at {t:.2} s"))
         .unwrap_or_else(|| "not converged".into());
     eprintln!(
-        "  formation error {:.4} m (converged at {conv}); mean |θ| last 5 s {:.4} rad; ṽ = {:.4} m/s",
+        "  formation error {:.4} m ({conv}); mean |θ| last 5 s {:.4} rad; ṽ = {:.4} m/s",
         s.final_.formation_error, s.final_.mean_abs_heading_last_5s, s.consensus.speed
     );
     let g = &s.graph;

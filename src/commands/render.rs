@@ -176,6 +176,28 @@ impl FrameSink for Progress {
     }
 }
 
+/// What an interrupted render kept, and how to go on.
+fn interrupted(
+    signal: i32,
+    frames: Option<&std::path::Path>,
+    range: FrameRange,
+    written: usize,
+) -> Error {
+    let kept = match frames {
+        Some(dir) if written > 0 => {
+            let next = range.start + written;
+            format!(
+                "kept frames {}..{next} (complete) in {}, no video, telemetry or summary; \
+                 run again with --force to start over, or render the rest with --frames {next}.. --out ANOTHER_DIR",
+                range.start,
+                dir.display()
+            )
+        }
+        _ => "no frames were complete; nothing kept. Run again with --force".into(),
+    };
+    Error::Interrupted { signal, kept }
+}
+
 pub(super) fn run(req: RenderRequest) -> Result<()> {
     let mut scn = scenario::load(&req.scenario)?;
     apply_overrides(&mut scn, &req)?;
@@ -275,8 +297,20 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
     if let Some(s) = series.as_mut() {
         observers.push(s);
     }
-    let summary = FrameStream::new(&scn.sim, scn.schedule()).run(&mut observers)?;
+    let result = FrameStream::new(&scn.sim, scn.schedule()).run(&mut observers);
     drop(observers);
+    let summary = match result {
+        Ok(s) => s,
+        Err(Error::Interrupted { signal, .. }) => {
+            // Finish the frames in flight, keep every complete one; the video and the
+            // telemetry are dropped with their temporary files.
+            let _ = painter.map(|p| p.finish());
+            progress.finish();
+            let written = pngs.and_then(|p| p.finish().ok()).map_or(0, |(n, _)| n);
+            return Err(interrupted(signal, frames_dir.as_deref(), range, written));
+        }
+        Err(e) => return Err(e),
+    };
     let drawn = match painter {
         Some(p) => p.finish()?,
         None => 0,

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::{out_dir, print_claims, write_summary};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::output::telemetry::{Telemetry, TelemetrySettings};
 use crate::output::OutputDir;
 use crate::scenario;
@@ -27,7 +27,15 @@ pub(super) fn run(req: SimulateRequest) -> Result<()> {
         every: req.telemetry_every,
     };
     let mut tel = Telemetry::create(&dir.join("telemetry.csv"), settings)?;
-    let summary = FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut tel])?;
+    let summary = FrameStream::new(&scn.sim, scn.schedule())
+        .run(&mut [&mut tel])
+        .map_err(|e| match e {
+            Error::Interrupted { signal, .. } => Error::Interrupted {
+                signal,
+                kept: "nothing kept (summary.json and telemetry.csv are written at the end); run again with --force".into(),
+            },
+            e => e,
+        })?;
     tel.finish()?;
     write_summary(&dir, &summary)?;
     eprintln!(

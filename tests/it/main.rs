@@ -8,6 +8,7 @@
 //! - `golden`      reference frames, the tolerance and the four mutations it must catch
 //! - `video`       MP4 (ffprobe), GIF frame count, the plots and their colours
 //! - `scale`       swarms: 1, 2 and 4 threads bit-identical
+//! - `reliability` issue 11: hostile input, interrupts, non-finite state
 //! - `render`      pixels where telemetry says, layers, arrows; the `render` command end to end
 //! - `shaders`     the WGSL shaders validate with naga, no adapter needed
 
@@ -23,6 +24,7 @@ mod common;
 mod determinism;
 mod golden;
 mod obstacles;
+mod reliability;
 mod render;
 mod scale;
 mod shaders;
