@@ -37,9 +37,10 @@ pub enum Command {
         /// Output directory [default: output/<scenario name>].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Telemetry rows every Nth frame (0: header only, for big swarms).
-        #[arg(long, value_name = "N", default_value_t = 1)]
-        telemetry_every: usize,
+        /// Telemetry rows every Nth frame (0: header only, for big swarms) [default: 1;
+        /// a run whose telemetry would exceed 1 GiB needs it given explicitly].
+        #[arg(long, value_name = "N")]
+        telemetry_every: Option<usize>,
         /// Overwrite an existing, non-empty output directory.
         #[arg(long)]
         force: bool,
@@ -137,9 +138,10 @@ pub struct RenderArgs {
     /// Also write the paper's figures to DIR/plots/ (as the `plot` command does).
     #[arg(long)]
     pub plots: bool,
-    /// Telemetry rows every Nth frame (0: header only, for big swarms).
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub telemetry_every: usize,
+    /// Telemetry rows every Nth frame (0: header only, for big swarms) [default: 1; a
+    /// run whose telemetry would exceed 1 GiB needs it given explicitly].
+    #[arg(long, value_name = "N")]
+    pub telemetry_every: Option<usize>,
     /// Overwrite an existing, non-empty output directory.
     #[arg(long)]
     pub force: bool,

@@ -26,7 +26,15 @@ pub(super) fn run(req: CheckRequest) -> Result<()> {
                     obstacles,
                     if obstacles == 1 { "" } else { "s" }
                 );
-                for w in scenario::warnings(&s) {
+                let mut warnings = scenario::warnings(&s);
+                let b = super::telemetry_bytes(&s);
+                if b > super::TELEMETRY_LIMIT_BYTES {
+                    warnings.push(format!(
+                        "telemetry: telemetry.csv would take about {} at every frame; simulate and render refuse that without --telemetry-every",
+                        super::bytes_text(b)
+                    ));
+                }
+                for w in warnings {
                     println!("warning: {}: {w}", p.display());
                 }
             }

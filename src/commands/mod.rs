@@ -85,3 +85,41 @@ fn print_claims(s: &Summary) {
     }
     eprintln!("  digest {}", s.digest);
 }
+
+/// Above this, telemetry is refused unless asked for explicitly.
+pub const TELEMETRY_LIMIT_BYTES: f64 = (1u64 << 30) as f64;
+
+/// About how many bytes `telemetry.csv` of `scn` will take (≈ 160 per row).
+pub fn telemetry_bytes(scn: &Scenario) -> f64 {
+    let every = scn.telemetry.every;
+    if every == 0 {
+        return 100.0;
+    }
+    let frames = scn.schedule().len().div_ceil(every);
+    frames as f64 * scn.robot_count() as f64 * 160.0
+}
+
+/// Human units: "225 GB", "3.1 MB".
+pub(crate) fn bytes_text(b: f64) -> String {
+    match b {
+        b if b >= 1e9 => format!("{:.0} GB", b / 1e9),
+        b if b >= 1e6 => format!("{:.0} MB", b / 1e6),
+        b => format!("{:.0} kB", b / 1e3),
+    }
+}
+
+/// Refuses a run whose telemetry would exceed [`TELEMETRY_LIMIT_BYTES`] unless the
+/// user said how much telemetry to write (`told`).
+fn check_telemetry_volume(scn: &Scenario, told: bool) -> Result<()> {
+    let b = telemetry_bytes(scn);
+    if b > TELEMETRY_LIMIT_BYTES && !told {
+        return Err(Error::Usage(format!(
+            "telemetry.csv would take about {} ({} robots × {} frames); pass --telemetry-every N \
+             for every Nth frame (0: the header only), or --telemetry-every 1 to write it all anyway",
+            bytes_text(b),
+            scn.robot_count(),
+            scn.schedule().len()
+        )));
+    }
+    Ok(())
+}

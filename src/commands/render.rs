@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::plot::PlotsDir;
-use super::{out_dir, write_summary};
+use super::{check_telemetry_volume, out_dir, write_summary};
 use crate::error::{Error, Result};
 use crate::output::plots::{self, Series};
 use crate::output::png_seq::PngSequence;
@@ -38,7 +38,8 @@ pub struct RenderRequest {
     pub gif_stride: Option<usize>,
     pub gif_scale: f64,
     pub plots: bool,
-    pub telemetry_every: usize,
+    /// `--telemetry-every`, if given.
+    pub telemetry_every: Option<usize>,
     pub force: bool,
     /// `FORMATION_SIM_LANES` as the environment gave it: "1" or "2" devices.
     pub lanes: Option<String>,
@@ -117,9 +118,9 @@ pub fn apply_overrides(scn: &mut Scenario, req: &RenderRequest) -> Result<()> {
     }
     scn.render.width = req.width.unwrap_or(scn.render.width);
     scn.render.height = req.height.unwrap_or(scn.render.height);
-    scn.telemetry = TelemetrySettings {
-        every: req.telemetry_every,
-    };
+    if let Some(every) = req.telemetry_every {
+        scn.telemetry = TelemetrySettings { every };
+    }
     Ok(())
 }
 
@@ -201,6 +202,7 @@ fn interrupted(
 pub(super) fn run(req: RenderRequest) -> Result<()> {
     let mut scn = scenario::load(&req.scenario)?;
     apply_overrides(&mut scn, &req)?;
+    check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
     let count = scn.schedule().len();
     let range = match &req.frames {
         Some(s) => parse_frames(s, count)?,

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::{out_dir, print_claims, write_summary};
+use super::{check_telemetry_volume, out_dir, print_claims, write_summary};
 use crate::error::{Error, Result};
 use crate::output::telemetry::{Telemetry, TelemetrySettings};
 use crate::output::OutputDir;
@@ -14,19 +14,21 @@ use crate::stream::FrameStream;
 pub struct SimulateRequest {
     pub scenario: PathBuf,
     pub out: Option<PathBuf>,
-    pub telemetry_every: usize,
+    /// `--telemetry-every`, if given.
+    pub telemetry_every: Option<usize>,
     pub force: bool,
 }
 
 pub(super) fn run(req: SimulateRequest) -> Result<()> {
-    let scn = scenario::load(&req.scenario)?;
+    let mut scn = scenario::load(&req.scenario)?;
+    if let Some(every) = req.telemetry_every {
+        scn.telemetry = TelemetrySettings { every };
+    }
+    check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
     let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;
     dir.create()?;
     let start = Instant::now();
-    let settings = TelemetrySettings {
-        every: req.telemetry_every,
-    };
-    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), settings)?;
+    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), scn.telemetry)?;
     let summary = FrameStream::new(&scn.sim, scn.schedule())
         .run(&mut [&mut tel])
         .map_err(|e| match e {

@@ -20,6 +20,17 @@ impl OutputDir {
     /// Checks `root` may be written. Creates nothing yet: call [`OutputDir::create`]
     /// once the input is known to be good.
     pub fn check(root: &Path, force: bool) -> Result<OutputDir> {
+        // The nearest existing ancestor must be a directory, or nothing can be created
+        // below it: bad input, said before anything runs.
+        if let Some(a) = root.ancestors().skip(1).find(|a| a.exists()) {
+            if !a.is_dir() {
+                return Err(Error::Usage(format!(
+                    "--out '{}': '{}' is a file, not a directory",
+                    root.display(),
+                    a.display()
+                )));
+            }
+        }
         if root.exists() {
             if !root.is_dir() {
                 return Err(Error::Usage(format!(

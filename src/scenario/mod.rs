@@ -52,11 +52,46 @@ impl Scenario {
     }
 }
 
-/// Reads and validates a scenario file.
+/// Largest scenario file read, bytes (explicit poses for 10^5 robots take about 4 MB).
+pub const MAX_FILE_BYTES: u64 = 32 << 20;
+
+/// Reads and validates a scenario file: a regular file (not a FIFO or device, which
+/// could block or never end) of at most [`MAX_FILE_BYTES`], in UTF-8.
 pub fn load(path: &Path) -> Result<Scenario> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::ReadScenario {
+    use std::io::Read;
+    let fail = |source: std::io::Error| Error::ReadScenario {
         path: path.to_path_buf(),
         source,
+    };
+    let bad = |why: String| fail(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
+    let meta = std::fs::metadata(path).map_err(fail)?;
+    if !meta.is_file() {
+        return Err(bad("not a regular file".into()));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(bad(format!(
+            "{} bytes, more than the {} MiB a scenario may have",
+            meta.len(),
+            MAX_FILE_BYTES >> 20
+        )));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(fail)?
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(fail)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(bad(format!(
+            "more than the {} MiB a scenario may have",
+            MAX_FILE_BYTES >> 20
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     from_toml_str(&text, path)
 }
