@@ -242,14 +242,96 @@ pub fn components(nb: &Neighbours) -> usize {
     count
 }
 
-/// Convenience for one-off checks (validation, warnings): components of the disc graph
-/// over the given points.
+/// Components of the disc graph over `points` (radius r) without building its edges,
+/// for one-off checks (validation, warnings): O(n log n) time and O(n) memory even
+/// where every robot neighbours every other (a dense start has n² edges).
+///
+/// Points are binned into cells of side just under r/√2, so any two points of a cell
+/// are neighbours; a cell's points are joined at once, and two cells up to two apart
+/// are joined by the first pair within r found between them, if they are not joined
+/// already.
 pub fn components_of(points: &[V2], r: f64) -> usize {
-    let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
-    let ys: Vec<f64> = points.iter().map(|p| p.y).collect();
-    let mut nb = Neighbours::default();
-    neighbours_grid(&xs, &ys, r, &mut GridScratch::default(), &mut nb);
-    components(&nb)
+    let n = points.len();
+    if n == 0 {
+        return 0;
+    }
+    let side = r / std::f64::consts::SQRT_2 * (1.0 - 1e-9);
+    let cell = |p: V2| -> (i64, i64) {
+        let c = |v: f64| {
+            let k = libm::floor(v / side);
+            if k.is_finite() {
+                k.clamp(-9e18, 9e18) as i64
+            } else {
+                i64::MIN
+            }
+        };
+        (c(p.x), c(p.y))
+    };
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let keys: Vec<(i64, i64)> = points.iter().map(|&p| cell(p)).collect();
+    order.sort_unstable_by_key(|&i| (keys[i as usize], i));
+    // Runs of one cell in `order`: (key, start, end).
+    let mut cells: Vec<((i64, i64), usize, usize)> = Vec::new();
+    for (pos, &i) in order.iter().enumerate() {
+        match cells.last_mut() {
+            Some((k, _, end)) if *k == keys[i as usize] => *end = pos + 1,
+            _ => cells.push((keys[i as usize], pos, pos + 1)),
+        }
+    }
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(p: &mut [u32], mut a: u32) -> u32 {
+        while p[a as usize] != a {
+            p[a as usize] = p[p[a as usize] as usize];
+            a = p[a as usize];
+        }
+        a
+    }
+    let mut count = n;
+    let mut union = |p: &mut Vec<u32>, a: u32, b: u32, count: &mut usize| {
+        let (a, b) = (find(p, a), find(p, b));
+        if a != b {
+            p[a.max(b) as usize] = a.min(b);
+            *count -= 1;
+        }
+    };
+    for &(_, a, b) in &cells {
+        for k in a + 1..b {
+            union(&mut parent, order[a], order[k], &mut count);
+        }
+    }
+    let r2 = r * r;
+    // Touching cells first: in a dense swarm they join everything, and the costlier
+    // cells two apart (few of whose pairs are within r) are then skipped.
+    for ring in 1..=2i64 {
+        for (ci, &((cx, cy), a0, a1)) in cells.iter().enumerate() {
+            for (dx, dy) in (-ring..=ring)
+                .flat_map(|dx| (-ring..=ring).map(move |dy| (dx, dy)))
+                .filter(|&(dx, dy)| dx.abs().max(dy.abs()) == ring)
+            {
+                let key = (cx.saturating_add(dx), cy.saturating_add(dy));
+                // Each pair of cells once: only those after this one in sorted order.
+                if key <= (cx, cy) {
+                    continue;
+                }
+                let Ok(cj) = cells[ci..].binary_search_by_key(&key, |c| c.0) else {
+                    continue;
+                };
+                let (_, b0, b1) = cells[ci + cj];
+                if find(&mut parent, order[a0]) == find(&mut parent, order[b0]) {
+                    continue;
+                }
+                'pairs: for &i in &order[a0..a1] {
+                    for &j in &order[b0..b1] {
+                        if (points[i as usize] - points[j as usize]).norm2() <= r2 {
+                            union(&mut parent, i, j, &mut count);
+                            break 'pairs;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    count
 }
 
 #[cfg(test)]
@@ -313,6 +395,24 @@ mod tests {
         let mut nb = Neighbours::default();
         neighbours_grid(&xs, &[0.0; 3], 2.0, &mut GridScratch::default(), &mut nb);
         assert_eq!(nb.robots(), 3);
+    }
+
+    #[test]
+    fn components_without_edges_equal_components_of_the_full_graph() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for trial in 0..40 {
+            let n = 1 + (rng.next_u32() % 300) as usize;
+            let side = 1.0 + (rng.next_u32() % 40) as f64;
+            let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            let pts: Vec<V2> = (0..n)
+                .map(|_| V2::new(u() * side, u() * side - 3.0))
+                .collect();
+            let r = 0.3 + (trial % 7) as f64 * 0.4;
+            let xs: Vec<f64> = pts.iter().map(|p| p.x).collect();
+            let ys: Vec<f64> = pts.iter().map(|p| p.y).collect();
+            let want = components(&neighbours_brute(&xs, &ys, r));
+            assert_eq!(components_of(&pts, r), want, "trial {trial}");
+        }
     }
 
     #[test]
