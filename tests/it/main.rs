@@ -4,6 +4,7 @@
 //! - `obstacles`   avoidance: clearance, AVOID episodes, re-forming; the angle law's limits
 //! - `validation`  bad scenarios: each message names its key; exit code 2; nothing written
 //! - `determinism` bit-identical reruns and the committed per-scenario digests
+//! - `fuzz`        500 mutated scenarios: no panic, exit 0/1/2, exit 2 writes nothing
 //! - `cli`         the `simulate`/`check` contracts: files, fields, header, --force
 //! - `golden`      reference frames, the tolerance and the four mutations it must catch
 //! - `video`       MP4 (ffprobe), GIF frame count, the plots and their colours
@@ -22,6 +23,7 @@ mod claims;
 mod cli;
 mod common;
 mod determinism;
+mod fuzz;
 mod golden;
 mod obstacles;
 mod reliability;
