@@ -1,6 +1,7 @@
 //! The serde mirror of a scenario file: exactly what TOML may say, nothing validated.
 //! Unknown keys are errors (with line and column, from the toml crate). Every field is
-//! optional here; defaults are applied in `validate.rs`, in one place.
+//! optional here; defaults are applied where each key is validated (`validate.rs`,
+//! `shapes.rs` for `[formation]`, `initial.rs` for `[initial]`).
 
 use serde::Deserialize;
 

@@ -1,13 +1,22 @@
 //! Scenarios: TOML files parsed into a serde mirror (`file.rs`) and validated into the
-//! [`Scenario`] the commands use (`validate.rs`): a simulation configuration, render
-//! settings and telemetry settings, each owned by the layer that uses it.
+//! [`Scenario`] the commands use: a simulation configuration, render settings and
+//! telemetry settings, each owned by the layer that uses it. `validate.rs` checks the
+//! sections in order, collecting every problem (`problems.rs`), with the
+//! formation shapes in `shapes.rs` and the initial poses in `initial.rs`;
+//! `warnings.rs` holds the non-fatal findings of `check`.
 
 mod file;
+mod initial;
+mod problems;
+mod shapes;
 mod validate;
+mod warnings;
 
 use std::path::Path;
 
-pub use validate::{from_toml_str, shape_offsets, warnings, MAX_ROBOTS, MAX_SIDE};
+pub use shapes::shape_offsets;
+pub use validate::{from_toml_str, MAX_ROBOTS, MAX_SIDE};
+pub use warnings::warnings;
 
 use crate::error::{Error, Result};
 use crate::frame::FrameSchedule;

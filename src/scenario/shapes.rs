@@ -1,0 +1,222 @@
+//! Formation shapes: the `[formation]` section (listed offsets or a generated shape,
+//! and the heading mode) and the generators of `shape_offsets`.
+
+use std::f64::consts::PI;
+
+use super::file::{FormationSection, InitialSection};
+use super::problems::Problems;
+use super::validate::MAX_ROBOTS;
+use crate::geometry::V2;
+use crate::sim::TravelMode;
+
+/// The seed paper's Table 2 configuration vectors, as reconstructed here: `line` puts
+/// robots abreast, Y_i = (i − 1)·spacing (so y_1 − y_2 = −0.5 at the default spacing, as
+/// in Table 5); `delta` is a wedge led by robot 1 with the others in pairs behind it.
+/// docs/algorithm.md, "Formation control law", gives every shape's formula.
+pub fn shape_offsets(shape: &str, count: usize, spacing: f64, columns: usize) -> Option<Vec<V2>> {
+    let s = spacing;
+    let out = match shape {
+        "line" => (0..count).map(|i| V2::new(0.0, i as f64 * s)).collect(),
+        "delta" => (0..count)
+            .map(|i| {
+                if i == 0 {
+                    V2::new(0.0, 0.0)
+                } else {
+                    let row = i.div_ceil(2) as f64;
+                    let side = if i % 2 == 1 { 1.0 } else { -1.0 };
+                    V2::new(-row * s, side * row * s)
+                }
+            })
+            .collect(),
+        "grid" => {
+            let cols = columns.max(1);
+            (0..count)
+                .map(|i| V2::new(-((i / cols) as f64) * s, (i % cols) as f64 * s))
+                .collect()
+        }
+        "circle" => {
+            // Circumference count·spacing, so neighbours on the circle are `spacing` apart.
+            let radius = count as f64 * s / (2.0 * PI);
+            (0..count)
+                .map(|i| {
+                    let a = 2.0 * PI * i as f64 / count as f64;
+                    V2::new(radius * libm::cos(a), radius * libm::sin(a))
+                })
+                .collect()
+        }
+        _ => return None,
+    };
+    Some(out)
+}
+
+/// The `[formation]` section: the slot offsets C_i (empty after a problem) and the
+/// frame of travel. `initial` gives the default count: as many robots as it lists poses.
+pub(super) fn formation(
+    p: &mut Problems,
+    f: Option<&FormationSection>,
+    initial: &InitialSection,
+) -> (Vec<V2>, TravelMode) {
+    let Some(f) = f else {
+        p.add(
+            "formation",
+            "is required: give formation.offsets = [[x, y], ...] or formation.shape = \"line\" | \"delta\" | \"grid\" | \"circle\"",
+        );
+        return (Vec::new(), TravelMode::XAxis);
+    };
+    let travel = match f.heading.as_deref() {
+        None | Some("x_axis") => TravelMode::XAxis,
+        Some("consensus") => TravelMode::Consensus,
+        Some(other) => {
+            p.add(
+                "formation.heading",
+                format!("must be \"x_axis\" or \"consensus\" (got {other:?})"),
+            );
+            TravelMode::XAxis
+        }
+    };
+    let offsets = match (&f.offsets, &f.shape) {
+        (Some(_), Some(_)) => {
+            p.add("formation", "give either offsets or shape, not both");
+            Vec::new()
+        }
+        (Some(list), None) => listed(p, f, list),
+        (None, Some(shape)) => generated(p, f, shape, initial),
+        (None, None) => {
+            p.add(
+                "formation",
+                "needs offsets = [[x, y], ...] or shape = \"line\" | \"delta\" | \"grid\" | \"circle\"",
+            );
+            Vec::new()
+        }
+    };
+    (offsets, travel)
+}
+
+/// `formation.offsets = [[x, y], ...]`.
+fn listed(p: &mut Problems, f: &FormationSection, list: &[Vec<f64>]) -> Vec<V2> {
+    if f.count.is_some() || f.spacing.is_some() || f.columns.is_some() {
+        p.add(
+            "formation",
+            "count, spacing and columns go with shape, not with offsets",
+        );
+    }
+    if list.is_empty() {
+        p.add("formation.offsets", "must list at least one robot");
+    }
+    if list.len() > MAX_ROBOTS {
+        p.add(
+            "formation.offsets",
+            format!("more than {MAX_ROBOTS} robots"),
+        );
+        return Vec::new();
+    }
+    let mut out = Vec::with_capacity(list.len());
+    for (i, o) in list.iter().enumerate() {
+        if let Some(v) = p.pair(&format!("formation.offsets[{i}]"), o) {
+            out.push(v);
+        }
+    }
+    out
+}
+
+/// `formation.shape` with `count`, `spacing` and `columns`.
+fn generated(
+    p: &mut Problems,
+    f: &FormationSection,
+    shape: &str,
+    initial: &InitialSection,
+) -> Vec<V2> {
+    let default_count = initial.poses.as_ref().map(|v| v.len() as i64).unwrap_or(5);
+    let count = f.count.unwrap_or(default_count);
+    if count < 1 || count as usize > MAX_ROBOTS {
+        p.add(
+            "formation.count",
+            format!("must be between 1 and {MAX_ROBOTS} (got {count})"),
+        );
+        return Vec::new();
+    }
+    let count = count as usize;
+    let spacing = p.positive("formation.spacing", f.spacing, 0.5);
+    let columns = match f.columns {
+        None => (count as f64).sqrt().ceil() as usize,
+        Some(c) if c >= 1 => c as usize,
+        Some(c) => {
+            p.add("formation.columns", format!("must be at least 1 (got {c})"));
+            1
+        }
+    };
+    if f.columns.is_some() && shape != "grid" {
+        p.add("formation.columns", "only applies to shape = \"grid\"");
+    }
+    match shape_offsets(shape, count, spacing, columns) {
+        Some(v) => v,
+        None => {
+            p.add(
+                "formation.shape",
+                format!("must be \"line\", \"delta\", \"grid\" or \"circle\" (got {shape:?})"),
+            );
+            Vec::new()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn xy(v: &[V2]) -> Vec<(f64, f64)> {
+        v.iter().map(|o| (o.x, o.y)).collect()
+    }
+
+    #[test]
+    fn shapes_follow_their_formulas() {
+        let line = shape_offsets("line", 3, 0.5, 0).unwrap();
+        assert_eq!(xy(&line), [(0.0, 0.0), (0.0, 0.5), (0.0, 1.0)]);
+        let delta = shape_offsets("delta", 5, 0.5, 0).unwrap();
+        assert_eq!(
+            xy(&delta),
+            [
+                (0.0, 0.0),
+                (-0.5, 0.5),
+                (-0.5, -0.5),
+                (-1.0, 1.0),
+                (-1.0, -1.0)
+            ]
+        );
+        let grid = shape_offsets("grid", 5, 1.0, 2).unwrap();
+        assert_eq!(
+            xy(&grid),
+            [
+                (0.0, 0.0),
+                (0.0, 1.0),
+                (-1.0, 0.0),
+                (-1.0, 1.0),
+                (-2.0, 0.0)
+            ]
+        );
+        let circle = shape_offsets("circle", 6, 1.0, 0).unwrap();
+        for k in 0..6 {
+            let (a, b) = (circle[k], circle[(k + 1) % 6]);
+            assert!(((a.x - b.x).hypot(a.y - b.y) - 1.0).abs() < 0.1);
+        }
+        assert!(shape_offsets("star", 4, 0.5, 0).is_none());
+    }
+
+    #[test]
+    fn the_default_count_is_the_number_of_listed_poses() {
+        let f = FormationSection {
+            shape: Some("line".into()),
+            ..Default::default()
+        };
+        let init = InitialSection {
+            poses: Some(vec![vec![0.0; 4]; 3]),
+            ..Default::default()
+        };
+        let mut p = Problems::new();
+        let (offsets, _) = formation(&mut p, Some(&f), &init);
+        assert_eq!(offsets.len(), 3);
+        let (offsets, _) = formation(&mut p, Some(&f), &InitialSection::default());
+        assert_eq!(offsets.len(), 5);
+        assert!(p.is_empty());
+    }
+}
