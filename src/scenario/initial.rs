@@ -165,11 +165,17 @@ fn random(p: &mut Problems, init: &InitialSection, s: &Context) -> Option<Vec<Po
     };
     let heading_range = match &init.heading_range {
         None => [0.0, PI],
-        Some(h) if h.len() == 2 && h.iter().all(|x| x.is_finite()) && h[0] <= h[1] => [h[0], h[1]],
+        Some(h)
+            if h.len() == 2
+                && h.iter().all(|x| x.is_finite() && x.abs() <= 100.0)
+                && h[0] <= h[1] =>
+        {
+            [h[0], h[1]]
+        }
         Some(h) => {
             p.add(
                 "initial.heading_range",
-                format!("must be [low, high] in radians with low ≤ high (got {h:?})"),
+                format!("must be [low, high] in radians, low ≤ high, each within ±100 (got {h:?})"),
             );
             return None;
         }

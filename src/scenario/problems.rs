@@ -3,6 +3,11 @@
 
 use crate::geometry::V2;
 
+/// Largest magnitude any number of a scenario may have (m, s, m/s, rad/s, …). Far
+/// beyond any robot, and small enough that no product or sum the simulation forms from
+/// such numbers can overflow to infinity.
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
 /// The problems found so far; a scenario is valid when there are none.
 pub(super) struct Problems(Vec<String>);
 
@@ -36,14 +41,24 @@ impl Problems {
                 self.add(key, format!("must be positive (got {x})"));
                 default
             }
+            Some(x) if x > MAX_MAGNITUDE => {
+                self.add(key, format!("must be at most {MAX_MAGNITUDE:e} (got {x})"));
+                default
+            }
             Some(x) => x,
         }
     }
 
-    /// `v` if finite, else 0 (with a problem).
+    /// `v` if finite and at most [`MAX_MAGNITUDE`] in size, else 0 (with a problem).
     pub(super) fn finite(&mut self, key: &str, v: f64) -> f64 {
         if !v.is_finite() {
             self.add(key, format!("must be a finite number (got {v})"));
+            0.0
+        } else if v.abs() > MAX_MAGNITUDE {
+            self.add(
+                key,
+                format!("must be between -{MAX_MAGNITUDE:e} and {MAX_MAGNITUDE:e} (got {v})"),
+            );
             0.0
         } else {
             v
@@ -61,6 +76,13 @@ impl Problems {
         }
         if v.iter().any(|x| !x.is_finite()) {
             self.add(key, format!("must be finite numbers (got {v:?})"));
+            return None;
+        }
+        if v.iter().any(|x| x.abs() > MAX_MAGNITUDE) {
+            self.add(
+                key,
+                format!("must be between -{MAX_MAGNITUDE:e} and {MAX_MAGNITUDE:e} (got {v:?})"),
+            );
             return None;
         }
         Some(V2::new(v[0], v[1]))

@@ -9,7 +9,7 @@ use super::file::{
     SimSection,
 };
 use super::initial::{self, initial_poses};
-use super::problems::Problems;
+use super::problems::{Problems, MAX_MAGNITUDE};
 use super::shapes::formation;
 use super::Scenario;
 use crate::error::{Error, Result};
@@ -315,11 +315,13 @@ fn render(p: &mut Problems, r: &RenderSection) -> RenderSettings {
     }
     let trail = match r.trail {
         None => 10.0,
-        Some(t) if t.is_finite() && t >= 0.0 => t,
+        Some(t) if t.is_finite() && (0.0..=MAX_MAGNITUDE).contains(&t) => t,
         Some(t) => {
             p.add(
                 "render.trail",
-                format!("must be a non-negative number of seconds (got {t})"),
+                format!(
+                    "must be a non-negative number of seconds, at most {MAX_MAGNITUDE:e} (got {t})"
+                ),
             );
             10.0
         }

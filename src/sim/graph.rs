@@ -287,7 +287,7 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
         a
     }
     let mut count = n;
-    let mut union = |p: &mut Vec<u32>, a: u32, b: u32, count: &mut usize| {
+    let union = |p: &mut Vec<u32>, a: u32, b: u32, count: &mut usize| {
         let (a, b) = (find(p, a), find(p, b));
         if a != b {
             p[a.max(b) as usize] = a.min(b);

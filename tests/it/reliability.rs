@@ -20,7 +20,7 @@ fn an_interrupted_render_keeps_only_complete_frames() {
         .enumerate()
     {
         let out = dir.join(format!("run{k}"));
-        let mut child = bin()
+        let child = bin()
             .args(["render", scenario_path("delta_obstacle").to_str().unwrap()])
             .args([
                 "--out",
