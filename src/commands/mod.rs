@@ -123,3 +123,10 @@ fn check_telemetry_volume(scn: &Scenario, told: bool) -> Result<()> {
     }
     Ok(())
 }
+
+/// The scenario's warnings, once, at the start of a run (as `check` prints them).
+fn print_warnings(path: &Path, scn: &Scenario) {
+    for w in crate::scenario::warnings(scn) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+}

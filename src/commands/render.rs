@@ -203,6 +203,7 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
     let mut scn = scenario::load(&req.scenario)?;
     apply_overrides(&mut scn, &req)?;
     check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
+    super::print_warnings(&req.scenario, &scn);
     let count = scn.schedule().len();
     let range = match &req.frames {
         Some(s) => parse_frames(s, count)?,

@@ -25,6 +25,7 @@ pub(super) fn run(req: SimulateRequest) -> Result<()> {
         scn.telemetry = TelemetrySettings { every };
     }
     check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
+    super::print_warnings(&req.scenario, &scn);
     let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;
     dir.create()?;
     let start = Instant::now();

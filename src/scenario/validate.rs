@@ -89,6 +89,9 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
 }
 
 /// `name`, or the file stem.
+/// Longest scenario name: it becomes a folder name (most file systems allow 255 bytes).
+pub const MAX_NAME_BYTES: usize = 200;
+
 fn name(p: &mut Problems, name: Option<String>, path: &Path) -> String {
     match name {
         Some(n) if n.trim().is_empty() => {
@@ -99,6 +102,24 @@ fn name(p: &mut Problems, name: Option<String>, path: &Path) -> String {
             p.add(
                 "name",
                 format!("must not contain path separators (got {n:?})"),
+            );
+            n
+        }
+        // It names the output folder: a file name every file system takes.
+        Some(n) if n.chars().any(char::is_control) => {
+            p.add(
+                "name",
+                format!("must not contain control characters such as NUL (got {n:?})"),
+            );
+            n
+        }
+        Some(n) if n.len() > MAX_NAME_BYTES => {
+            p.add(
+                "name",
+                format!(
+                    "must be at most {MAX_NAME_BYTES} bytes, as it names the output folder (got {})",
+                    n.len()
+                ),
             );
             n
         }

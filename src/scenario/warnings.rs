@@ -20,6 +20,22 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
             }
         }
     }
+    if c.talk_every >= c.steps.max(1) {
+        w.push(format!(
+            "sim.comm_period: robots first talk at t = {} s, not before the run ends at {} s: no consensus forms",
+            c.talk_every as f64 * c.dt,
+            c.duration
+        ));
+    }
+    if let Some((i, j)) = shared_slot(&c.offsets) {
+        w.push(format!(
+            "formation: robots {} and {} have the same slot ({}, {}); they will be driven onto each other",
+            i + 1,
+            j + 1,
+            c.offsets[i].x,
+            c.offsets[i].y
+        ));
+    }
     let pts: Vec<V2> = c.initial.iter().map(|q| V2::new(q.x, q.y)).collect();
     let comps = components_of(&pts, c.robots.comm_range);
     if comps > 1 {
@@ -29,4 +45,16 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
         ));
     }
     w
+}
+
+/// The first two robots (by index) given the same slot C_i, if any: O(n log n).
+fn shared_slot(offsets: &[V2]) -> Option<(usize, usize)> {
+    let mut order: Vec<usize> = (0..offsets.len()).collect();
+    let key = |i: usize| (offsets[i].x.to_bits(), offsets[i].y.to_bits());
+    order.sort_unstable_by_key(|&i| (key(i), i));
+    order
+        .windows(2)
+        .filter(|w| key(w[0]) == key(w[1]))
+        .map(|w| (w[0], w[1]))
+        .min()
 }
