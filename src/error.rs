@@ -10,8 +10,6 @@ pub enum Error {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{}: {message}", path.display())]
-    Toml { path: PathBuf, message: String },
     #[error("{}: invalid scenario ({} problem{}):\n{}", path.display(), problems.len(),
         if problems.len() == 1 { "" } else { "s" },
         problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n"))]
@@ -52,7 +50,6 @@ impl Error {
         match self {
             Error::Interrupted { signal, .. } => 128 + signal,
             Error::ReadScenario { .. }
-            | Error::Toml { .. }
             | Error::Invalid { .. }
             | Error::Usage(_)
             | Error::OutputExists { .. } => 2,

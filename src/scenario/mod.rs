@@ -8,6 +8,7 @@
 mod file;
 mod initial;
 mod problems;
+mod schema;
 mod shapes;
 mod validate;
 mod warnings;

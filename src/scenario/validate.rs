@@ -10,6 +10,7 @@ use super::file::{
 };
 use super::initial::{self, initial_poses};
 use super::problems::{Problems, MAX_MAGNITUDE};
+use super::schema;
 use super::shapes::formation;
 use super::Scenario;
 use crate::error::{Error, Result};
@@ -25,12 +26,51 @@ pub const MAX_SIDE: i64 = 16384;
 pub const MAX_STEPS: f64 = 1e9;
 
 /// Parses TOML text and validates it; `path` is used in messages and for the default name.
+///
+/// Every problem is reported at once: syntax errors, unknown keys and values of the
+/// wrong type (with line and column, see `schema.rs`), then the problems of the values
+/// themselves; the keys found wrong are left out of the second pass.
 pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
-    let file: ScenarioFile = toml::from_str(text).map_err(|e| Error::Toml {
+    let invalid = |problems| Error::Invalid {
         path: path.to_path_buf(),
-        message: e.to_string().trim_end().to_string(),
-    })?;
-    validate(file, path)
+        problems,
+    };
+    let (doc, syntax) = toml::de::DeTable::parse_recoverable(text);
+    let mut problems: Vec<String> = syntax
+        .iter()
+        .map(|e| {
+            let (line, col) = schema::line_col(text, e.span().map_or(0, |s| s.start));
+            let msg = e.message().lines().next().unwrap_or("").trim().to_string();
+            format!("line {line}, column {col}: {msg}")
+        })
+        .collect();
+    let shape = schema::check(text, doc.get_ref());
+    problems.extend(shape.problems);
+    if !syntax.is_empty() {
+        return Err(invalid(problems));
+    }
+    let mut table: toml::Table =
+        toml::from_str(text).map_err(|e| invalid(vec![e.message().to_string()]))?;
+    for p in &shape.drop {
+        schema::remove(&mut table, p);
+    }
+    let file: ScenarioFile = match table.try_into() {
+        Ok(f) => f,
+        Err(e) => {
+            let e: toml::de::Error = e;
+            problems.push(e.message().to_string());
+            return Err(invalid(problems));
+        }
+    };
+    match validate(file, path) {
+        Ok(s) if problems.is_empty() => Ok(s),
+        Ok(_) => Err(invalid(problems)),
+        Err(Error::Invalid { problems: more, .. }) => {
+            problems.extend(more);
+            Err(invalid(problems))
+        }
+        Err(e) => Err(e),
+    }
 }
 
 /// Every section in file order (the order of the problems reported), then `[initial]`.

@@ -154,8 +154,30 @@ fn syntax_errors_and_unknown_keys_keep_line_and_column() {
         "[sim]\nduraton = 5.0\n[formation]\nshape = \"line\"\n",
     );
     assert_eq!(code, 2);
-    assert!(err.contains("line 2, column 1"), "{err}");
-    assert!(err.contains("unknown field `duraton`"), "{err}");
+    assert!(
+        err.contains("sim.duraton (line 2, column 1): unknown key `duraton`"),
+        "{err}"
+    );
+}
+
+/// Issue 11, case 6: type errors, unknown keys and bad values all at once, each with
+/// its full key path (and line and column for the TOML-level ones).
+#[test]
+fn every_problem_of_a_file_is_reported_at_once() {
+    let (code, err) = check_text(
+        "many",
+        "bogus = 1\n[sim]\ndt = \"slow\"\nduration = -5.0\n[robots]\nv_max = \"fast\"\n[formation]\nshape = \"line\"\n",
+    );
+    assert_eq!(code, 2, "{err}");
+    for needle in [
+        "4 problems",
+        "bogus (line 1, column 1): unknown key `bogus`",
+        "sim.dt (line 3, column 6): must be a number (got a string)",
+        "robots.v_max (line 6, column 9): must be a number (got a string)",
+        "sim.duration: must be positive (got -5)",
+    ] {
+        assert!(err.contains(needle), "{needle:?} missing in:\n{err}");
+    }
 }
 
 #[test]
