@@ -16,7 +16,7 @@ use crate::output::video::{GifOpts, Video, VideoKind};
 use crate::output::OutputDir;
 use crate::pipeline::{FramePainter, FrameRange, FrameSink, PaintSpec};
 use crate::render::readback::RowPadding;
-use crate::render::settings::Camera;
+use crate::render::settings::{frame_too_big, Camera, MAX_FRAME_BYTES};
 use crate::render::style::Style;
 use crate::render::{FramePixels, Lanes, Renderer};
 use crate::scenario::{self, Scenario};
@@ -118,6 +118,10 @@ pub fn apply_overrides(scn: &mut Scenario, req: &RenderRequest) -> Result<()> {
     }
     scn.render.width = req.width.unwrap_or(scn.render.width);
     scn.render.height = req.height.unwrap_or(scn.render.height);
+    let (w, h) = (scn.render.width, scn.render.height);
+    if let Some(why) = frame_too_big(w, h, MAX_FRAME_BYTES) {
+        return Err(Error::Usage(format!("--width {w} --height {h}: {why}")));
+    }
     if let Some(every) = req.telemetry_every {
         scn.telemetry = TelemetrySettings { every };
     }

@@ -105,6 +105,35 @@ pub enum SensorFill {
     Always,
 }
 
+/// Most bytes one frame's readback buffer may take: the buffer size every wgpu adapter
+/// allows (256 MiB). The renderer checks the adapter's own limit too.
+pub const MAX_FRAME_BYTES: u64 = 256 << 20;
+
+/// Bytes of the readback buffer of a `width` × `height` frame (rows padded to 256).
+pub fn frame_bytes(width: u32, height: u32) -> u64 {
+    (width as u64 * 4).div_ceil(256) * 256 * height as u64
+}
+
+/// Why a `width` × `height` frame cannot be rendered within `limit` bytes of readback,
+/// with the largest frame of the same shape that can.
+pub fn frame_too_big(width: u32, height: u32, limit: u64) -> Option<String> {
+    let need = frame_bytes(width, height);
+    if need <= limit {
+        return None;
+    }
+    let k = (limit as f64 / need as f64).sqrt();
+    let (mut w, mut h) = ((width as f64 * k) as u32, (height as f64 * k) as u32);
+    while w > 1 && h > 1 && frame_bytes(w, h) > limit {
+        (w, h) = (w - 1, h - 1);
+    }
+    Some(format!(
+        "a {width}x{height} frame needs {} MiB of readback buffer, more than the {} MiB allowed; \
+         the largest frame of this shape is about {w}x{h}",
+        need >> 20,
+        limit >> 20
+    ))
+}
+
 /// Render settings from the scenario's `[render]` table.
 #[derive(Clone, Debug)]
 pub struct RenderSettings {
@@ -123,6 +152,17 @@ pub struct RenderSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn frame_size_limit_names_a_frame_that_fits() {
+        assert_eq!(frame_too_big(1920, 1080, MAX_FRAME_BYTES), None);
+        let msg = frame_too_big(16384, 16384, MAX_FRAME_BYTES).unwrap();
+        assert!(
+            msg.contains("1024 MiB") && msg.contains("8192x8192"),
+            "{msg}"
+        );
+        assert!(frame_too_big(9000, 8000, MAX_FRAME_BYTES).is_some());
+    }
 
     #[test]
     fn layer_names_round_trip_and_sets_hold_what_was_put_in() {

@@ -8,6 +8,15 @@ use crate::geometry::V2;
 /// such numbers can overflow to infinity.
 pub const MAX_MAGNITUDE: f64 = 1e9;
 
+/// A number as messages show it: huge and tiny ones in exponent form.
+pub(super) fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-6..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// The problems found so far; a scenario is valid when there are none.
 pub(super) struct Problems(Vec<String>);
 
@@ -42,7 +51,10 @@ impl Problems {
                 default
             }
             Some(x) if x > MAX_MAGNITUDE => {
-                self.add(key, format!("must be at most {MAX_MAGNITUDE:e} (got {x})"));
+                self.add(
+                    key,
+                    format!("must be at most {MAX_MAGNITUDE:e} (got {})", show(x)),
+                );
                 default
             }
             Some(x) => x,
@@ -57,7 +69,10 @@ impl Problems {
         } else if v.abs() > MAX_MAGNITUDE {
             self.add(
                 key,
-                format!("must be between -{MAX_MAGNITUDE:e} and {MAX_MAGNITUDE:e} (got {v})"),
+                format!(
+                    "must be between -{MAX_MAGNITUDE:e} and {MAX_MAGNITUDE:e} (got {})",
+                    show(v)
+                ),
             );
             0.0
         } else {
@@ -81,7 +96,11 @@ impl Problems {
         if v.iter().any(|x| x.abs() > MAX_MAGNITUDE) {
             self.add(
                 key,
-                format!("must be between -{MAX_MAGNITUDE:e} and {MAX_MAGNITUDE:e} (got {v:?})"),
+                format!(
+                    "must be between -{MAX_MAGNITUDE:e} and {MAX_MAGNITUDE:e} (got [{}, {}])",
+                    show(v[0]),
+                    show(v[1])
+                ),
             );
             return None;
         }

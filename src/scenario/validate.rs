@@ -15,7 +15,9 @@ use super::shapes::formation;
 use super::Scenario;
 use crate::error::{Error, Result};
 use crate::output::telemetry::TelemetrySettings;
-use crate::render::settings::{Camera, Layer, LayerSet, RenderSettings, SensorFill};
+use crate::render::settings::{
+    frame_too_big, Camera, Layer, LayerSet, RenderSettings, SensorFill, MAX_FRAME_BYTES,
+};
 use crate::sim::{AvoidConfig, AvoidLaw, Disc, RobotParams, SensorSpec, SimConfig};
 
 /// Most robots a scenario may have (checked before anything is allocated).
@@ -370,6 +372,9 @@ fn render(p: &mut Problems, r: &RenderSection) -> RenderSettings {
     };
     let width = side(p, "render.width", r.width, 1280);
     let height = side(p, "render.height", r.height, 720);
+    if let Some(why) = frame_too_big(width, height, MAX_FRAME_BYTES) {
+        p.add("render.width", why);
+    }
     let fps = p.positive("render.fps", r.fps, 30.0);
     if fps > 1000.0 {
         p.add("render.fps", format!("must be at most 1000 (got {fps})"));

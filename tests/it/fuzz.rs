@@ -68,6 +68,9 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 
 fn apply(text: &str, m: &Mutation) -> Vec<u8> {
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    if lines.is_empty() {
+        lines.push(String::new());
+    }
     let pick = |line: usize, lines: &[String]| line % lines.len().max(1);
     match *m {
         Mutation::Extreme { line, value } => {
