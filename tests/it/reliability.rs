@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::common::{bin, scenario_path, stderr, temp_dir, toml_with};
+use crate::common::{bin, scenario_path, stderr, temp_dir};
 use crate::render::renderer;
 
 /// SIGINT or SIGTERM at a few moments of a render: exit 130 / 143, a message saying
