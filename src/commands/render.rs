@@ -20,6 +20,7 @@ use crate::render::settings::{frame_too_big, Camera, MAX_FRAME_BYTES};
 use crate::render::style::Style;
 use crate::render::{FramePixels, Lanes, Renderer};
 use crate::scenario::{self, Scenario};
+use crate::sim::Summary;
 use crate::stream::{FrameStream, Observer};
 
 /// What `render` was asked to do: the scenario and the command line's overrides.
@@ -203,7 +204,23 @@ fn interrupted(
     Error::Interrupted { signal, kept }
 }
 
-pub(super) fn run(req: RenderRequest) -> Result<()> {
+/// A render request, checked: everything decided, nothing written yet.
+struct Job {
+    req: RenderRequest,
+    scn: Scenario,
+    range: FrameRange,
+    gif: GifOpts,
+    lanes: Lanes,
+    dir: OutputDir,
+    plots_dir: Option<PlotsDir>,
+    /// False with --no-frames and no video: the run feeds only the plots, no GPU.
+    draw: bool,
+    /// PNG writer threads.
+    threads: usize,
+}
+
+/// Checks the request and the scenario. No side effect: bad input leaves nothing.
+fn prepare(req: RenderRequest) -> Result<Job> {
     let mut scn = scenario::load(&req.scenario)?;
     apply_overrides(&mut scn, &req)?;
     check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
@@ -227,131 +244,169 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
     let gif = gif_opts(&req, scn.render.fps)?;
     let lanes = parse_lanes(req.lanes.as_deref())?;
     let dir = OutputDir::check(&out_dir(&scn, req.out.clone()), req.force)?;
-    let mut plots_dir = if req.plots {
-        Some(PlotsDir::check(dir.path(), req.force)?)
-    } else {
-        None
+    let plots_dir = match req.plots {
+        true => Some(PlotsDir::check(dir.path(), req.force)?),
+        false => None,
     };
-    // Nothing to draw with --no-frames and no video: the run feeds only the plots.
-    let draw = !req.no_frames || req.video.is_some();
-    let (w, h) = (scn.render.width, scn.render.height);
-    // The GPU and ffmpeg come before any file, so a machine without them is left
-    // untouched.
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(2);
+    Ok(Job {
+        draw: !req.no_frames || req.video.is_some(),
+        req,
+        scn,
+        range,
+        gif,
+        lanes,
+        dir,
+        plots_dir,
+        threads,
+    })
+}
+
+/// Everything a render writes to, opened in the order that leaves a machine without a
+/// GPU or ffmpeg untouched: those first, then the output directory.
+struct Outputs {
+    renderer: Option<Renderer>,
+    video: Option<Video>,
+    frames_dir: Option<PathBuf>,
+    pngs: Option<PngSequence>,
+    telemetry: Telemetry,
+    series: Option<Series>,
+    progress: Progress,
+}
+
+fn open(job: &mut Job) -> Result<Outputs> {
+    let (w, h) = (job.scn.render.width, job.scn.render.height);
     // The PNG writers hold frames in their queue and while they encode them; the
     // renderer keeps staging buffers for them so drawing does not wait.
-    let held = if req.no_frames {
-        0
-    } else {
-        PngSequence::frames_held_by(threads)
+    let held = match job.req.no_frames {
+        true => 0,
+        false => PngSequence::frames_held_by(job.threads),
     };
-    let mut renderer = if draw {
-        Some(Renderer::with_options(
+    let renderer = match job.draw {
+        true => Some(Renderer::with_options(
             w,
             h,
             &Style::default(),
             held,
-            lanes,
-        )?)
-    } else {
-        None
+            job.lanes,
+        )?),
+        false => None,
     };
-    let mut video = match &req.video {
+    let video = match &job.req.video {
         Some(v) => {
             if let Some(parent) = v.parent().filter(|p| !p.as_os_str().is_empty()) {
                 std::fs::create_dir_all(parent)
                     .map_err(|e| Error::io(format!("cannot create '{}'", parent.display()), e))?;
             }
-            Some(Video::start(v, w, h, scn.render.fps, gif)?)
+            Some(Video::start(v, w, h, job.scn.render.fps, job.gif)?)
         }
         None => None,
     };
-    dir.create()?;
-    if let Some(p) = plots_dir.as_mut() {
+    job.dir.create()?;
+    if let Some(p) = job.plots_dir.as_mut() {
         p.clear()?;
     }
-    let frames_dir = if req.no_frames {
-        None
-    } else {
-        Some(dir.subdir("frames")?)
+    let frames_dir = match job.req.no_frames {
+        true => None,
+        false => Some(job.dir.subdir("frames")?),
     };
-    let start = Instant::now();
-    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), scn.telemetry)?;
     let stride = RowPadding::new(w, h).padded as usize;
-    let mut pngs = frames_dir
-        .as_ref()
-        .map(|d| PngSequence::new(d, w, h, stride, threads));
-    let total = range.end - range.start;
-    let mut progress = Progress::new(total);
-    let mut series = plots_dir.as_ref().map(|_| Series::new(&scn.sim));
-    let spec = PaintSpec::for_scenario(&scn, range)?;
+    Ok(Outputs {
+        renderer,
+        video,
+        pngs: frames_dir
+            .as_ref()
+            .map(|d| PngSequence::new(d, w, h, stride, job.threads)),
+        frames_dir,
+        telemetry: Telemetry::create(&job.dir.join("telemetry.csv"), job.scn.telemetry)?,
+        series: job.plots_dir.as_ref().map(|_| Series::new(&job.scn.sim)),
+        progress: Progress::new(job.range.end - job.range.start),
+    })
+}
 
+/// Runs the simulation once, every output observing it; returns the summary and the
+/// frames drawn. Interrupted, it keeps the complete frames and says so.
+fn stream(job: &Job, out: &mut Outputs) -> Result<(Summary, usize)> {
+    let spec = PaintSpec::for_scenario(&job.scn, job.range)?;
     let mut sinks: Vec<&mut dyn FrameSink> = Vec::new();
-    if let Some(v) = video.as_mut() {
+    if let Some(v) = out.video.as_mut() {
         sinks.push(v);
     }
-    if let Some(p) = pngs.as_mut() {
+    if let Some(p) = out.pngs.as_mut() {
         sinks.push(p);
     }
-    sinks.push(&mut progress);
-    let mut painter = renderer.as_mut().map(|r| FramePainter::new(r, spec, sinks));
-    let mut observers: Vec<&mut dyn Observer> = vec![&mut tel];
+    sinks.push(&mut out.progress);
+    let mut painter = out
+        .renderer
+        .as_mut()
+        .map(|r| FramePainter::new(r, spec, sinks));
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut out.telemetry];
     if let Some(p) = painter.as_mut() {
         observers.push(p);
     }
-    if let Some(s) = series.as_mut() {
+    if let Some(s) = out.series.as_mut() {
         observers.push(s);
     }
-    let result = FrameStream::new(&scn.sim, scn.schedule()).run(&mut observers);
+    let result = FrameStream::new(&job.scn.sim, job.scn.schedule()).run(&mut observers);
     drop(observers);
-    let summary = match result {
-        Ok(s) => s,
+    match result {
+        Ok(summary) => Ok((summary, painter.map_or(Ok(0), |p| p.finish())?)),
         Err(Error::Interrupted { signal, .. }) => {
             // Finish the frames in flight, keep every complete one; the video and the
             // telemetry are dropped with their temporary files.
             let _ = painter.map(|p| p.finish());
-            progress.finish();
-            let written = pngs.and_then(|p| p.finish().ok()).map_or(0, |(n, _)| n);
-            return Err(interrupted(signal, frames_dir.as_deref(), range, written));
+            out.progress.finish();
+            let written = out.pngs.take().and_then(|p| p.finish().ok());
+            let written = written.map_or(0, |(n, _)| n);
+            Err(interrupted(
+                signal,
+                out.frames_dir.as_deref(),
+                job.range,
+                written,
+            ))
         }
-        Err(e) => return Err(e),
-    };
-    let drawn = match painter {
-        Some(p) => p.finish()?,
-        None => 0,
-    };
-    let (written, bytes) = match pngs {
+        Err(e) => Err(e),
+    }
+}
+
+/// Closes every output, writes the summary and the plots, and says what was written.
+fn finish(job: Job, out: Outputs, summary: Summary, drawn: usize, start: Instant) -> Result<()> {
+    let (written, bytes) = match out.pngs {
         Some(p) => p.finish()?,
         None => (0, 0),
     };
-    let video_path = match video {
+    let video = match out.video {
         Some(v) => {
             let n = v.frames_written;
             Some((v.finish()?, n))
         }
         None => None,
     };
-    tel.finish()?;
-    write_summary(&dir, &summary)?;
-    progress.finish();
+    out.telemetry.finish()?;
+    write_summary(&job.dir, &summary)?;
+    out.progress.finish();
     let secs = start.elapsed().as_secs_f64();
-    let adapter = renderer
+    let (w, h) = (job.scn.render.width, job.scn.render.height);
+    let adapter = out
+        .renderer
         .as_ref()
         .map(|r| r.adapter_name())
         .unwrap_or_default();
-    match &frames_dir {
+    match &out.frames_dir {
         Some(fd) => eprintln!(
             "Wrote {written} frames ({w}x{h}) to {} in {secs:.1} s ({:.0} frames/s, {:.1} MiB, {adapter})",
             fd.display(),
             written as f64 / secs.max(1e-9),
             bytes as f64 / (1 << 20) as f64,
         ),
-        None if draw => eprintln!("Rendered {drawn} frames ({w}x{h}) in {secs:.1} s ({adapter})"),
+        None if job.draw => {
+            eprintln!("Rendered {drawn} frames ({w}x{h}) in {secs:.1} s ({adapter})")
+        }
         None => {}
     }
-    if let Some((p, n)) = video_path {
+    if let Some((p, n)) = video {
         let size = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
         eprintln!(
             "Wrote {} ({n} frames, {:.1} MiB)",
@@ -359,12 +414,20 @@ pub(super) fn run(req: RenderRequest) -> Result<()> {
             size as f64 / (1 << 20) as f64
         );
     }
-    if let (Some(pd), Some(s)) = (plots_dir, series) {
+    if let (Some(pd), Some(s)) = (job.plots_dir, out.series) {
         let (pw, ph) = plots::DEFAULT_SIZE;
-        let files = plots::write_all(&scn.sim, &s, &pd.path, pw, ph)?;
+        let files = plots::write_all(&job.scn.sim, &s, &pd.path, pw, ph)?;
         eprintln!("Wrote {} plots to {}", files.len(), pd.path.display());
     }
     Ok(())
+}
+
+pub(super) fn run(req: RenderRequest) -> Result<()> {
+    let mut job = prepare(req)?;
+    let mut out = open(&mut job)?;
+    let start = Instant::now();
+    let (summary, drawn) = stream(&job, &mut out)?;
+    finish(job, out, summary, drawn, start)
 }
 
 #[cfg(test)]
