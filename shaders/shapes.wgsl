@@ -7,7 +7,8 @@
 // and each fragment entry point evaluates one signed distance and turns it into coverage
 // over one pixel.
 //
-// Keep in sync with `ShapeInstance`, `Kind` and `Globals` in src/render/primitives.rs.
+// Keep in sync with `ShapeGpu` (the instance layout and its vertex attributes), `Kind`
+// (entry points, strip vertex counts) and `Globals` in src/render/primitives.rs.
 
 struct Globals {
     // Target size in pixels.
@@ -17,6 +18,9 @@ struct Globals {
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 
+// One instance: `ShapeGpu` in src/render/primitives.rs, field for field, and
+// `ShapeGpu::ATTRIBUTES` there (keep in sync). The kind of shape is not here: each kind
+// has a pipeline of its own.
 struct ShapeIn {
     // Pixel bounding box: x0, y0, x1, y1 (used by the box-shaped kinds).
     @location(0) bbox: vec4<f32>,
@@ -25,7 +29,6 @@ struct ShapeIn {
     @location(2) q: vec4<f32>,
     // Linear RGBA, straight alpha.
     @location(3) color: vec4<f32>,
-    @location(4) kind: u32,
 };
 
 struct VsOut {

@@ -1,7 +1,8 @@
 // Text: pixel-aligned glyph quads sampling a coverage atlas (R8) rasterised on the CPU
 // from the embedded font, so text looks the same on every adapter.
 //
-// Keep in sync with `GlyphInstance` and `Globals` in src/render/primitives.rs.
+// Keep in sync with `GlyphInstance` (the instance layout and its `ATTRIBUTES`) and
+// `Globals` in src/render/primitives.rs.
 
 struct Globals {
     viewport: vec2<f32>,

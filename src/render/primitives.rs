@@ -1,4 +1,6 @@
-//! The GPU-facing instance types: `#[repr(C)]` Pod twins of the WGSL structs.
+//! The instance types a scene is made of ([`ShapeInstance`], [`GlyphInstance`]) and what
+//! the GPU reads: `#[repr(C)]` Pod twins of the WGSL structs ([`ShapeGpu`],
+//! [`GlyphInstance`], [`Globals`]).
 //!
 //! Keep in sync with shaders/shapes.wgsl (`Globals`, `ShapeIn`) and shaders/text.wgsl
 //! (`GlyphIn`). All coordinates are pixels, y down, origin at the top-left corner.
@@ -13,8 +15,10 @@ pub struct Globals {
     pub _pad: [f32; 2],
 }
 
-/// What a [`ShapeInstance`] draws: one pipeline each, indexed by the number.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a [`ShapeInstance`] draws: one pipeline each, indexed by the number. The
+/// renderer batches runs of one kind into one draw; the shaders never see the kind
+/// (each pipeline has its own entry points).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 #[repr(u32)]
 pub enum Kind {
     Disc = 0,
@@ -77,9 +81,9 @@ impl Kind {
     }
 }
 
-/// One SDF primitive. Layout mirrors `ShapeIn` in shapes.wgsl.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+/// One SDF primitive: what it is ([`Kind`], which picks the pipeline) and its
+/// parameters, which the shaders read as [`ShapeGpu`].
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeInstance {
     /// Pixel bounding box x0, y0, x1, y1 (already inflated for anti-aliasing).
     pub bbox: [f32; 4],
@@ -87,8 +91,37 @@ pub struct ShapeInstance {
     pub q: [f32; 4],
     /// Linear RGBA, straight alpha.
     pub color: [f32; 4],
-    pub kind: u32,
-    pub _pad: [u32; 3],
+    kind: Kind,
+}
+
+/// What the shaders read of a [`ShapeInstance`]: the instance buffer's layout.
+///
+/// Keep in sync with `ShapeIn` in shaders/shapes.wgsl and with [`ShapeGpu::ATTRIBUTES`]
+/// (one vertex attribute per field, locations in field order).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ShapeGpu {
+    pub bbox: [f32; 4],
+    pub p: [f32; 4],
+    pub q: [f32; 4],
+    pub color: [f32; 4],
+}
+
+impl ShapeGpu {
+    /// The vertex attributes of the fields, `@location(0)` to `@location(3)` of `ShapeIn`.
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+        wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4, 3 => Float32x4];
+}
+
+impl From<&ShapeInstance> for ShapeGpu {
+    fn from(s: &ShapeInstance) -> ShapeGpu {
+        ShapeGpu {
+            bbox: s.bbox,
+            p: s.p,
+            q: s.q,
+            color: s.color,
+        }
+    }
 }
 
 /// Anti-aliasing margin added to every bounding box, px.
@@ -101,12 +134,12 @@ impl ShapeInstance {
             p,
             q,
             color,
-            kind: kind as u32,
-            _pad: [0; 3],
+            kind,
         }
     }
 
-    pub fn kind(&self) -> u32 {
+    /// What it draws (the pipeline it needs).
+    pub fn kind(&self) -> Kind {
         self.kind
     }
 
@@ -223,13 +256,13 @@ impl ShapeInstance {
             p: [0.0; 4],
             q: [0.0; 4],
             color,
-            kind: Kind::Fill as u32,
-            _pad: [0; 3],
+            kind: Kind::Fill,
         }
     }
 }
 
-/// One glyph quad. Layout mirrors `GlyphIn` in text.wgsl.
+/// One glyph quad. Layout mirrors `GlyphIn` in text.wgsl, and its fields match
+/// [`GlyphInstance::ATTRIBUTES`]: keep the three in sync.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct GlyphInstance {
@@ -240,15 +273,23 @@ pub struct GlyphInstance {
     pub color: [f32; 4],
 }
 
+impl GlyphInstance {
+    /// The vertex attributes of the fields, `@location(0)` to `@location(2)` of `GlyphIn`.
+    pub const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
+        wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn layouts_match_the_wgsl_strides() {
-        // ShapeIn: 4 × vec4<f32> + u32 (padded to 16 bytes); GlyphIn: 3 × vec4<f32>.
-        assert_eq!(std::mem::size_of::<ShapeInstance>(), 80);
+        // ShapeIn: 4 × vec4<f32>; GlyphIn: 3 × vec4<f32>; one attribute per vec4.
+        assert_eq!(std::mem::size_of::<ShapeGpu>(), 64);
+        assert_eq!(ShapeGpu::ATTRIBUTES.len() * 16, 64);
         assert_eq!(std::mem::size_of::<GlyphInstance>(), 48);
+        assert_eq!(GlyphInstance::ATTRIBUTES.len() * 16, 48);
         assert_eq!(std::mem::size_of::<Globals>(), 16);
     }
 

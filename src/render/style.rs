@@ -95,7 +95,8 @@ impl Default for Style {
             robot_outline: srgb(0x05070A, 1.0),
             avoid_outline: srgb(0xFF2D55, 1.0),
             arrow: srgb(0x0E1117, 0.9),
-            // Opaque: panels draw their interior without blending (see ShapeInstance::panel).
+            // Opaque: the HUD panels are `ShapeInstance::fill` rectangles, drawn without
+            // blending (`Kind::Fill`), which ignore alpha.
             hud_panel: srgb(0x0A0D12, 1.0),
             hud_text: srgb(0xE6EAF2, 1.0),
             hud_dim: srgb(0x9AA3B5, 1.0),
