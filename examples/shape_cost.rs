@@ -107,8 +107,10 @@ fn main() {
         scenes.retain(|(n, _)| args.iter().any(|a| n.contains(a.as_str())));
     }
     for (name, shapes) in scenes {
-        let mut scene = Scene::default();
-        scene.shapes = shapes;
+        let scene = Scene {
+            shapes,
+            ..Default::default()
+        };
         for k in 0..20 {
             r.submit(&scene, k).unwrap();
         }

@@ -298,7 +298,8 @@ fn sensing(
             AvoidLaw::Sliding
         }
     };
-    let clearance = p.positive("avoidance.clearance", a.clearance, 0.5);
+    // d_o: the file calls it `avoidance.clearance`; in code it is the stand-off.
+    let standoff = p.positive("avoidance.clearance", a.clearance, 0.5);
     let gain = p.positive("avoidance.gain", a.gain, 1.0);
     let saturation = p.positive("avoidance.saturation", a.saturation, 0.5);
     let d_min = sensor_range - v_max / w_max;
@@ -310,11 +311,11 @@ fn sensing(
                 v_max / w_max
             ),
         );
-    } else if clearance > d_min {
+    } else if standoff > d_min {
         p.add(
             "avoidance.clearance",
             format!(
-                "must be at most sensor.range − v_max / w_max = {d_min} m, or a robot cannot turn away in time (got {clearance})"
+                "must be at most sensor.range − v_max / w_max = {d_min} m, or a robot cannot turn away in time (got {standoff})"
             ),
         );
     }
@@ -324,7 +325,7 @@ fn sensing(
     };
     let avoidance = AvoidConfig {
         law,
-        standoff: clearance,
+        standoff,
         gain,
         saturation,
     };

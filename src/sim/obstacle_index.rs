@@ -1,6 +1,6 @@
 //! A uniform grid over the obstacles, so sensing costs little however many there are:
 //! each cell lists the obstacles whose disc, enlarged by the reach that matters (sensor
-//! range plus clearance), overlaps it.
+//! range plus the stand-off distance d_o), overlaps it.
 
 use super::sensor::Disc;
 use crate::geometry::V2;

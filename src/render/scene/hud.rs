@@ -229,7 +229,7 @@ impl LegendItem {
                 1.3 * k,
                 8.0,
                 0.55,
-                style.clearance_ring,
+                style.standoff_ring,
             )),
         }
     }

@@ -95,7 +95,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
             1.4 * k,
             dashes,
             0.55,
-            style.clearance_ring,
+            style.standoff_ring,
         ));
     }
 }
