@@ -51,6 +51,13 @@ impl Lane {
                 gpu.adapter_name()
             )));
         }
+        let limit = gpu.device.limits().max_buffer_size;
+        if let Some(why) = super::settings::frame_too_big(width, height, limit) {
+            return Err(Error::Usage(format!(
+                "{why} on this adapter ({})",
+                gpu.adapter_name()
+            )));
+        }
         let pad = RowPadding::new(width, height);
         let (target, painter) = gpu.scoped("creating the pipelines", |device| {
             let target = device.create_texture(&wgpu::TextureDescriptor {

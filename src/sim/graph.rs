@@ -86,6 +86,11 @@ impl Grid {
 /// All pairs with |z_i − z_j| ≤ r, via a uniform grid of cells at least r wide: O(n)
 /// time for a bounded density and O(n) memory for any extent. The result is identical
 /// to [`neighbours_brute`].
+///
+/// One function of about 110 lines on purpose: it is the hottest code of a swarm run
+/// (a third of the time at 10^5 robots), and the bucketing, the cell-ordered copy of
+/// the positions and the scan share borrowed scratch that helpers would have to pass
+/// around; each part is commented where it starts.
 pub fn neighbours_grid(
     xs: &[f64],
     ys: &[f64],
