@@ -39,7 +39,7 @@ pub enum Error {
     Mismatch(String),
     /// Stopped by SIGINT / SIGTERM (exit 128 + the signal); `kept` says what was kept
     /// and how to continue.
-    #[error("interrupted by {}{}{kept}", crate::interrupt::name(*signal), if kept.is_empty() { "" } else { ": " })]
+    #[error("interrupted by {}{}{kept}", signal_name(*signal), if kept.is_empty() { "" } else { ": " })]
     Interrupted { signal: i32, kept: String },
 }
 
@@ -67,6 +67,15 @@ impl Error {
             context: context.into(),
             source,
         }
+    }
+}
+
+/// The signal's name, for messages.
+pub fn signal_name(signal: i32) -> &'static str {
+    match signal {
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "a signal",
     }
 }
 

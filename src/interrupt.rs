@@ -40,12 +40,3 @@ pub fn check() -> Result<()> {
         }),
     }
 }
-
-/// The signal's name, for messages.
-pub fn name(signal: i32) -> &'static str {
-    match signal {
-        2 => "SIGINT",
-        15 => "SIGTERM",
-        _ => "a signal",
-    }
-}

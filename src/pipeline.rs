@@ -11,22 +11,10 @@ use crate::render::camera::{self, CameraPlan, View};
 use crate::render::scene::{self, HudInfo, Scene, Trails};
 use crate::render::settings::LayerSet;
 use crate::render::style::Style;
+pub use crate::render::FrameSink;
 use crate::render::{FramePixels, Renderer};
 use crate::scenario::Scenario;
 use crate::stream::{FrameStream, Observer};
-
-/// A consumer of finished frames.
-pub trait FrameSink {
-    /// How many frames this sink may keep alive after [`FrameSink::accept`] returns
-    /// (clones of [`FramePixels`] sent to worker threads, say). The renderer keeps that
-    /// many staging buffers spare; holding more is reported as an error, never waited
-    /// for. Default 0: the sink copies what it needs.
-    fn frames_held(&self) -> usize {
-        0
-    }
-    /// Takes frame `frame.k`; frames come in order.
-    fn accept(&mut self, frame: &FramePixels) -> Result<()>;
-}
 
 /// Frames `start..end` (end exclusive) of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

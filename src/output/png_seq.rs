@@ -11,8 +11,8 @@ use crossbeam_channel::{bounded, Sender};
 use super::dir::write_atomic;
 use super::png_fast::FrameEncoder;
 use crate::error::{Error, Result};
-use crate::pipeline::FrameSink;
 use crate::render::FramePixels;
+use crate::render::FrameSink;
 
 /// The file name of frame k: `frame_000042.png`.
 pub fn frame_name(k: usize) -> String {

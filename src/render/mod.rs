@@ -27,7 +27,7 @@ use std::sync::Arc;
 use crate::error::{Error, Result};
 use lane::Lane;
 use readback::RowPadding;
-pub use ring::FramePixels;
+pub use ring::{FramePixels, FrameSink};
 use scene::Scene;
 use style::Style;
 use text::Atlas;

@@ -276,3 +276,16 @@ impl Ring {
             .min()
     }
 }
+
+/// A consumer of finished frames.
+pub trait FrameSink {
+    /// How many frames this sink may keep alive after [`FrameSink::accept`] returns
+    /// (clones of [`FramePixels`] sent to worker threads, say). The renderer keeps that
+    /// many staging buffers spare; holding more is reported as an error, never waited
+    /// for. Default 0: the sink copies what it needs.
+    fn frames_held(&self) -> usize {
+        0
+    }
+    /// Takes frame `frame.k`; frames come in order.
+    fn accept(&mut self, frame: &FramePixels) -> Result<()>;
+}

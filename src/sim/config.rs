@@ -1,5 +1,5 @@
 //! What a simulation needs to run, in SI units, already validated: the simulation owns
-//! its configuration; the scenario layer (`crate::scenario`) fills it from a file.
+//! its configuration; the scenario layer above it fills it from a file.
 
 use crate::geometry::V2;
 

@@ -15,8 +15,8 @@ pub use mp4::stall_timeout;
 
 use super::dir::temp_name;
 use crate::error::{Error, Result};
-use crate::pipeline::FrameSink;
 use crate::render::FramePixels;
+use crate::render::FrameSink;
 
 /// Which encoder a `--video` path asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
