@@ -367,3 +367,29 @@ fn render_rejects_bad_input_without_writing() {
         assert!(!out.exists(), "{args:?} created the output directory");
     }
 }
+
+/// A sink that keeps more frames than it declares gets an error, never a hang: the
+/// renderer cannot reuse a staging buffer it still holds.
+#[test]
+fn a_sink_keeping_undeclared_frames_is_an_error_not_a_hang() {
+    use formation_sim::pipeline::{paint_scenario, FrameRange, FrameSink};
+    use formation_sim::render::FramePixels;
+    struct Hoarder(Vec<FramePixels>);
+    impl FrameSink for Hoarder {
+        fn accept(&mut self, f: &FramePixels) -> formation_sim::Result<()> {
+            self.0.push(f.clone());
+            Ok(())
+        }
+    }
+    let Some(mut r) = renderer(64, 36) else {
+        return;
+    };
+    let mut s = load_with("delta", &[("sim", "duration", 2.0.into())]);
+    (s.render.width, s.render.height) = (64, 36);
+    let range = FrameRange { start: 0, end: 61 };
+    let mut hoarder = Hoarder(Vec::new());
+    let err = paint_scenario(&s, &mut r, range, vec![&mut hoarder], &mut [])
+        .err()
+        .expect("keeping every frame cannot work with a bounded ring");
+    assert!(err.to_string().contains("more than the 0 they declared"), "{err}");
+}
