@@ -63,6 +63,8 @@ pub struct InitialSection {
     pub mode: Option<String>,
     pub poses: Option<Vec<Vec<f64>>>,
     pub region: Option<Vec<Vec<f64>>>,
+    pub center: Option<Vec<f64>>,
+    pub jitter: Option<f64>,
     pub heading_range: Option<Vec<f64>>,
     pub require_connected: Option<bool>,
 }

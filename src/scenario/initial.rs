@@ -1,6 +1,7 @@
-//! Initial poses (`[initial]`): explicit poses, or a seeded random draw repeated until
-//! the communication graph is connected (`require_connected`). docs/algorithm.md,
-//! "Initial conditions and determinism", describes both.
+//! Initial poses (`[initial]`): explicit poses, or a seeded random draw — uniform in a
+//! region (`random`) or around each robot's slot (`around_slots`) — repeated until the
+//! communication graph is connected (`require_connected`). docs/algorithm.md,
+//! "Initial conditions and determinism", describes them.
 
 use std::f64::consts::PI;
 
@@ -29,6 +30,8 @@ pub(super) struct Context<'a> {
     pub comm_range: f64,
     pub body_radius: f64,
     pub obstacles: &'a [Disc],
+    /// C_i, one per robot (for `around_slots`).
+    pub offsets: &'a [V2],
 }
 
 impl Context<'_> {
@@ -53,11 +56,11 @@ pub(super) fn initial_poses(
     });
     match mode {
         "explicit" => explicit(p, init, s),
-        "random" => random(p, init, s),
+        "random" | "around_slots" => random(p, init, s, mode == "around_slots"),
         other => {
             p.add(
                 "initial.mode",
-                format!("must be \"random\" or \"explicit\" (got {other:?})"),
+                format!("must be \"random\", \"around_slots\" or \"explicit\" (got {other:?})"),
             );
             None
         }
@@ -68,13 +71,15 @@ pub(super) fn initial_poses(
 fn explicit(p: &mut Problems, init: &InitialSection, s: &Context) -> Option<Vec<Pose>> {
     for (key, given) in [
         ("region", init.region.is_some()),
+        ("center", init.center.is_some()),
+        ("jitter", init.jitter.is_some()),
         ("heading_range", init.heading_range.is_some()),
         ("require_connected", init.require_connected.is_some()),
     ] {
         if given {
             p.add(
                 &format!("initial.{key}"),
-                "only applies to mode = \"random\"",
+                "only applies to mode = \"random\" or \"around_slots\"",
             );
         }
     }
@@ -147,22 +152,69 @@ fn explicit_pose(p: &mut Problems, i: usize, q: &[f64], s: &Context) -> Option<P
     })
 }
 
-/// Where and how `mode = "random"` draws.
+/// Where a random start puts robots.
+#[derive(Clone, Copy, Debug)]
+enum Place {
+    /// Uniform in the rectangle (`random`).
+    Region([V2; 2]),
+    /// Robot i uniform in the disc of radius `jitter` around `center + C_i`
+    /// (`around_slots`, the review's "random initial conditions around C").
+    AroundSlots { center: V2, jitter: f64 },
+}
+
+/// Where and how a random start draws.
 struct Draw {
-    region: [V2; 2],
+    place: Place,
     heading_range: [f64; 2],
     require_connected: bool,
 }
 
-/// `mode = "random"`: draws from `sim.seed` in `initial.region`.
-fn random(p: &mut Problems, init: &InitialSection, s: &Context) -> Option<Vec<Pose>> {
+/// Default `initial.jitter` of `around_slots`, m.
+pub const DEFAULT_JITTER: f64 = 0.5;
+
+/// Where `random` (`initial.region`) or `around_slots` (`initial.center`,
+/// `initial.jitter`) puts robots; each mode's keys are refused in the other.
+fn place(p: &mut Problems, init: &InitialSection, around: bool) -> Option<Place> {
+    let refused: &[(&str, bool, &str)] = if around {
+        &[("region", init.region.is_some(), "random")]
+    } else {
+        &[
+            ("center", init.center.is_some(), "around_slots"),
+            ("jitter", init.jitter.is_some(), "around_slots"),
+        ]
+    };
+    for &(key, given, mode) in refused {
+        if given {
+            p.add(
+                &format!("initial.{key}"),
+                format!("only applies to mode = \"{mode}\""),
+            );
+        }
+    }
+    if !around {
+        return Some(Place::Region(match &init.region {
+            None => [V2::new(0.0, 0.0), V2::new(4.0, 4.0)],
+            Some(r) => p.rect("initial.region", r)?,
+        }));
+    }
+    let center = match &init.center {
+        None => V2::default(),
+        Some(c) => p.pair("initial.center", c)?,
+    };
+    let jitter = match init.jitter {
+        None => DEFAULT_JITTER,
+        Some(j) if j == 0.0 => 0.0,
+        Some(j) => p.positive("initial.jitter", Some(j), DEFAULT_JITTER),
+    };
+    Some(Place::AroundSlots { center, jitter })
+}
+
+/// `mode = "random"` or `"around_slots"`: draws from `sim.seed`.
+fn random(p: &mut Problems, init: &InitialSection, s: &Context, around: bool) -> Option<Vec<Pose>> {
     if init.poses.is_some() {
         p.add("initial.poses", "only applies to mode = \"explicit\"");
     }
-    let region = match &init.region {
-        None => [V2::new(0.0, 0.0), V2::new(4.0, 4.0)],
-        Some(r) => p.rect("initial.region", r)?,
-    };
+    let place = place(p, init, around)?;
     let heading_range = match &init.heading_range {
         None => [0.0, PI],
         Some(h)
@@ -181,7 +233,7 @@ fn random(p: &mut Problems, init: &InitialSection, s: &Context) -> Option<Vec<Po
         }
     };
     let d = Draw {
-        region,
+        place,
         heading_range,
         require_connected: init.require_connected.unwrap_or(true),
     };
@@ -199,9 +251,13 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
         let mut poses = Vec::with_capacity(n);
         for i in 0..n {
             // A region covered by obstacles ends here, after MAX_REDRAWS redraws.
-            let Some(z) = free_position(&mut rng, d.region, s) else {
+            let Some(z) = free_position(&mut rng, d.place, i, s) else {
+                let key = match d.place {
+                    Place::Region(_) => "initial.region",
+                    Place::AroundSlots { .. } => "initial.jitter",
+                };
                 p.add(
-                    "initial.region",
+                    key,
                     format!(
                         "robot {}: found no point outside the obstacles in {MAX_REDRAWS} tries",
                         i + 1
@@ -223,31 +279,56 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
             return Some(poses);
         }
     }
-    let [a, b] = d.region;
+    let (where_, fix) = match d.place {
+        Place::Region([a, b]) => (
+            format!("in {:?}", [[a.x, a.y], [b.x, b.y]]),
+            "shrink initial.region",
+        ),
+        Place::AroundSlots { jitter, .. } => (
+            format!("within {jitter} m of their slots"),
+            "reduce initial.jitter",
+        ),
+    };
     p.add(
         "initial.require_connected",
         format!(
-            "no connected draw of {n} robots in {:?} with comm_range {} in {MAX_DRAWS} tries; shrink initial.region, raise robots.comm_range or set require_connected = false",
-            [[a.x, a.y], [b.x, b.y]],
+            "no connected draw of {n} robots {where_} with comm_range {} in {MAX_DRAWS} tries; {fix}, raise robots.comm_range or set require_connected = false",
             s.comm_range
         ),
     );
     None
 }
 
-/// A uniform position in `region` clear of the obstacles: the first draw and up to
+/// A uniform position for robot `i` clear of the obstacles: the first draw and up to
 /// [`MAX_REDRAWS`] more, or `None`.
-fn free_position(rng: &mut ChaCha8Rng, region: [V2; 2], s: &Context) -> Option<V2> {
-    let [a, b] = region;
+fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> Option<V2> {
     let mut tries = 0;
     loop {
-        let z = V2::new(a.x + (b.x - a.x) * unit(rng), a.y + (b.y - a.y) * unit(rng));
+        let z = match place {
+            Place::Region([a, b]) => {
+                V2::new(a.x + (b.x - a.x) * unit(rng), a.y + (b.y - a.y) * unit(rng))
+            }
+            Place::AroundSlots { center, jitter } => {
+                center + s.offsets[i] + in_unit_disc(rng) * jitter
+            }
+        };
         if s.clear_at(z) {
             return Some(z);
         }
         tries += 1;
         if tries > MAX_REDRAWS {
             return None;
+        }
+    }
+}
+
+/// A point uniform in the unit disc, by rejection from the square (no trigonometry, so
+/// the same bits everywhere).
+fn in_unit_disc(rng: &mut ChaCha8Rng) -> V2 {
+    loop {
+        let q = V2::new(2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0);
+        if q.norm2() <= 1.0 {
+            return q;
         }
     }
 }
@@ -270,7 +351,71 @@ mod tests {
             comm_range: 2.0,
             body_radius: 0.1,
             obstacles,
+            offsets: &OFFSETS,
         }
+    }
+
+    const OFFSETS: [V2; 4] = [
+        V2 { x: 0.0, y: 0.0 },
+        V2 { x: 0.0, y: 0.5 },
+        V2 { x: -0.5, y: 0.0 },
+        V2 { x: -0.5, y: 0.5 },
+    ];
+
+    #[test]
+    fn around_slots_starts_each_robot_near_its_own_slot() {
+        let init = InitialSection {
+            mode: Some("around_slots".into()),
+            center: Some(vec![10.0, -3.0]),
+            jitter: Some(0.2),
+            ..Default::default()
+        };
+        let mut p = Problems::new();
+        let a = initial_poses(&mut p, &init, &context(&[])).unwrap();
+        let b = initial_poses(&mut p, &init, &context(&[])).unwrap();
+        assert!(p.is_empty(), "{:?}", p.into_messages());
+        for (i, (q, r)) in a.iter().zip(&b).enumerate() {
+            assert_eq!((q.x, q.y, q.theta, q.v), (r.x, r.y, r.theta, r.v));
+            let slot = V2::new(10.0, -3.0) + OFFSETS[i];
+            let off = (V2::new(q.x, q.y) - slot).norm();
+            assert!(off <= 0.2, "robot {i} is {off} m from its slot");
+            assert!((0.0..PI).contains(&q.theta) && (0.2..1.5).contains(&q.v));
+        }
+        // Jitter 0: exactly on the slots.
+        let exact = InitialSection {
+            jitter: Some(0.0),
+            ..init
+        };
+        let mut p = Problems::new();
+        let e = initial_poses(&mut p, &exact, &context(&[])).unwrap();
+        for (i, q) in e.iter().enumerate() {
+            assert_eq!((q.x, q.y), (10.0 + OFFSETS[i].x, -3.0 + OFFSETS[i].y));
+        }
+    }
+
+    #[test]
+    fn each_start_mode_refuses_the_others_keys() {
+        let mut p = Problems::new();
+        let init = InitialSection {
+            mode: Some("around_slots".into()),
+            region: Some(vec![vec![0.0, 0.0], vec![1.0, 1.0]]),
+            jitter: Some(-1.0),
+            ..Default::default()
+        };
+        initial_poses(&mut p, &init, &context(&[]));
+        let init = InitialSection {
+            center: Some(vec![0.0, 0.0]),
+            ..Default::default()
+        };
+        initial_poses(&mut p, &init, &context(&[]));
+        assert_eq!(
+            p.into_messages(),
+            [
+                "initial.region: only applies to mode = \"random\"",
+                "initial.jitter: must be positive (got -1)",
+                "initial.center: only applies to mode = \"around_slots\"",
+            ]
+        );
     }
 
     #[test]
@@ -324,7 +469,7 @@ mod tests {
         assert_eq!(
             p.into_messages(),
             [
-                "initial.require_connected: only applies to mode = \"random\"",
+                "initial.require_connected: only applies to mode = \"random\" or \"around_slots\"",
                 "initial.poses[1]: must be [x, y, theta, v] (got 3 numbers)",
                 "initial.poses[2]: must be a finite number (got NaN)",
                 "initial.poses[2]: speed must be within [robots.v_min, robots.v_max] = [0.2, 1.5] (got 9)",

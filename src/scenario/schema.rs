@@ -64,6 +64,8 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("mode", Str),
             ("poses", NumberLists),
             ("region", NumberLists),
+            ("center", Numbers),
+            ("jitter", Number),
             ("heading_range", Numbers),
             ("require_connected", Bool),
         ]),

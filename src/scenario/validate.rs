@@ -97,6 +97,7 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
             comm_range: robots.comm_range,
             body_radius: robots.body_radius,
             obstacles: &obstacles,
+            offsets: &offsets,
         };
         if let Some(poses) = initial_poses(&mut p, &f.initial, &context) {
             initial = poses;
@@ -497,7 +498,7 @@ mod tests {
         let got = problems("[formation]\nshape = \"line\"\n[initial]\nmode = \"bogus\"\n");
         assert_eq!(
             got,
-            ["initial.mode: must be \"random\" or \"explicit\" (got \"bogus\")"]
+            ["initial.mode: must be \"random\", \"around_slots\" or \"explicit\" (got \"bogus\")"]
         );
     }
 

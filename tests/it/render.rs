@@ -391,5 +391,8 @@ fn a_sink_keeping_undeclared_frames_is_an_error_not_a_hang() {
     let err = paint_scenario(&s, &mut r, range, vec![&mut hoarder], &mut [])
         .err()
         .expect("keeping every frame cannot work with a bounded ring");
-    assert!(err.to_string().contains("more than the 0 they declared"), "{err}");
+    assert!(
+        err.to_string().contains("more than the 0 they declared"),
+        "{err}"
+    );
 }
