@@ -203,7 +203,7 @@ fn place(p: &mut Problems, init: &InitialSection, around: bool) -> Option<Place>
     };
     let jitter = match init.jitter {
         None => DEFAULT_JITTER,
-        Some(j) if j == 0.0 => 0.0,
+        Some(0.0) => 0.0,
         Some(j) => p.positive("initial.jitter", Some(j), DEFAULT_JITTER),
     };
     Some(Place::AroundSlots { center, jitter })
