@@ -388,9 +388,9 @@ fn a_sink_keeping_undeclared_frames_is_an_error_not_a_hang() {
     (s.render.width, s.render.height) = (64, 36);
     let range = FrameRange { start: 0, end: 61 };
     let mut hoarder = Hoarder(Vec::new());
-    let err = paint_scenario(&s, &mut r, range, vec![&mut hoarder], &mut [])
-        .err()
-        .expect("keeping every frame cannot work with a bounded ring");
+    let Err(err) = paint_scenario(&s, &mut r, range, vec![&mut hoarder], &mut []) else {
+        panic!("keeping every frame cannot work with a bounded ring");
+    };
     assert!(
         err.to_string().contains("more than the 0 they declared"),
         "{err}"
