@@ -28,9 +28,9 @@ pub(super) fn run(req: CheckRequest) -> Result<()> {
                 );
                 let mut warnings = scenario::warnings(&s);
                 let b = super::telemetry_bytes(&s);
-                if b > super::TELEMETRY_LIMIT_BYTES {
+                if b > super::TELEMETRY_LIMIT_BYTES && !s.telemetry.chosen {
                     warnings.push(format!(
-                        "telemetry: telemetry.csv would take about {} at every frame; simulate and render refuse that without --telemetry-every",
+                        "telemetry: telemetry.csv would take about {} at every frame; simulate and render refuse that without [telemetry] every or --telemetry-every",
                         super::bytes_text(b)
                     ));
                 }

@@ -109,13 +109,14 @@ pub(crate) fn bytes_text(b: f64) -> String {
 }
 
 /// Refuses a run whose telemetry would exceed [`TELEMETRY_LIMIT_BYTES`] unless the
-/// user said how much telemetry to write (`told`).
-fn check_telemetry_volume(scn: &Scenario, told: bool) -> Result<()> {
+/// user chose the telemetry rate (`[telemetry] every` or `--telemetry-every`).
+fn check_telemetry_volume(scn: &Scenario) -> Result<()> {
     let b = telemetry_bytes(scn);
-    if b > TELEMETRY_LIMIT_BYTES && !told {
+    if b > TELEMETRY_LIMIT_BYTES && !scn.telemetry.chosen {
         return Err(Error::Usage(format!(
-            "telemetry.csv would take about {} ({} robots × {} frames); pass --telemetry-every N \
-             for every Nth frame (0: the header only), or --telemetry-every 1 to write it all anyway",
+            "telemetry.csv would take about {} ({} robots × {} frames); set [telemetry] every = N \
+             in the scenario or pass --telemetry-every N for every Nth frame (0: the header only), \
+             or --telemetry-every 1 to write it all anyway",
             bytes_text(b),
             scn.robot_count(),
             scn.schedule().len()

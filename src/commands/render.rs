@@ -124,7 +124,10 @@ pub fn apply_overrides(scn: &mut Scenario, req: &RenderRequest) -> Result<()> {
         return Err(Error::Usage(format!("--width {w} --height {h}: {why}")));
     }
     if let Some(every) = req.telemetry_every {
-        scn.telemetry = TelemetrySettings { every };
+        scn.telemetry = TelemetrySettings {
+            every,
+            chosen: true,
+        };
     }
     Ok(())
 }
@@ -223,7 +226,7 @@ struct Job {
 fn prepare(req: RenderRequest) -> Result<Job> {
     let mut scn = scenario::load(&req.scenario)?;
     apply_overrides(&mut scn, &req)?;
-    check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
+    check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
     let count = scn.schedule().len();
     let range = match &req.frames {

@@ -22,9 +22,12 @@ pub struct SimulateRequest {
 pub(super) fn run(req: SimulateRequest) -> Result<()> {
     let mut scn = scenario::load(&req.scenario)?;
     if let Some(every) = req.telemetry_every {
-        scn.telemetry = TelemetrySettings { every };
+        scn.telemetry = TelemetrySettings {
+            every,
+            chosen: true,
+        };
     }
-    check_telemetry_volume(&scn, req.telemetry_every.is_some())?;
+    check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
     let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;
     dir.create()?;

@@ -15,11 +15,17 @@ use crate::stream::Observer;
 pub struct TelemetrySettings {
     /// Rows every Nth frame (default 1: every frame; 0: the header only).
     pub every: usize,
+    /// Whether `every` was chosen (`[telemetry] every` or `--telemetry-every`) rather
+    /// than defaulted: a chosen rate may write a large file.
+    pub chosen: bool,
 }
 
 impl Default for TelemetrySettings {
     fn default() -> Self {
-        TelemetrySettings { every: 1 }
+        TelemetrySettings {
+            every: 1,
+            chosen: false,
+        }
     }
 }
 

@@ -24,6 +24,14 @@ pub struct ScenarioFile {
     pub obstacles: Vec<ObstacleSection>,
     #[serde(default)]
     pub render: RenderSection,
+    #[serde(default)]
+    pub telemetry: TelemetrySection,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TelemetrySection {
+    pub every: Option<i64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -97,6 +97,7 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("sensor_fill", Str),
         ]),
     ),
+    ("telemetry", Section(&[("every", Integer)])),
 ];
 
 /// Line and column (1-based) of byte offset `at` of `text`.
@@ -338,7 +339,7 @@ mod tests {
         assert_eq!(
             p,
             [
-                "bogus (line 1, column 1): unknown key `bogus`; the top level takes name, sim, robots, formation, initial, sensor, avoidance, obstacles, render",
+                "bogus (line 1, column 1): unknown key `bogus`; the top level takes name, sim, robots, formation, initial, sensor, avoidance, obstacles, render, telemetry",
                 "sim.dt (line 3, column 6): must be a number (got a string)",
                 "robots.v_max (line 6, column 9): must be a number (got a string)",
                 "obstacles.0.center.1 (line 8, column 14): must be a number (got a string)",

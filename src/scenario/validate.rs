@@ -85,6 +85,20 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
     let (sensor, avoidance) = sensing(&mut p, &f.sensor, &f.avoidance, &robots);
     let obstacles = obstacles(&mut p, &f.obstacles);
     let render = render(&mut p, &f.render);
+    let telemetry = match f.telemetry.every {
+        None => TelemetrySettings::default(),
+        Some(n) if (0..=1_000_000_000).contains(&n) => TelemetrySettings {
+            every: n as usize,
+            chosen: true,
+        },
+        Some(n) => {
+            p.add(
+                "telemetry.every",
+                format!("must be a whole number of frames, 0 (header only) or more (got {n})"),
+            );
+            TelemetrySettings::default()
+        }
+    };
 
     // [initial]: resolved last, and only when everything above is valid: it needs the
     // robot count, the speeds, the communication range and the obstacles.
@@ -127,7 +141,7 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
         },
         name,
         render,
-        telemetry: TelemetrySettings::default(),
+        telemetry,
     })
 }
 

@@ -227,3 +227,36 @@ fn angle_law_on_a_small_disc_is_a_warning_not_an_error() {
         "{stdout}"
     );
 }
+
+/// `[telemetry] every` chooses the rate (and so accepts a large file); a bad value is a
+/// problem with its key.
+#[test]
+fn telemetry_every_in_the_scenario() {
+    let (code, err) = check_text(
+        "telemetry-bad",
+        "[formation]\nshape = \"line\"\n[telemetry]\nevery = -1\n",
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("telemetry.every: must be a whole number"),
+        "{err}"
+    );
+    let dir = temp_dir("telemetry-every");
+    let path = dir.join("t.toml");
+    std::fs::write(
+        &path,
+        "[sim]\nduration = 1.0\n[formation]\nshape = \"line\"\n[telemetry]\nevery = 10\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = run(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("telemetry.csv")).unwrap();
+    // 31 frames at 30 fps, every 10th: frames 0, 10, 20, 30 of 5 robots, plus the header.
+    assert_eq!(csv.lines().count(), 1 + 4 * 5, "{csv}");
+}
