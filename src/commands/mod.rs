@@ -89,14 +89,16 @@ fn print_claims(s: &Summary) {
 /// Above this, telemetry is refused unless asked for explicitly.
 pub const TELEMETRY_LIMIT_BYTES: f64 = (1u64 << 30) as f64;
 
-/// About how many bytes `telemetry.csv` of `scn` will take (≈ 160 per row).
+/// About how many bytes `telemetry.csv` of `scn` will take, on the high side: 256 per
+/// row (rows measure 190–210), one set of rows per distinct step among the kept frames.
 pub fn telemetry_bytes(scn: &Scenario) -> f64 {
     let every = scn.telemetry.every;
     if every == 0 {
         return 100.0;
     }
-    let frames = scn.schedule().len().div_ceil(every);
-    frames as f64 * scn.robot_count() as f64 * 160.0
+    let kept = scn.schedule().len().div_ceil(every) as f64;
+    let samples = kept.min(scn.sim.steps as f64 + 1.0);
+    samples * scn.robot_count() as f64 * 256.0
 }
 
 /// Human units: "225 GB", "3.1 MB".

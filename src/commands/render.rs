@@ -332,7 +332,14 @@ fn open(job: &mut Job) -> Result<Outputs> {
 /// Runs the simulation once, every output observing it; returns the summary and the
 /// frames drawn. Interrupted, it keeps the complete frames and says so.
 fn stream(job: &Job, out: &mut Outputs) -> Result<(Summary, usize)> {
-    let spec = PaintSpec::for_scenario(&job.scn, job.range)?;
+    let spec = match PaintSpec::for_scenario(&job.scn, job.range) {
+        Ok(s) => s,
+        // Interrupted in the `fit` camera's pre-pass: nothing drawn yet.
+        Err(Error::Interrupted { signal, .. }) => {
+            return Err(interrupted(signal, None, job.range, 0))
+        }
+        Err(e) => return Err(e),
+    };
     let mut sinks: Vec<&mut dyn FrameSink> = Vec::new();
     if let Some(v) = out.video.as_mut() {
         sinks.push(v);
@@ -352,8 +359,16 @@ fn stream(job: &Job, out: &mut Outputs) -> Result<(Summary, usize)> {
     if let Some(s) = out.series.as_mut() {
         observers.push(s);
     }
-    let result = FrameStream::new(&job.scn.sim, job.scn.schedule()).run(&mut observers);
+    let mut result = FrameStream::new(&job.scn.sim, job.scn.schedule()).run(&mut observers);
     drop(observers);
+    // A signal that also reached a sink (say an encoder) shows as that sink's error:
+    // the run was still interrupted, and says so.
+    if let (Err(e), Err(Error::Interrupted { signal, kept })) = (&result, crate::interrupt::check())
+    {
+        if !matches!(e, Error::Interrupted { .. }) {
+            result = Err(Error::Interrupted { signal, kept });
+        }
+    }
     match result {
         Ok(summary) => Ok((summary, painter.map_or(Ok(0), |p| p.finish())?)),
         Err(Error::Interrupted { signal, .. }) => {

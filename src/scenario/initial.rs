@@ -247,7 +247,27 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
     let [v_min, v_max] = s.speeds;
     let [h0, h1] = d.heading_range;
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    for _draw in 1..=MAX_DRAWS {
+    let mut draws = MAX_DRAWS;
+    if let (Place::AroundSlots { center, jitter }, true) = (d.place, d.require_connected) {
+        // No draw can connect slots that are apart by more than r_c + 2·jitter: say so
+        // at once instead of drawing in vain; with no jitter every draw is the same.
+        let slots: Vec<V2> = s.offsets.iter().map(|&c| center + c).collect();
+        let comps = components_of(&slots, s.comm_range + 2.0 * jitter);
+        if comps > 1 {
+            p.add(
+                "initial.require_connected",
+                format!(
+                    "the slots are too far apart for a connected start: even {jitter} m closer the graph has {comps} components at comm_range {}; raise robots.comm_range or initial.jitter, or set require_connected = false",
+                    s.comm_range
+                ),
+            );
+            return None;
+        }
+        if jitter == 0.0 {
+            draws = 1;
+        }
+    }
+    for _draw in 1..=draws {
         let mut poses = Vec::with_capacity(n);
         for i in 0..n {
             // A region covered by obstacles ends here, after MAX_REDRAWS redraws.
@@ -288,11 +308,12 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
             format!("within {jitter} m of their slots"),
             "reduce initial.jitter",
         ),
+        // (With jitter 0 the slots themselves are disconnected, caught above.)
     };
     p.add(
         "initial.require_connected",
         format!(
-            "no connected draw of {n} robots {where_} with comm_range {} in {MAX_DRAWS} tries; {fix}, raise robots.comm_range or set require_connected = false",
+            "no connected draw of {n} robots {where_} with comm_range {} in {draws} tries; {fix}, raise robots.comm_range or set require_connected = false",
             s.comm_range
         ),
     );

@@ -208,10 +208,17 @@ impl Walk<'_> {
                 self.items(path, a, "a string", |v| matches!(v, DeValue::String(_)))
             }
             (NumberLists, DeValue::Array(a)) => {
+                let before = self.out.drop.len();
                 for (i, item) in a.iter().enumerate() {
                     let mut p = path.to_vec();
                     p.push(Segment::Index(i));
                     self.value(&p, item.get_ref(), item.span(), Numbers);
+                }
+                // One bad item drops the whole list: a list one short would be read as
+                // a different formation or start, with problems of its own.
+                if self.out.drop.len() > before {
+                    self.out.drop.truncate(before);
+                    self.out.drop.push(path.to_vec());
                 }
             }
             (Section(fields), DeValue::Table(t)) => self.table(path, t, fields),

@@ -53,7 +53,8 @@ pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
     }
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| invalid(vec![e.message().to_string()]))?;
-    for p in &shape.drop {
+    // Last first, so that removing an array item does not shift the ones still to go.
+    for p in shape.drop.iter().rev() {
         schema::remove(&mut table, p);
     }
     let file: ScenarioFile = match table.try_into() {
@@ -64,7 +65,9 @@ pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
             return Err(invalid(problems));
         }
     };
-    match validate(file, path) {
+    // With keys dropped, the robot count or the start may be off: the initial poses are
+    // resolved only for a file whose shape was right, so no false problem follows.
+    match validate(file, path, problems.is_empty()) {
         Ok(s) if problems.is_empty() => Ok(s),
         Ok(_) => Err(invalid(problems)),
         Err(Error::Invalid { problems: more, .. }) => {
@@ -76,7 +79,7 @@ pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
 }
 
 /// Every section in file order (the order of the problems reported), then `[initial]`.
-fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
+fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scenario> {
     let mut p = Problems::new();
     let name = name(&mut p, f.name, path);
     let timing = timing(&mut p, &f.sim);
@@ -103,7 +106,7 @@ fn validate(f: ScenarioFile, path: &Path) -> Result<Scenario> {
     // [initial]: resolved last, and only when everything above is valid: it needs the
     // robot count, the speeds, the communication range and the obstacles.
     let mut initial = Vec::new();
-    if p.is_empty() && !offsets.is_empty() {
+    if p.is_empty() && !offsets.is_empty() && resolve_initial {
         let context = initial::Context {
             n: offsets.len(),
             seed: timing.seed,

@@ -256,21 +256,39 @@ pub fn components(nb: &Neighbours) -> usize {
 /// are joined by the first pair within r found between them, if they are not joined
 /// already.
 pub fn components_of(points: &[V2], r: f64) -> usize {
+    // A point that is not finite is nobody's neighbour: a component of its own.
+    let finite: Vec<V2> = points
+        .iter()
+        .copied()
+        .filter(|p| p.x.is_finite() && p.y.is_finite())
+        .collect();
+    let lone = points.len() - finite.len();
+    let points = &finite[..];
     let n = points.len();
     if n == 0 {
-        return 0;
+        return lone;
     }
     let side = r / std::f64::consts::SQRT_2 * (1.0 - 1e-9);
+    let lo = points.iter().fold(V2::new(f64::MAX, f64::MAX), |m, p| {
+        V2::new(m.x.min(p.x), m.y.min(p.y))
+    });
+    let hi = points.iter().fold(V2::new(f64::MIN, f64::MIN), |m, p| {
+        V2::new(m.x.max(p.x), m.y.max(p.y))
+    });
+    // Cell indices must be exact integers; where the extent is too many cells for
+    // that (a tiny r over a wide spread), count over the exact neighbour lists instead.
+    if !((hi.x - lo.x) / side < 1e15 && (hi.y - lo.y) / side < 1e15) {
+        let xs: Vec<f64> = points.iter().map(|p| p.x).collect();
+        let ys: Vec<f64> = points.iter().map(|p| p.y).collect();
+        let mut nb = Neighbours::default();
+        neighbours_grid(&xs, &ys, r, &mut GridScratch::default(), &mut nb);
+        return components(&nb) + lone;
+    }
     let cell = |p: V2| -> (i64, i64) {
-        let c = |v: f64| {
-            let k = libm::floor(v / side);
-            if k.is_finite() {
-                k.clamp(-9e18, 9e18) as i64
-            } else {
-                i64::MIN
-            }
-        };
-        (c(p.x), c(p.y))
+        (
+            libm::floor((p.x - lo.x) / side) as i64,
+            libm::floor((p.y - lo.y) / side) as i64,
+        )
     };
     let mut order: Vec<u32> = (0..n as u32).collect();
     let keys: Vec<(i64, i64)> = points.iter().map(|&p| cell(p)).collect();
@@ -336,7 +354,7 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
             }
         }
     }
-    count
+    count + lone
 }
 
 #[cfg(test)]
@@ -395,6 +413,16 @@ mod tests {
             let want = neighbours_brute(&xs, &ys, 2.0);
             assert_eq!((got.start, got.list), (want.start, want.list), "{w} × {h}");
         }
+        // Non-finite points are components of their own; a tiny r over a wide spread
+        // joins nothing by accident.
+        let odd = [
+            V2::new(f64::NAN, 0.0),
+            V2::new(f64::NAN, 0.0),
+            V2::new(f64::INFINITY, 0.0),
+        ];
+        assert_eq!(components_of(&odd, 2.0), 3);
+        let far = [V2::new(1e7, 0.0), V2::new(2e7, 0.0)];
+        assert_eq!(components_of(&far, 1e-12), 2);
         // Non-finite positions do not panic either (the simulation reports them).
         let xs = [0.0, f64::INFINITY, f64::NAN];
         let mut nb = Neighbours::default();

@@ -193,7 +193,7 @@ fn the_fuzz_corpus_is_rejected_or_warned_about() {
         (
             "case11_duration_1e7_at_30fps",
             0,
-            "telemetry.csv would take about 240 GB",
+            "telemetry.csv would take about 384 GB",
             Some(2),
         ),
         (

@@ -260,3 +260,22 @@ fn telemetry_every_in_the_scenario() {
     // 31 frames at 30 fps, every 10th: frames 0, 10, 20, 30 of 5 robots, plus the header.
     assert_eq!(csv.lines().count(), 1 + 4 * 5, "{csv}");
 }
+
+/// Two bad items in one list, and a list that would come out one short: every problem
+/// keeps its key path, and no false problem follows from the dropped keys.
+#[test]
+fn bad_list_items_keep_their_paths_and_add_no_false_problem() {
+    let (code, err) = check_text(
+        "bad-items",
+        "[robots]\nv_min = 5.0\n[formation]\noffsets = [[0, 0], [0.5, \"x\"], [1, \"y\"], [1, 1]]\n[initial]\nmode = \"explicit\"\nposes = [[0, 0, 0, 1], [0, 1, 0, 1], [0, 2, 0, 1], [0, 3, 0, 1]]\n",
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("formation.offsets.1.1 (line 4"), "{err}");
+    assert!(err.contains("formation.offsets.2.1 (line 4"), "{err}");
+    assert!(
+        err.contains("robots.v_min: must be below robots.v_max"),
+        "{err}"
+    );
+    assert!(!err.contains("invalid type"), "{err}");
+    assert!(!err.contains("initial.poses: lists"), "{err}");
+}

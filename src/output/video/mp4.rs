@@ -22,7 +22,7 @@ pub fn stall_timeout() -> Duration {
         .ok()
         .and_then(|v| v.parse::<f64>().ok())
         .filter(|s| s.is_finite() && *s > 0.0)
-        .map(Duration::from_secs_f64)
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
         .unwrap_or(Duration::from_secs(30))
 }
 
@@ -58,7 +58,7 @@ pub(super) struct Mp4 {
     tx: Option<Sender<Vec<u8>>>,
     writer: Option<JoinHandle<std::io::Result<()>>>,
     child: Option<Child>,
-    stderr: Option<JoinHandle<String>>,
+    stderr: Option<Receiver<String>>,
     progress_reader: Option<JoinHandle<()>>,
     progress: Arc<Progress>,
     timeout: Duration,
@@ -67,7 +67,16 @@ pub(super) struct Mp4 {
 impl Mp4 {
     /// Starts ffmpeg writing `tmp` from `width`×`height` RGB frames at `fps`.
     pub fn start(tmp: &Path, width: u32, height: u32, fps: f64) -> Result<Mp4> {
-        let mut child = Command::new("ffmpeg")
+        let timeout = stall_timeout();
+        let mut cmd = Command::new("ffmpeg");
+        // Its own process group: a terminal's Ctrl-C reaches only formation-sim, which
+        // then stops the run cleanly (and ffmpeg with it) instead of seeing ffmpeg die.
+        #[cfg(unix)]
+        {
+            use std::os::unix::process::CommandExt;
+            cmd.process_group(0);
+        }
+        let mut child = cmd
             .args(["-hide_banner", "-loglevel", "error", "-nostats", "-y"])
             .args(["-progress", "pipe:1", "-f", "rawvideo", "-pix_fmt", "rgb24"])
             .args(["-s", &format!("{width}x{height}"), "-r", &format!("{fps}"), "-i", "-"])
@@ -94,10 +103,11 @@ impl Mp4 {
         let mut err = child.stderr.take().ok_or_else(|| missing("stderr"))?;
         let progress = Arc::new(Progress::default());
         progress.alive();
-        let stderr = std::thread::spawn(move || {
+        let (said_tx, stderr) = crossbeam_channel::bounded(1);
+        std::thread::spawn(move || {
             let mut bytes = Vec::new();
             let _ = err.read_to_end(&mut bytes);
-            String::from_utf8_lossy(&bytes).into_owned()
+            let _ = said_tx.send(String::from_utf8_lossy(&bytes).into_owned());
         });
         let p = progress.clone();
         let progress_reader = std::thread::spawn(move || {
@@ -129,12 +139,21 @@ impl Mp4 {
             stderr: Some(stderr),
             progress_reader: Some(progress_reader),
             progress,
-            timeout: stall_timeout(),
+            timeout,
         })
     }
 
     fn stalled(&self) -> bool {
         self.progress.idle_for() > self.timeout
+    }
+
+    /// A wait loop's iteration that took far longer than its poll interval means this
+    /// process was suspended (Ctrl-Z, SIGSTOP): that time is not ffmpeg's fault.
+    fn forgive_suspension(&self, last: &mut Instant) {
+        if last.elapsed() > Duration::from_secs(1) {
+            self.progress.alive();
+        }
+        *last = Instant::now();
     }
 
     /// Queues one frame; an error when ffmpeg stopped or has taken nothing for the
@@ -144,7 +163,9 @@ impl Mp4 {
             return Err(Error::Video("the video was already finished".into()));
         };
         let mut frame = rgb.to_vec();
+        let mut last = Instant::now();
         loop {
+            self.forgive_suspension(&mut last);
             match tx.send_timeout(frame, Duration::from_millis(200)) {
                 Ok(()) => return Ok(()),
                 Err(SendTimeoutError::Timeout(f)) if !self.stalled() => frame = f,
@@ -179,10 +200,11 @@ impl Mp4 {
 
     /// "; ffmpeg said: …" with the tail of its stderr, or nothing.
     fn said(&mut self) -> String {
+        // Bounded: a grandchild of ffmpeg may keep the pipe open after ffmpeg is gone.
         let text = self
             .stderr
             .take()
-            .and_then(|h| h.join().ok())
+            .and_then(|rx| rx.recv_timeout(Duration::from_secs(2)).ok())
             .unwrap_or_default();
         if text.trim().is_empty() {
             String::new()
@@ -198,8 +220,10 @@ impl Mp4 {
         // Time spent before this call (the renderer finishing) is not ffmpeg's.
         self.progress.alive();
         // The writer ends once its queue is drained, or fails when ffmpeg goes away.
+        let mut last = Instant::now();
         if let Some(w) = self.writer.take() {
             while !w.is_finished() {
+                self.forgive_suspension(&mut last);
                 if self.stalled() {
                     return Err(self.abort(&format!(
                         "ffmpeg took no input for {} s and was stopped",
@@ -214,6 +238,7 @@ impl Mp4 {
             }
         }
         let status = loop {
+            self.forgive_suspension(&mut last);
             let Some(child) = self.child.as_mut() else {
                 return Err(Error::Video("ffmpeg already gone".into()));
             };
