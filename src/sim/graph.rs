@@ -225,26 +225,46 @@ pub fn neighbours_brute(xs: &[f64], ys: &[f64], r: f64) -> Neighbours {
     out
 }
 
-/// Number of connected components of the graph (union–find, deterministic).
-pub fn components(nb: &Neighbours) -> usize {
-    let n = nb.robots();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(p: &mut [u32], mut a: u32) -> u32 {
+/// Union–find over robot indices with path halving; a union keeps the smaller root,
+/// so the result does not depend on the order of unions. Counts the sets.
+struct UnionFind {
+    parent: Vec<u32>,
+    sets: usize,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> UnionFind {
+        UnionFind {
+            parent: (0..n as u32).collect(),
+            sets: n,
+        }
+    }
+
+    fn find(&mut self, mut a: u32) -> u32 {
+        let p = &mut self.parent;
         while p[a as usize] != a {
             p[a as usize] = p[p[a as usize] as usize];
             a = p[a as usize];
         }
         a
     }
-    let mut count = n;
-    for (i, j) in nb.edges() {
-        let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j as u32));
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (a, b) = (self.find(a), self.find(b));
         if a != b {
-            parent[a.max(b) as usize] = a.min(b);
-            count -= 1;
+            self.parent[a.max(b) as usize] = a.min(b);
+            self.sets -= 1;
         }
     }
-    count
+}
+
+/// Number of connected components of the graph (union–find, deterministic).
+pub fn components(nb: &Neighbours) -> usize {
+    let mut uf = UnionFind::new(nb.robots());
+    for (i, j) in nb.edges() {
+        uf.union(i as u32, j as u32);
+    }
+    uf.sets
 }
 
 /// Components of the disc graph over `points` (radius r) without building its edges,
@@ -301,25 +321,10 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
             _ => cells.push((keys[i as usize], pos, pos + 1)),
         }
     }
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(p: &mut [u32], mut a: u32) -> u32 {
-        while p[a as usize] != a {
-            p[a as usize] = p[p[a as usize] as usize];
-            a = p[a as usize];
-        }
-        a
-    }
-    let mut count = n;
-    let union = |p: &mut Vec<u32>, a: u32, b: u32, count: &mut usize| {
-        let (a, b) = (find(p, a), find(p, b));
-        if a != b {
-            p[a.max(b) as usize] = a.min(b);
-            *count -= 1;
-        }
-    };
+    let mut uf = UnionFind::new(n);
     for &(_, a, b) in &cells {
         for k in a + 1..b {
-            union(&mut parent, order[a], order[k], &mut count);
+            uf.union(order[a], order[k]);
         }
     }
     let r2 = r * r;
@@ -340,13 +345,13 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
                     continue;
                 };
                 let (_, b0, b1) = cells[ci + cj];
-                if find(&mut parent, order[a0]) == find(&mut parent, order[b0]) {
+                if uf.find(order[a0]) == uf.find(order[b0]) {
                     continue;
                 }
                 'pairs: for &i in &order[a0..a1] {
                     for &j in &order[b0..b1] {
                         if (points[i as usize] - points[j as usize]).norm2() <= r2 {
-                            union(&mut parent, i, j, &mut count);
+                            uf.union(i, j);
                             break 'pairs;
                         }
                     }
@@ -354,7 +359,7 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
             }
         }
     }
-    count + lone
+    uf.sets + lone
 }
 
 #[cfg(test)]
