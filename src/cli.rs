@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand};
 
 use crate::commands::{
-    CheckRequest, CompareRequest, PlotRequest, RenderRequest, Request, SimulateRequest,
+    CheckRequest, CompareRequest, MergeRequest, PlotRequest, RenderRequest, Request,
+    SimulateRequest, SweepRequest,
 };
 use crate::render::settings::Camera;
 
@@ -79,6 +80,49 @@ pub enum Command {
         #[arg(long, default_value_t = crate::output::plots::DEFAULT_SIZE.1)]
         height: u32,
         /// Replace existing plots in DIR/plots/.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run a sweep: every grid point × replicate of a sweep file, in parallel, into
+    /// DIR: runs.csv and runs.parquet (one row per run), stats.json and stats.md (per
+    /// grid point: converged fraction with a 95 % Wilson interval, converged_at and
+    /// clearance quantiles, failures) and manifest.json. No GPU needed.
+    Sweep {
+        /// The sweep file (TOML): base, replicates, master_seed, [grid], [criteria].
+        sweep: PathBuf,
+        /// Output directory [default: output/<sweep name>, or
+        /// output/<sweep name>-shard-K-of-N with --shard].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only shard K of N (1-based) by run-key hash: for a Slurm job array,
+        /// --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT; then `merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Runs simulated at once [default: the number of CPUs].
+        #[arg(long, value_name = "J")]
+        jobs: Option<usize>,
+        /// Continue the sweep in DIR: skip the runs it already holds.
+        #[arg(long)]
+        resume: bool,
+        /// Remove an earlier sweep's files in DIR and start over.
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
+        /// Print the scenario of one run (POINT:REPLICATE, as stats.md names failures)
+        /// to stdout, to simulate or render it, and run nothing.
+        #[arg(long, value_name = "POINT:REPLICATE")]
+        print_scenario: Option<String>,
+    },
+    /// Merge the folders of a sharded sweep into one: refuses folders of different
+    /// sweeps or versions; writes the same files as an unsharded sweep and exits 1,
+    /// naming them, when runs are missing or duplicated.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The merged folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overwrite an existing, non-empty output directory.
         #[arg(long)]
         force: bool,
     },
@@ -210,6 +254,24 @@ impl Command {
                 force,
             }),
             Command::Check { scenarios } => Request::Check(CheckRequest { scenarios }),
+            Command::Sweep {
+                sweep,
+                out,
+                shard,
+                jobs,
+                resume,
+                force,
+                print_scenario,
+            } => Request::Sweep(SweepRequest {
+                sweep,
+                out,
+                shard,
+                jobs,
+                resume,
+                force,
+                print_scenario,
+            }),
+            Command::Merge { dirs, out, force } => Request::Merge(MergeRequest { dirs, out, force }),
         }
     }
 }

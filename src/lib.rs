@@ -19,5 +19,6 @@ pub mod render;
 pub mod scenario;
 pub mod sim;
 pub mod stream;
+pub mod sweep;
 
 pub use error::{Error, Result};

@@ -12,6 +12,7 @@ mod compare;
 mod plot;
 pub mod render;
 mod simulate;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 
@@ -26,6 +27,7 @@ pub use compare::CompareRequest;
 pub use plot::PlotRequest;
 pub use render::RenderRequest;
 pub use simulate::SimulateRequest;
+pub use sweep::{MergeRequest, SweepRequest};
 
 /// One invocation of the program.
 #[derive(Debug, Clone)]
@@ -35,6 +37,8 @@ pub enum Request {
     Compare(CompareRequest),
     Plot(PlotRequest),
     Check(CheckRequest),
+    Sweep(SweepRequest),
+    Merge(MergeRequest),
 }
 
 pub fn run(req: Request) -> Result<()> {
@@ -44,6 +48,8 @@ pub fn run(req: Request) -> Result<()> {
         Request::Compare(r) => compare::run(r),
         Request::Plot(r) => plot::run(r),
         Request::Check(r) => check::run(r),
+        Request::Sweep(r) => sweep::run(r),
+        Request::Merge(r) => sweep::merge(r),
     }
 }
 

@@ -15,8 +15,9 @@ mod warnings;
 
 use std::path::Path;
 
+pub use schema::{leaf as key_at, set as set_key, Leaf};
 pub use shapes::shape_offsets;
-pub use validate::{from_toml_str, MAX_ROBOTS, MAX_SIDE};
+pub use validate::{from_toml_str, MAX_NAME_BYTES, MAX_ROBOTS, MAX_SIDE};
 pub use warnings::warnings;
 
 use crate::error::{Error, Result};

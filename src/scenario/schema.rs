@@ -328,6 +328,173 @@ pub(super) fn remove(table: &mut toml::Table, path: &[Segment]) {
     }
 }
 
+/// A key a sweep's `[grid]` may set (`robots.comm_range`, `obstacles.0.radius`): what
+/// it holds, for checking the grid's values before any run.
+#[derive(Clone, Copy, Debug)]
+pub struct Leaf(Kind);
+
+/// Splits a dotted key path into segments; a segment of digits indexes an array of
+/// tables (`obstacles.0`).
+pub(super) fn segments(path: &str) -> Vec<Segment> {
+    path.split('.')
+        .map(|s| match s.parse::<usize>() {
+            Ok(i) if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) => Segment::Index(i),
+            _ => Segment::Key(s.to_string()),
+        })
+        .collect()
+}
+
+/// The scenario key at `path`, or why there is none.
+pub fn leaf(path: &str) -> Result<Leaf, String> {
+    let segs = segments(path);
+    let mut fields = SCHEMA;
+    let mut walked: Vec<Segment> = Vec::new();
+    let mut i = 0;
+    while i < segs.len() {
+        let Segment::Key(k) = &segs[i] else {
+            return Err(format!(
+                "`{}` is not a key name at `{}`",
+                dotted(&segs[i..=i]),
+                dotted(&walked)
+            ));
+        };
+        let here = if walked.is_empty() {
+            "the top level".to_string()
+        } else {
+            format!("[{}]", dotted(&walked))
+        };
+        let Some(&(_, kind)) = fields.iter().find(|(name, _)| name == k) else {
+            let keys: Vec<&str> = fields.iter().map(|f| f.0).collect();
+            return Err(format!(
+                "no scenario key `{k}`; {here} takes {}",
+                keys.join(", ")
+            ));
+        };
+        walked.push(segs[i].clone());
+        i += 1;
+        match kind {
+            Section(f) => {
+                if i == segs.len() {
+                    return Err(format!(
+                        "`{path}` is a whole section; name one of its keys ({})",
+                        f.iter().map(|x| x.0).collect::<Vec<_>>().join(", ")
+                    ));
+                }
+                fields = f;
+            }
+            Tables(f) => match segs.get(i) {
+                Some(Segment::Index(_)) if i + 1 < segs.len() => {
+                    walked.push(segs[i].clone());
+                    i += 1;
+                    fields = f;
+                }
+                _ => {
+                    return Err(format!(
+                        "`{}` is a list of tables; name an item and one of its keys, such as `{}.0.{}`",
+                        dotted(&walked),
+                        dotted(&walked),
+                        f[0].0
+                    ))
+                }
+            },
+            leaf if i == segs.len() => return Ok(Leaf(leaf)),
+            _ => {
+                return Err(format!(
+                    "`{}` holds a value, not keys; `{}` goes no deeper",
+                    dotted(&walked),
+                    dotted(&segs[i..])
+                ))
+            }
+        }
+    }
+    Err(format!("`{path}` names no key"))
+}
+
+impl Leaf {
+    /// Whether `v` has this key's type; the message says what it must be.
+    pub fn accepts(&self, v: &toml::Value) -> Result<(), String> {
+        use toml::Value as V;
+        let num = |v: &V| matches!(v, V::Integer(_) | V::Float(_));
+        let nums = |v: &V| matches!(v, V::Array(a) if a.iter().all(num));
+        let ok = match self.0 {
+            Number => num(v),
+            Integer => matches!(v, V::Integer(_)),
+            Str => matches!(v, V::String(_)),
+            Bool => matches!(v, V::Boolean(_)),
+            Numbers => nums(v),
+            Strings => matches!(v, V::Array(a) if a.iter().all(|x| matches!(x, V::String(_)))),
+            NumberLists => matches!(v, V::Array(a) if a.iter().all(nums)),
+            Section(_) | Tables(_) => false,
+        };
+        if ok {
+            return Ok(());
+        }
+        let want = match self.0 {
+            Number => "a number",
+            Integer => "a whole number",
+            Str => "a string",
+            Bool => "true or false",
+            Numbers => "an array of numbers",
+            Strings => "an array of strings",
+            NumberLists => "an array of [x, y, …] arrays",
+            Section(_) | Tables(_) => "a value",
+        };
+        Err(format!("must be {want} (got {})", v.type_str()))
+    }
+}
+
+/// Sets the value at `path` in `table`, creating sections that are missing. An array
+/// item must already exist (a sweep changes obstacles, it does not invent them).
+pub fn set(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+    let segs = segments(path);
+    let mut cur = table;
+    let mut k = 0;
+    while k + 1 < segs.len() {
+        let next = match (&segs[k], segs.get(k + 1)) {
+            (Segment::Key(name), Some(Segment::Index(i))) => {
+                let items = match cur.get_mut(name) {
+                    Some(toml::Value::Array(a)) => a,
+                    _ => {
+                        return Err(format!(
+                            "the base scenario has no `{name}`, so there is no item {i} to change"
+                        ))
+                    }
+                };
+                let len = items.len();
+                k += 1;
+                match items.get_mut(*i) {
+                    Some(toml::Value::Table(t)) => t,
+                    _ => {
+                        return Err(format!(
+                            "the base scenario has {len} item{} in `{name}`, so there is no item {i} (items count from 0)",
+                            if len == 1 { "" } else { "s" }
+                        ))
+                    }
+                }
+            }
+            (Segment::Key(name), _) => {
+                let entry = cur
+                    .entry(name.clone())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                match entry {
+                    toml::Value::Table(t) => t,
+                    _ => return Err(format!("`{name}` in the base scenario is not a table")),
+                }
+            }
+            (Segment::Index(_), _) => return Err(format!("`{path}` names no key")),
+        };
+        cur = next;
+        k += 1;
+    }
+    match segs.last() {
+        Some(Segment::Key(name)) => {
+            cur.insert(name.clone(), value);
+            Ok(())
+        }
+        _ => Err(format!("`{path}` names no key")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -371,5 +538,37 @@ mod tests {
     fn line_and_column_count_characters() {
         assert_eq!(line_col("ab\ncdé\nx", 7), (2, 4));
         assert_eq!(line_col("", 0), (1, 1));
+    }
+
+    #[test]
+    fn sweep_keys_resolve_to_leaves_and_are_set_in_place() {
+        assert!(leaf("robots.comm_range").is_ok());
+        assert!(leaf("obstacles.0.radius").is_ok());
+        assert!(leaf("avoidance.law")
+            .unwrap()
+            .accepts(&toml::Value::Float(1.0))
+            .is_err());
+        assert!(leaf("robots.comm_range")
+            .unwrap()
+            .accepts(&toml::Value::Integer(2))
+            .is_ok());
+        for (bad, why) in [
+            ("robots.range", "no scenario key `range`"),
+            ("robots", "is a whole section"),
+            ("obstacles.radius", "is a list of tables"),
+            ("sim.dt.x", "goes no deeper"),
+        ] {
+            let e = leaf(bad).unwrap_err();
+            assert!(e.contains(why), "{bad}: {e}");
+        }
+        let mut t: toml::Table = "[[obstacles]]\ncenter = [1, 2]\nradius = 1.0\n"
+            .parse()
+            .unwrap();
+        set(&mut t, "obstacles.0.radius", toml::Value::Float(3.0)).unwrap();
+        set(&mut t, "robots.comm_range", toml::Value::Float(1.5)).unwrap();
+        assert_eq!(t["obstacles"][0]["radius"].as_float(), Some(3.0));
+        assert_eq!(t["robots"]["comm_range"].as_float(), Some(1.5));
+        let e = set(&mut t, "obstacles.1.radius", toml::Value::Float(3.0)).unwrap_err();
+        assert!(e.contains("has 1 item in `obstacles`"), "{e}");
     }
 }

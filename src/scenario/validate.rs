@@ -141,6 +141,7 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
             sensor,
             avoidance,
             obstacles,
+            converged_error: crate::sim::CONVERGED_ERROR,
         },
         name,
         render,

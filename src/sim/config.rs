@@ -62,6 +62,9 @@ pub struct SimConfig {
     pub sensor: SensorSpec,
     pub avoidance: AvoidConfig,
     pub obstacles: Vec<Disc>,
+    /// Formation error under which the formation counts as converged, m
+    /// ([`super::CONVERGED_ERROR`] for scenarios; a sweep's `criteria.formation_error`).
+    pub converged_error: f64,
 }
 
 impl SimConfig {

@@ -158,7 +158,7 @@ impl Sim {
             mean_theta_c: 0.0,
             nb: Neighbours::default(),
             scratch: GridScratch::default(),
-            stats: summary::Stats::new(cfg.steps, cfg.dt),
+            stats: summary::Stats::new(cfg.steps, cfg.dt, cfg.converged_error),
             pool,
             totals: Vec::new(),
             failure: None,

@@ -4,7 +4,6 @@ use serde::Serialize;
 
 use super::formation::TravelFrame;
 use super::graph::Neighbours;
-use super::CONVERGED_ERROR;
 use crate::frame::Mode;
 
 #[derive(Clone, Debug, Serialize)]
@@ -93,6 +92,8 @@ pub struct Summary {
 }
 
 pub(super) struct Stats {
+    /// The formation error that counts as converged, m.
+    converged_error: f64,
     window_start: u64,
     window_count: u64,
     pub last_error: f64,
@@ -110,9 +111,10 @@ pub(super) struct Stats {
 }
 
 impl Stats {
-    pub fn new(steps: u64, dt: f64) -> Self {
+    pub fn new(steps: u64, dt: f64, converged_error: f64) -> Self {
         let window = libm::round(5.0 / dt) as u64;
         Stats {
+            converged_error,
             window_start: steps.saturating_sub(window),
             window_count: 0,
             last_error: 0.0,
@@ -150,7 +152,7 @@ impl Stats {
     pub fn record(&mut self, step: u64, error: f64) {
         self.last_step = step;
         self.last_error = error;
-        if error >= CONVERGED_ERROR {
+        if error >= self.converged_error {
             self.last_bad_step = Some(step);
         }
         if self.in_window(step) {

@@ -1,0 +1,454 @@
+//! `sweep` and `merge`: Monte Carlo and parameter studies (docs/sweeps.md).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::sweep::exec::{self, Progress};
+use crate::sweep::out::{self, Finished, Journal, Manifest};
+use crate::sweep::table::Row;
+use crate::sweep::{self as sw, Shard, Sweep};
+
+#[derive(Debug, Clone)]
+pub struct SweepRequest {
+    pub sweep: PathBuf,
+    pub out: Option<PathBuf>,
+    /// `--shard K/N` as typed.
+    pub shard: Option<String>,
+    pub jobs: Option<usize>,
+    pub resume: bool,
+    pub force: bool,
+    /// `--print-scenario POINT:REPLICATE` as typed.
+    pub print_scenario: Option<String>,
+}
+
+#[derive(Debug, Clone)]
+pub struct MergeRequest {
+    pub dirs: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub force: bool,
+}
+
+fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// The default folder: output/<name>, or output/<name>-shard-K-of-N.
+fn default_dir(sweep: &Sweep, shard: Option<Shard>) -> PathBuf {
+    let name = match shard {
+        None => sweep.name.clone(),
+        Some(s) => format!("{}-shard-{}-of-{}", sweep.name, s.k, s.n),
+    };
+    Path::new("output").join(name)
+}
+
+/// How to run this sweep again, for messages.
+fn command_line(req: &SweepRequest, shard: Option<Shard>, dir: &Path) -> String {
+    let mut s = format!(
+        "formation-sim sweep {} --out {}",
+        req.sweep.display(),
+        dir.display()
+    );
+    if let Some(sh) = shard {
+        s.push_str(&format!(" --shard {sh}"));
+    }
+    s
+}
+
+fn manifest_for(sweep: &Sweep, shard: Option<Shard>, total: u64, done: u64) -> Manifest {
+    Manifest {
+        format: out::FORMAT.into(),
+        program_version: version(),
+        sweep: sweep.name.clone(),
+        sweep_file: sweep.path.display().to_string(),
+        base_scenario: sweep.base.display().to_string(),
+        sweep_hash: format!("{:016x}", sweep.hash),
+        grid: sweep.grid.clone(),
+        criteria: sweep.criteria,
+        shard,
+        merged_from: Vec::new(),
+        runs_total: total,
+        runs_done: done,
+        complete: done == total,
+    }
+}
+
+fn is_empty_dir(dir: &Path) -> Result<bool> {
+    if !dir.exists() {
+        return Ok(true);
+    }
+    if !dir.is_dir() {
+        return Err(Error::Usage(format!(
+            "--out '{}' exists and is not a directory",
+            dir.display()
+        )));
+    }
+    Ok(std::fs::read_dir(dir)
+        .map_err(|e| Error::io(format!("cannot read '{}'", dir.display()), e))?
+        .next()
+        .is_none())
+}
+
+fn remove_owned(dir: &Path) -> Result<()> {
+    for name in out::OWNED {
+        let p = dir.join(name);
+        let res = if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else if p.exists() {
+            std::fs::remove_file(&p)
+        } else {
+            Ok(())
+        };
+        res.map_err(|e| Error::io(format!("cannot remove old '{}'", p.display()), e))?;
+    }
+    Ok(())
+}
+
+pub(super) fn run(req: SweepRequest) -> Result<()> {
+    let shard = req
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(Error::Usage)?;
+    if req.jobs == Some(0) {
+        return Err(Error::Usage("--jobs must be at least 1".into()));
+    }
+    let sweep = sw::load(&req.sweep)?;
+    if let Some(which) = &req.print_scenario {
+        return print_scenario(&sweep, which);
+    }
+    let dir = req.out.clone().unwrap_or_else(|| default_dir(&sweep, shard));
+    let empty = is_empty_dir(&dir)?;
+    let resume = req.resume && !empty;
+    if resume {
+        let m = Manifest::read(&dir).map_err(|e| {
+            Error::Usage(format!(
+                "--resume: '{}' holds no sweep to resume ({e}); choose another --out, or pass --force to start over",
+                dir.display()
+            ))
+        })?;
+        let hash = format!("{:016x}", sweep.hash);
+        if m.sweep_hash != hash || m.program_version != version() || m.shard != shard {
+            return Err(Error::Usage(format!(
+                "--resume: '{}' holds another sweep (sweep hash {}, version {}, shard {}) than this one (hash {hash}, version {}, shard {}); the sweep file or its base scenario changed. Choose another --out, or pass --force to start over",
+                dir.display(),
+                m.sweep_hash,
+                m.program_version,
+                m.shard.map_or("none".into(), |s| s.to_string()),
+                version(),
+                shard.map_or("none".into(), |s| s.to_string()),
+            )));
+        }
+    } else if !empty {
+        if !req.force {
+            return Err(Error::Usage(format!(
+                "output directory '{}' already exists and is not empty; pass --resume to continue the sweep there, --force to start over, or choose another --out",
+                dir.display()
+            )));
+        }
+        remove_owned(&dir)?;
+    }
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Error::io(format!("cannot create '{}'", dir.display()), e))?;
+    let (mut journal, done) = Journal::open(&dir, &sweep.grid, resume)?;
+    let total = sweep.grid.runs(shard).count() as u64;
+    manifest_for(&sweep, shard, total, 0).write(&dir)?;
+
+    let jobs = req.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    eprintln!(
+        "Sweep {}: {} grid point{} × {} replicates = {} runs{}, {jobs} job{} → {}",
+        sweep.name,
+        sweep.points.len(),
+        if sweep.points.len() == 1 { "" } else { "s" },
+        sweep.grid.replicates,
+        sweep.run_count(),
+        shard.map_or(String::new(), |s| format!(" (shard {s}: {total})")),
+        if jobs == 1 { "" } else { "s" },
+        dir.display()
+    );
+    let start = Instant::now();
+    let mut progress = Shown::new();
+    let ran = exec::execute(&sweep, shard, jobs, &mut journal, &done, &mut progress)?;
+    drop(journal);
+    let secs = start.elapsed().as_secs_f64();
+    let again = command_line(&req, shard, &dir);
+    let fin = out::finish(&dir, &sweep.grid, shard, &sweep.name, &again)?;
+    let mut m = manifest_for(&sweep, shard, total, fin.rows);
+    m.complete = fin.rows == total && fin.missing.count == 0;
+    m.write(&dir)?;
+    eprintln!(
+        "Ran {} runs in {secs:.2} s ({:.0} runs/s){}; {} of {total} in {}: runs.csv, runs.parquet, stats.json, stats.md",
+        ran.written,
+        ran.written as f64 / secs.max(1e-9),
+        if ran.resumed > 0 {
+            format!(", {} were already there", ran.resumed)
+        } else {
+            String::new()
+        },
+        fin.rows,
+        dir.display()
+    );
+    print_points(&sweep.grid, &fin);
+    if let Some(signal) = ran.interrupted {
+        return Err(Error::Interrupted {
+            signal,
+            kept: format!(
+                "kept {} of {total} runs in {} (its stats cover them); continue with `{again} --resume`",
+                fin.rows,
+                dir.display()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// One line per grid point (the first 20) on stderr.
+fn print_points(grid: &sw::Grid, fin: &Finished) {
+    const SHOWN: usize = 20;
+    for st in fin.stats.iter().take(SHOWN) {
+        let conv = match st.converged_fraction {
+            Some(f) => format!(
+                "{:.1} % converged (95 % CI {:.1}–{:.1} %)",
+                100.0 * f,
+                100.0 * st.converged_ci95.low,
+                100.0 * st.converged_ci95.high
+            ),
+            None => "no runs".into(),
+        };
+        let t = st
+            .converged_at
+            .p50
+            .map_or(String::new(), |t| format!(", converged_at p50 {t:.2} s"));
+        eprintln!(
+            "  point {} ({}): n = {}, {conv}{t}",
+            st.point,
+            grid.describe(st.point),
+            st.n
+        );
+    }
+    if fin.stats.len() > SHOWN {
+        eprintln!("  … {} more points in stats.md", fin.stats.len() - SHOWN);
+    }
+}
+
+fn print_scenario(sweep: &Sweep, which: &str) -> Result<()> {
+    let bad = || {
+        Error::Usage(format!(
+            "--print-scenario {which:?}: must be POINT:REPLICATE with POINT below {} and REPLICATE below {} (see stats.md's failures table)",
+            sweep.points.len(),
+            sweep.grid.replicates
+        ))
+    };
+    let (p, r) = which.split_once(':').ok_or_else(bad)?;
+    let p: usize = p.trim().parse().map_err(|_| bad())?;
+    let r: u64 = r.trim().parse().map_err(|_| bad())?;
+    if p >= sweep.points.len() || r >= sweep.grid.replicates {
+        return Err(bad());
+    }
+    let point = &sweep.points[p];
+    let seed = sweep.grid.seed(p, r);
+    let name = format!("{}_p{p}_r{r}", sweep.name);
+    let text = sweep.scenario_text(point, seed, Some(&name));
+    println!(
+        "# Run {p}:{r} of sweep {} ({}): point {p} = {}, replicate {r}, seed {seed}.\n# `formation-sim simulate` on this file gives the run's digest (runs.csv).\n{text}",
+        sweep.name,
+        sweep.path.display(),
+        sweep.grid.describe(p),
+    );
+    Ok(())
+}
+
+pub(super) fn merge(req: MergeRequest) -> Result<()> {
+    if req.dirs.is_empty() {
+        return Err(Error::Usage("merge: name the shard folders to merge".into()));
+    }
+    let mut manifests = Vec::new();
+    for d in &req.dirs {
+        manifests.push(Manifest::read(d)?);
+    }
+    let first = &manifests[0];
+    for (d, m) in req.dirs.iter().zip(&manifests).skip(1) {
+        if m.sweep_hash != first.sweep_hash || m.grid != first.grid || m.criteria != first.criteria {
+            return Err(Error::Usage(format!(
+                "merge: '{}' holds another sweep ({} with hash {}) than '{}' ({} with hash {}); only shards of one sweep file and base scenario merge",
+                d.display(), m.sweep, m.sweep_hash, req.dirs[0].display(), first.sweep, first.sweep_hash
+            )));
+        }
+        if m.program_version != first.program_version {
+            return Err(Error::Usage(format!(
+                "merge: '{}' was written by version {} and '{}' by version {}; rerun the shards with one version",
+                d.display(), m.program_version, req.dirs[0].display(), first.program_version
+            )));
+        }
+    }
+    if first.program_version != version() {
+        return Err(Error::Usage(format!(
+            "merge: the shards were written by version {}, this is {}",
+            first.program_version,
+            version()
+        )));
+    }
+    let out_abs = std::fs::canonicalize(&req.out).ok();
+    for d in &req.dirs {
+        if out_abs.is_some() && std::fs::canonicalize(d).ok() == out_abs {
+            return Err(Error::Usage(format!(
+                "merge: --out '{}' is one of the folders being merged; choose a new folder",
+                req.out.display()
+            )));
+        }
+    }
+    if !is_empty_dir(&req.out)? {
+        if !req.force {
+            return Err(Error::OutputExists {
+                path: req.out.clone(),
+            });
+        }
+        remove_owned(&req.out)?;
+    }
+    std::fs::create_dir_all(&req.out)
+        .map_err(|e| Error::io(format!("cannot create '{}'", req.out.display()), e))?;
+    let grid = first.grid.clone();
+    let (mut journal, _) = Journal::open(&req.out, &grid, false)?;
+    let mut read = 0;
+    for d in &req.dirs {
+        read += out::append_from(&mut journal, d, &grid)?;
+    }
+    drop(journal);
+    let total = grid.run_count();
+    let mut m = first.clone();
+    m.shard = None;
+    m.merged_from = manifests.iter().map(|m| m.shard).collect();
+    m.runs_total = total;
+    m.runs_done = 0;
+    m.complete = false;
+    m.write(&req.out)?;
+    let again = format!("formation-sim sweep {}", first.sweep_file);
+    let fin = out::finish(&req.out, &grid, None, &first.sweep, &again)?;
+    m.runs_done = fin.rows;
+    m.complete = fin.missing.count == 0 && fin.duplicated.count == 0;
+    m.write(&req.out)?;
+    eprintln!(
+        "Merged {} folders ({read} rows) into {}: {} of {total} runs",
+        req.dirs.len(),
+        req.out.display(),
+        fin.rows
+    );
+    print_points(&grid, &fin);
+    let mut wrong = Vec::new();
+    if fin.missing.count > 0 {
+        wrong.push(format!(
+            "{} run{} missing: {}",
+            fin.missing.count,
+            if fin.missing.count == 1 { " is" } else { "s are" },
+            fin.missing.describe()
+        ));
+    }
+    if fin.duplicated.count > 0 {
+        wrong.push(format!(
+            "{} run{} more than once (one copy kept): {}",
+            fin.duplicated.count,
+            if fin.duplicated.count == 1 { " came" } else { "s came" },
+            fin.duplicated.describe()
+        ));
+    }
+    if fin.unexpected.count > 0 {
+        wrong.push(format!(
+            "{} row{} not of this sweep's grid (left out): {}",
+            fin.unexpected.count,
+            if fin.unexpected.count == 1 { " is" } else { "s are" },
+            fin.unexpected.describe()
+        ));
+    }
+    if !wrong.is_empty() {
+        return Err(Error::Runtime(format!(
+            "merge wrote {} but the shards do not make the whole sweep: {}. Run the missing shards (or `formation-sim sweep … --resume` on them) and merge again",
+            req.out.display(),
+            wrong.join("; ")
+        )));
+    }
+    Ok(())
+}
+
+/// A progress bar on a terminal; otherwise one line every 10 s.
+struct Shown {
+    bar: Option<indicatif::ProgressBar>,
+    total: u64,
+    done: u64,
+    /// Rows written by this process (not resumed).
+    new: u64,
+    failed: u64,
+    start: Instant,
+    last_line: Instant,
+}
+
+impl Shown {
+    fn new() -> Shown {
+        let now = Instant::now();
+        Shown {
+            bar: None,
+            total: 0,
+            done: 0,
+            new: 0,
+            failed: 0,
+            start: now,
+            last_line: now,
+        }
+    }
+}
+
+impl Progress for Shown {
+    fn begin(&mut self, total: u64, done: u64) {
+        self.total = total;
+        self.done = done;
+        self.start = Instant::now();
+        self.last_line = self.start;
+        if std::io::stderr().is_terminal() {
+            let b = indicatif::ProgressBar::new(total);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs ({per_sec}, eta {eta}) {msg}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b.set_position(done);
+            b.reset_eta();
+            self.bar = Some(b);
+        }
+    }
+
+    fn advance(&mut self, row: &Row) {
+        self.done += 1;
+        self.new += 1;
+        if !row.converged() {
+            self.failed += 1;
+        }
+        if let Some(b) = &self.bar {
+            b.inc(1);
+            if !row.converged() {
+                b.set_message(format!("{} not converged", self.failed));
+            }
+        } else if self.last_line.elapsed().as_secs_f64() >= 10.0 {
+            self.last_line = Instant::now();
+            let secs = self.start.elapsed().as_secs_f64();
+            let rate = self.new as f64 / secs.max(1e-9);
+            let left = self.total.saturating_sub(self.done) as f64 / rate.max(1e-9);
+            eprintln!(
+                "sweep: {}/{} runs ({:.0} %), {rate:.0} runs/s, {} not converged, eta {left:.0} s",
+                self.done,
+                self.total,
+                100.0 * self.done as f64 / self.total.max(1) as f64,
+                self.failed
+            );
+        }
+    }
+
+    fn end(&mut self) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
+}

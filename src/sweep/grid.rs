@@ -1,0 +1,131 @@
+//! The grid of a sweep: its keys and values, the replicates and the master seed —
+//! everything that names and seeds a run, and what `manifest.json` records so that
+//! `merge` can check and rebuild the table without the sweep file.
+
+use serde::{Deserialize, Serialize};
+
+use super::key::{self, Shard};
+
+/// One `[grid]` key and its values, in the order written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridKey {
+    /// The scenario key path as written (`obstacles.0.radius`).
+    pub key: String,
+    pub values: Vec<toml::Value>,
+}
+
+/// How a grid key's column is typed in `runs.parquet`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnType {
+    Int,
+    Float,
+    Bool,
+    /// Strings, and arrays as TOML text.
+    Text,
+}
+
+impl ColumnType {
+    pub fn arrow(self) -> arrow_schema::DataType {
+        use arrow_schema::DataType as D;
+        match self {
+            ColumnType::Int => D::Int64,
+            ColumnType::Float => D::Float64,
+            ColumnType::Bool => D::Boolean,
+            ColumnType::Text => D::Utf8,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Grid {
+    /// In alphabetical order of key: the first varies slowest.
+    pub keys: Vec<GridKey>,
+    pub replicates: u64,
+    pub master_seed: u64,
+}
+
+impl Grid {
+    pub fn point_count(&self) -> usize {
+        self.keys.iter().map(|k| k.values.len()).product()
+    }
+
+    pub fn run_count(&self) -> u64 {
+        self.point_count() as u64 * self.replicates
+    }
+
+    /// The value index of each key at point `p` (mixed radix, the first key slowest).
+    pub fn choice(&self, p: usize) -> Vec<usize> {
+        let mut rest = p;
+        let mut c = vec![0; self.keys.len()];
+        for (k, g) in self.keys.iter().enumerate().rev() {
+            c[k] = rest % g.values.len();
+            rest /= g.values.len();
+        }
+        c
+    }
+
+    /// Key `k`'s value at point `p`.
+    pub fn value(&self, p: usize, k: usize) -> &toml::Value {
+        &self.keys[k].values[self.choice(p)[k]]
+    }
+
+    /// The canonical point text (see `key.rs`).
+    pub fn canonical(&self, p: usize) -> String {
+        self.keys
+            .iter()
+            .zip(self.choice(p))
+            .map(|(g, c)| format!("{}={}", g.key, key::value_text(&g.values[c])))
+            .collect::<Vec<_>>()
+            .join(";")
+    }
+
+    /// The point in words: `robots.comm_range = 1.5, avoidance.law = "angle"`.
+    pub fn describe(&self, p: usize) -> String {
+        if self.keys.is_empty() {
+            return "the base scenario".into();
+        }
+        self.canonical(p).replace('=', " = ").replace(';', ", ")
+    }
+
+    /// The point's grid cells as `runs.csv` writes them: strings as they are, other
+    /// values as TOML text.
+    pub fn cells(&self, p: usize) -> Vec<String> {
+        self.keys
+            .iter()
+            .zip(self.choice(p))
+            .map(|(g, c)| match &g.values[c] {
+                toml::Value::String(s) => s.clone(),
+                v => key::value_text(v),
+            })
+            .collect()
+    }
+
+    pub fn column_type(&self, k: usize) -> ColumnType {
+        let vs = &self.keys[k].values;
+        if vs.iter().all(|v| v.is_integer()) {
+            ColumnType::Int
+        } else if vs.iter().all(|v| v.is_integer() || v.is_float()) {
+            ColumnType::Float
+        } else if vs.iter().all(|v| v.is_bool()) {
+            ColumnType::Bool
+        } else {
+            ColumnType::Text
+        }
+    }
+
+    /// The runs (point, replicate) in run-key order, those of `shard` only if given.
+    /// Lazy: nothing proportional to the run count is allocated.
+    pub fn runs(&self, shard: Option<Shard>) -> impl Iterator<Item = (u32, u64)> + '_ {
+        (0..self.point_count()).flat_map(move |p| {
+            let text = self.canonical(p);
+            (0..self.replicates).filter_map(move |r| match shard {
+                Some(s) if !s.holds(key::run_key_hash(&text, r)) => None,
+                _ => Some((p as u32, r)),
+            })
+        })
+    }
+
+    pub fn seed(&self, p: usize, r: u64) -> u64 {
+        key::run_seed(self.master_seed, &self.canonical(p), r)
+    }
+}

@@ -1,0 +1,90 @@
+//! One run of a sweep: the point's scenario with the run's seed, simulated to the end
+//! with no telemetry and nothing kept per step, reduced to one [`Row`].
+
+use std::time::Instant;
+
+use crate::error::Result;
+use crate::sim::Sim;
+
+use super::spec::{Criteria, Point, Sweep};
+use super::table::{Failure, Outcome, Row};
+
+/// Steps between checks for an interrupt (a 5-robot step takes about a microsecond).
+const CHECK_EVERY: u64 = 4096;
+
+/// Simulates replicate `r` at `point`. An interrupt (SIGINT/SIGTERM) stops the run and
+/// returns the error: a run in flight is not kept.
+pub fn run(sweep: &Sweep, point: &Point, r: u64) -> Result<Row> {
+    let seed = super::key::run_seed(sweep.grid.master_seed, &point.canonical, r);
+    let start = Instant::now();
+    let mut row = Row {
+        point: point.index as u32,
+        replicate: r,
+        seed,
+        outcome: None,
+        failure: Failure::NoStart,
+        wall_ms: 0.0,
+    };
+    // A random start that cannot be drawn for this seed (say, no connected start in the
+    // tries allowed) is a failed run, not a failed sweep.
+    let Ok(scn) = sweep.scenario(point, seed) else {
+        row.wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        return Ok(row);
+    };
+    let mut cfg = scn.sim;
+    cfg.converged_error = sweep.criteria.formation_error;
+    let mut sim = Sim::new(&cfg);
+    while !sim.done() {
+        sim.run_to(sim.step_index() + CHECK_EVERY);
+        crate::interrupt::check()?;
+    }
+    let s = sim.summary();
+    let (outcome, failure) = judge(&s, sim.failure().is_some(), &sweep.criteria);
+    row.outcome = Some(outcome);
+    row.failure = failure;
+    row.wall_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(row)
+}
+
+/// The row's values from a summary, and the first failure that applies: a state that
+/// stopped being finite, a collision (clearance below `criteria.min_clearance`), then,
+/// for a formation that did not converge, a split graph, an error within twice the
+/// threshold (the heading-lattice band, docs/algorithm.md), or plainly not converged.
+pub fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> (Outcome, Failure) {
+    let collided = s
+        .obstacles
+        .min_clearance
+        .is_some_and(|m| m < c.min_clearance);
+    let failure = if non_finite {
+        Failure::NonFinite
+    } else if collided {
+        Failure::Collision
+    } else if s.formation_converged_at.is_some() {
+        Failure::None
+    } else if !s.graph.connected_throughout {
+        Failure::GraphSplit
+    } else if s.final_.formation_error < 2.0 * c.formation_error {
+        Failure::NearThreshold
+    } else {
+        Failure::NotConverged
+    };
+    let outcome = Outcome {
+        converged_at: s.formation_converged_at,
+        formation_error: s.final_.formation_error,
+        max_abs_heading: s.final_.max_abs_heading,
+        min_clearance: s.obstacles.min_clearance,
+        collisions: s.obstacles.collisions as u64,
+        robot_collisions: s.robot_collisions as u64,
+        avoid_episodes: s.obstacles.avoid_episodes as u64,
+        connected_throughout: s.graph.connected_throughout,
+        max_components: s.graph.max_components as u64,
+        consensus: [
+            s.consensus.heading,
+            s.consensus.speed,
+            s.consensus.ref_x,
+            s.consensus.ref_y,
+        ],
+        digest: s.digest.clone(),
+    };
+    (outcome, failure)
+}

@@ -1,0 +1,340 @@
+//! Per grid point statistics of the runs table: `stats.json` and `stats.md`.
+//!
+//! - converged fraction k/n with the 95 % Wilson score interval;
+//! - converged_at over the converged runs: p50, p90, p99, max;
+//! - min clearance over the runs that met an obstacle: min, p1, p50;
+//! - counts of runs with a collision (criteria), obstacle contact, robot contact and a
+//!   split graph, and each failure kind with one example run.
+//!
+//! Quantiles interpolate linearly between the closest ranks (numpy's default, R's type
+//! 7). Rows come in point order, so one point's values are held at a time.
+
+use serde::Serialize;
+
+use super::grid::Grid;
+use super::table::{Failure, Row};
+
+/// z for a two-sided 95 % interval.
+const Z95: f64 = 1.959_963_984_540_054;
+
+/// The 95 % Wilson score interval for k successes in n trials (0, 1 when n = 0).
+pub fn wilson(k: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = Z95 * Z95;
+    let denom = 1.0 + z2 / n;
+    let centre = (p + z2 / (2.0 * n)) / denom;
+    let half = Z95 / denom * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The q-quantile of sorted values, linear between closest ranks (None if empty).
+pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    let n = sorted.len();
+    if n == 0 {
+        return None;
+    }
+    let h = (n - 1) as f64 * q;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(n - 1);
+    Some(sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo]))
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Interval {
+    pub low: f64,
+    pub high: f64,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ConvergedAt {
+    pub p50: Option<f64>,
+    pub p90: Option<f64>,
+    pub p99: Option<f64>,
+    pub max: Option<f64>,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Clearance {
+    pub min: Option<f64>,
+    pub p1: Option<f64>,
+    pub p50: Option<f64>,
+}
+
+/// One failure kind at one point: how many runs, and the first (lowest replicate).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct FailureKind {
+    pub kind: &'static str,
+    pub runs: u64,
+    pub example_replicate: u64,
+    pub example_seed: u64,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PointStats {
+    pub point: usize,
+    /// Grid key → value at this point.
+    pub values: serde_json::Map<String, serde_json::Value>,
+    pub n: u64,
+    pub converged: u64,
+    pub converged_fraction: Option<f64>,
+    pub converged_ci95: Interval,
+    pub converged_at: ConvergedAt,
+    pub min_clearance: Clearance,
+    /// Runs whose least clearance fell below `criteria.min_clearance`.
+    pub collision_runs: u64,
+    /// Runs in which a robot body touched an obstacle (`collisions` > 0).
+    pub obstacle_contact_runs: u64,
+    /// Runs in which two robots came closer than two body radii.
+    pub robot_contact_runs: u64,
+    /// Runs whose communication graph split at some time.
+    pub graph_split_runs: u64,
+    pub failures: Vec<FailureKind>,
+}
+
+/// Gathers one point's rows.
+#[derive(Default)]
+struct Acc {
+    n: u64,
+    converged: u64,
+    at: Vec<f64>,
+    clearance: Vec<f64>,
+    collision: u64,
+    contact: u64,
+    robot: u64,
+    split: u64,
+    failures: Vec<FailureKind>,
+}
+
+impl Acc {
+    fn add(&mut self, r: &Row) {
+        self.n += 1;
+        if r.converged() {
+            self.converged += 1;
+        }
+        if r.failure == Failure::Collision {
+            self.collision += 1;
+        }
+        if let Some(o) = &r.outcome {
+            if r.converged() {
+                if let Some(t) = o.converged_at {
+                    self.at.push(t);
+                }
+            }
+            if let Some(c) = o.min_clearance {
+                self.clearance.push(c);
+            }
+            self.contact += u64::from(o.collisions > 0);
+            self.robot += u64::from(o.robot_collisions > 0);
+            self.split += u64::from(!o.connected_throughout);
+        }
+        if r.failure != Failure::None {
+            match self.failures.iter_mut().find(|f| f.kind == r.failure.name()) {
+                Some(f) => {
+                    f.runs += 1;
+                    if r.replicate < f.example_replicate {
+                        f.example_replicate = r.replicate;
+                        f.example_seed = r.seed;
+                    }
+                }
+                None => self.failures.push(FailureKind {
+                    kind: r.failure.name(),
+                    runs: 1,
+                    example_replicate: r.replicate,
+                    example_seed: r.seed,
+                }),
+            }
+        }
+    }
+
+    fn finish(mut self, grid: &Grid, point: usize) -> PointStats {
+        let by = |a: &f64, b: &f64| a.total_cmp(b);
+        self.at.sort_by(by);
+        self.clearance.sort_by(by);
+        let (low, high) = wilson(self.converged, self.n);
+        let mut values = serde_json::Map::new();
+        for (k, g) in grid.keys.iter().enumerate() {
+            let v = serde_json::to_value(grid.value(point, k)).unwrap_or(serde_json::Value::Null);
+            values.insert(g.key.clone(), v);
+        }
+        self.failures.sort_by_key(|f| Failure::from_name(f.kind));
+        PointStats {
+            point,
+            values,
+            n: self.n,
+            converged: self.converged,
+            converged_fraction: (self.n > 0).then(|| self.converged as f64 / self.n as f64),
+            converged_ci95: Interval { low, high },
+            converged_at: ConvergedAt {
+                p50: quantile(&self.at, 0.5),
+                p90: quantile(&self.at, 0.9),
+                p99: quantile(&self.at, 0.99),
+                max: self.at.last().copied(),
+            },
+            min_clearance: Clearance {
+                min: self.clearance.first().copied(),
+                p1: quantile(&self.clearance, 0.01),
+                p50: quantile(&self.clearance, 0.5),
+            },
+            collision_runs: self.collision,
+            obstacle_contact_runs: self.contact,
+            robot_contact_runs: self.robot,
+            graph_split_runs: self.split,
+            failures: self.failures,
+        }
+    }
+}
+
+/// Folds rows in point order into per-point statistics (every point, n = 0 included).
+pub struct StatsBuilder<'g> {
+    grid: &'g Grid,
+    current: usize,
+    acc: Acc,
+    out: Vec<PointStats>,
+}
+
+impl<'g> StatsBuilder<'g> {
+    pub fn new(grid: &'g Grid) -> Self {
+        StatsBuilder {
+            grid,
+            current: 0,
+            acc: Acc::default(),
+            out: Vec::new(),
+        }
+    }
+
+    /// The next row; rows must come in point order.
+    pub fn add(&mut self, r: &Row) {
+        let p = r.point as usize;
+        while self.current < p {
+            let acc = std::mem::take(&mut self.acc);
+            self.out.push(acc.finish(self.grid, self.current));
+            self.current += 1;
+        }
+        self.acc.add(r);
+    }
+
+    pub fn finish(mut self) -> Vec<PointStats> {
+        let total = self.grid.point_count();
+        while self.current < total {
+            let acc = std::mem::take(&mut self.acc);
+            self.out.push(acc.finish(self.grid, self.current));
+            self.current += 1;
+        }
+        self.out
+    }
+}
+
+fn fmt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "–".into(), |x| format!("{x:.digits$}"))
+}
+
+/// `stats.md`: one table row per grid point, then each failure kind with an example.
+pub fn markdown(title: &str, grid: &Grid, stats: &[PointStats], reproduce: &str) -> String {
+    use std::fmt::Write;
+    let mut s = format!("# {title}\n\n");
+    let keys: Vec<&str> = grid.keys.iter().map(|k| k.key.as_str()).collect();
+    let _ = writeln!(
+        s,
+        "Converged: formation error below the criterion from `converged_at` to the end, no collision. \
+         95 % Wilson interval. converged_at over converged runs, s; min clearance over runs that met an obstacle, m.\n"
+    );
+    let mut head = vec!["point"];
+    head.extend(&keys);
+    head.extend([
+        "n",
+        "converged",
+        "95 % CI",
+        "t p50",
+        "t p90",
+        "t p99",
+        "t max",
+        "clear min",
+        "clear p1",
+        "clear p50",
+        "collisions",
+        "robot contacts",
+        "splits",
+    ]);
+    let _ = writeln!(s, "| {} |", head.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
+    for st in stats {
+        let mut cells = vec![st.point.to_string()];
+        cells.extend(grid.cells(st.point));
+        cells.extend([
+            st.n.to_string(),
+            st.converged_fraction
+                .map_or_else(|| "–".into(), |f| format!("{:.2} %", 100.0 * f)),
+            format!(
+                "{:.2}–{:.2} %",
+                100.0 * st.converged_ci95.low,
+                100.0 * st.converged_ci95.high
+            ),
+            fmt(st.converged_at.p50, 2),
+            fmt(st.converged_at.p90, 2),
+            fmt(st.converged_at.p99, 2),
+            fmt(st.converged_at.max, 2),
+            fmt(st.min_clearance.min, 3),
+            fmt(st.min_clearance.p1, 3),
+            fmt(st.min_clearance.p50, 3),
+            st.collision_runs.to_string(),
+            st.robot_contact_runs.to_string(),
+            st.graph_split_runs.to_string(),
+        ]);
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    let failures: Vec<(&PointStats, &FailureKind)> = stats
+        .iter()
+        .flat_map(|st| st.failures.iter().map(move |f| (st, f)))
+        .collect();
+    let _ = writeln!(s, "\n## Failures\n");
+    if failures.is_empty() {
+        let _ = writeln!(s, "None: every run converged.");
+    } else {
+        let _ = writeln!(
+            s,
+            "Each kind with its first run; reproduce one with `{reproduce} --print-scenario POINT:REPLICATE > run.toml` and `formation-sim render run.toml`.\n"
+        );
+        let _ = writeln!(s, "| point | kind | runs | example replicate | seed |");
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for (st, f) in failures {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} |",
+                st.point, f.kind, f.runs, f.example_replicate, f.example_seed
+            );
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_published_values() {
+        // Wilson (1927) / Newcombe (1998), method 3: 81/263 → 0.2553–0.3662.
+        let (lo, hi) = wilson(81, 263);
+        assert!((lo - 0.2553).abs() < 5e-4 && (hi - 0.3662).abs() < 5e-4, "{lo} {hi}");
+        // All successes: the upper bound is 1, the lower n / (n + z²).
+        let (lo, hi) = wilson(10, 10);
+        assert!((hi - 1.0).abs() < 1e-12);
+        assert!((lo - 10.0 / (10.0 + Z95 * Z95)).abs() < 1e-12);
+        assert_eq!(wilson(0, 0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn quantiles_interpolate_like_numpy() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        // numpy.quantile([1, 2, 3, 4], [0.5, 0.9, 0.01]) = 2.5, 3.7, 1.03
+        assert_eq!(quantile(&v, 0.5), Some(2.5));
+        assert!((quantile(&v, 0.9).unwrap() - 3.7).abs() < 1e-12);
+        assert!((quantile(&v, 0.01).unwrap() - 1.03).abs() < 1e-12);
+        assert_eq!(quantile(&[], 0.5), None);
+        assert_eq!(quantile(&[7.0], 0.99), Some(7.0));
+    }
+}
