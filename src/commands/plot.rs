@@ -66,6 +66,9 @@ impl PlotsDir {
 }
 
 pub(super) fn run(req: PlotRequest) -> Result<()> {
+    if req.scenario.is_dir() {
+        return sweep_plots(&req);
+    }
     let scn = scenario::load(&req.scenario)?;
     let (width, height) = (req.width, req.height);
     check_plot_size(width, height)?;
@@ -79,6 +82,70 @@ pub(super) fn run(req: PlotRequest) -> Result<()> {
         "Wrote {} plots ({width}x{height}) to {} in {:.1} s",
         files.len(),
         dir.path.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `plot SWEEP_DIR`: the sweep's figures from its runs table.
+fn sweep_plots(req: &PlotRequest) -> Result<()> {
+    use crate::sweep::out::{scan, Manifest};
+    use crate::sweep::stats::StatsBuilder;
+    let dir = &req.scenario;
+    check_plot_size(req.width, req.height)?;
+    let m = Manifest::read(dir).map_err(|e| {
+        Error::Usage(format!(
+            "plot: '{}' is a folder but not a sweep's output ({e}); give a scenario file or a folder `sweep` wrote",
+            dir.display()
+        ))
+    })?;
+    let mut plots_dir = PlotsDir::check(req.out.as_deref().unwrap_or(dir), req.force)?;
+    let start = Instant::now();
+    let n = m.grid.point_count();
+    let mut at = vec![Vec::new(); n];
+    let mut clear = vec![Vec::new(); n];
+    let mut count = 0u64;
+    scan(&dir.join("runs.csv"), &m.grid, |r| {
+        let p = r.point as usize;
+        if p < n {
+            if let Some(o) = &r.outcome {
+                if r.converged() {
+                    at[p].extend(o.converged_at);
+                }
+                clear[p].extend(o.min_clearance);
+            }
+        }
+        count += 1;
+    })?;
+    // The statistics as `sweep` wrote them (recomputed: the table is the record).
+    let mut stats = StatsBuilder::new(&m.grid);
+    scan(&dir.join("runs.csv"), &m.grid, |r| {
+        if (r.point as usize) < n {
+            stats.add(&r);
+        }
+    })?;
+    let stats = stats.finish();
+    for v in at.iter_mut().chain(clear.iter_mut()) {
+        v.sort_by(f64::total_cmp);
+    }
+    let data = plots::SweepData {
+        name: &m.sweep,
+        grid: &m.grid,
+        stats: &stats,
+        converged_at: at,
+        clearance: clear,
+        duration: m.duration,
+        min_clearance: m.criteria.min_clearance,
+    };
+    plots_dir.clear()?;
+    let files = plots::write_sweep(&data, &plots_dir.path, req.width, req.height)?;
+    eprintln!(
+        "Wrote {} sweep plots ({}x{}) from {} runs to {} in {:.1} s",
+        files.len(),
+        req.width,
+        req.height,
+        count,
+        plots_dir.path.display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())

@@ -66,6 +66,7 @@ fn manifest_for(sweep: &Sweep, shard: Option<Shard>, total: u64, done: u64) -> M
         sweep_hash: format!("{:016x}", sweep.hash),
         grid: sweep.grid.clone(),
         criteria: sweep.criteria,
+        duration: sweep.duration,
         shard,
         merged_from: Vec::new(),
         runs_total: total,

@@ -45,6 +45,8 @@ pub struct Manifest {
     pub sweep_hash: String,
     pub grid: Grid,
     pub criteria: Criteria,
+    /// The longest run's simulated time, s (the time axis of the plots).
+    pub duration: f64,
     /// This folder's shard, or null for a whole sweep (or a merge).
     pub shard: Option<Shard>,
     /// The shards a merge was made of.
@@ -162,7 +164,7 @@ impl Journal {
 
 /// Reads every complete row of a journal in file order; returns the byte length of
 /// the complete part (a last line without its newline is not counted).
-fn scan(path: &Path, grid: &Grid, mut each: impl FnMut(Row)) -> Result<u64> {
+pub fn scan(path: &Path, grid: &Grid, mut each: impl FnMut(Row)) -> Result<u64> {
     scan_positions(path, grid, |row, _| each(row))
 }
 

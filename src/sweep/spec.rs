@@ -69,6 +69,8 @@ pub struct Sweep {
     pub hash: u64,
     /// The base scenario as validated (for messages and counts).
     pub base_scenario: Scenario,
+    /// The longest run's simulated time over the grid points, s.
+    pub duration: f64,
 }
 
 impl Sweep {
@@ -290,7 +292,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         });
     }
 
-    let sweep = Sweep {
+    let mut sweep = Sweep {
         path: path.to_path_buf(),
         name,
         base: base.clone(),
@@ -298,12 +300,18 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         criteria,
         points,
         hash: key::fnv1a(&[text.as_bytes(), b"\0", base_text.as_bytes()]),
+        duration: base_scenario.sim.duration,
         base_scenario,
     };
     // Every point's scenario, before any run.
+    let mut longest: f64 = 0.0;
     for pt in &sweep.points {
         let seed = key::run_seed(sweep.grid.master_seed, &pt.canonical, 0);
-        if let Err(e) = sweep.scenario(pt, seed) {
+        let scn = sweep.scenario(pt, seed);
+        if let Ok(s) = &scn {
+            longest = longest.max(s.sim.duration);
+        }
+        if let Err(e) = scn {
             let why = match e {
                 Error::Invalid { problems, .. } => problems,
                 other => vec![other.to_string()],
@@ -320,6 +328,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
     if !p.is_empty() {
         return Err(invalid(p));
     }
+    sweep.duration = longest;
     Ok(sweep)
 }
 

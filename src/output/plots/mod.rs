@@ -9,9 +9,11 @@
 mod draw;
 mod figures;
 mod series;
+mod sweep;
 
 pub use figures::write_all;
 pub use series::Series;
+pub use sweep::{write_sweep, SweepData};
 
 /// Plots draw at most this many robots (legends beyond it are unreadable).
 pub const MAX_PLOTTED: usize = 12;
