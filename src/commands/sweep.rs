@@ -177,7 +177,8 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
     drop(journal);
     let secs = start.elapsed().as_secs_f64();
     let again = command_line(&req, shard, &dir);
-    let fin = out::finish(&dir, &sweep.grid, shard, &sweep.name, &again)?;
+    let reproduce = format!("formation-sim sweep {}", req.sweep.display());
+    let fin = out::finish(&dir, &sweep.grid, shard, &sweep.name, &reproduce)?;
     let mut m = manifest_for(&sweep, shard, total, fin.rows);
     m.complete = fin.rows == total && fin.missing.count == 0;
     m.write(&dir)?;

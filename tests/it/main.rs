@@ -12,6 +12,7 @@
 //! - `reliability` issue 11: hostile input, interrupts, non-finite state
 //! - `render`      pixels where telemetry says, layers, arrows; the `render` command end to end
 //! - `shaders`     the WGSL shaders validate with naga, no adapter needed
+//! - `sweep`       sweeps: digests = simulate, shards + merge = whole, resume, bad files, Slurm scripts
 
 #![allow(
     clippy::unwrap_used,
@@ -30,5 +31,6 @@ mod reliability;
 mod render;
 mod scale;
 mod shaders;
+mod sweep;
 mod validation;
 mod video;
