@@ -271,7 +271,9 @@ impl Command {
                 force,
                 print_scenario,
             }),
-            Command::Merge { dirs, out, force } => Request::Merge(MergeRequest { dirs, out, force }),
+            Command::Merge { dirs, out, force } => {
+                Request::Merge(MergeRequest { dirs, out, force })
+            }
         }
     }
 }

@@ -120,7 +120,10 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
     if let Some(which) = &req.print_scenario {
         return print_scenario(&sweep, which);
     }
-    let dir = req.out.clone().unwrap_or_else(|| default_dir(&sweep, shard));
+    let dir = req
+        .out
+        .clone()
+        .unwrap_or_else(|| default_dir(&sweep, shard));
     let empty = is_empty_dir(&dir)?;
     let resume = req.resume && !empty;
     if resume {
@@ -266,7 +269,9 @@ fn print_scenario(sweep: &Sweep, which: &str) -> Result<()> {
 
 pub(super) fn merge(req: MergeRequest) -> Result<()> {
     if req.dirs.is_empty() {
-        return Err(Error::Usage("merge: name the shard folders to merge".into()));
+        return Err(Error::Usage(
+            "merge: name the shard folders to merge".into(),
+        ));
     }
     let mut manifests = Vec::new();
     for d in &req.dirs {
@@ -274,7 +279,8 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
     }
     let first = &manifests[0];
     for (d, m) in req.dirs.iter().zip(&manifests).skip(1) {
-        if m.sweep_hash != first.sweep_hash || m.grid != first.grid || m.criteria != first.criteria {
+        if m.sweep_hash != first.sweep_hash || m.grid != first.grid || m.criteria != first.criteria
+        {
             return Err(Error::Usage(format!(
                 "merge: '{}' holds another sweep ({} with hash {}) than '{}' ({} with hash {}); only shards of one sweep file and base scenario merge",
                 d.display(), m.sweep, m.sweep_hash, req.dirs[0].display(), first.sweep, first.sweep_hash
@@ -345,7 +351,11 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
         wrong.push(format!(
             "{} run{} missing: {}",
             fin.missing.count,
-            if fin.missing.count == 1 { " is" } else { "s are" },
+            if fin.missing.count == 1 {
+                " is"
+            } else {
+                "s are"
+            },
             fin.missing.describe()
         ));
     }
@@ -353,7 +363,11 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
         wrong.push(format!(
             "{} run{} more than once (one copy kept): {}",
             fin.duplicated.count,
-            if fin.duplicated.count == 1 { " came" } else { "s came" },
+            if fin.duplicated.count == 1 {
+                " came"
+            } else {
+                "s came"
+            },
             fin.duplicated.describe()
         ));
     }
@@ -361,7 +375,11 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
         wrong.push(format!(
             "{} row{} not of this sweep's grid (left out): {}",
             fin.unexpected.count,
-            if fin.unexpected.count == 1 { " is" } else { "s are" },
+            if fin.unexpected.count == 1 {
+                " is"
+            } else {
+                "s are"
+            },
             fin.unexpected.describe()
         ));
     }

@@ -48,11 +48,7 @@ pub fn execute(
     progress: &mut dyn Progress,
 ) -> Result<Executed> {
     let total = sweep.grid.runs(shard).count() as u64;
-    let resumed = sweep
-        .grid
-        .runs(shard)
-        .filter(|k| done.contains(k))
-        .count() as u64;
+    let resumed = sweep.grid.runs(shard).filter(|k| done.contains(k)).count() as u64;
     progress.begin(total, resumed);
     let todo = Mutex::new(
         sweep

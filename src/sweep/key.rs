@@ -127,7 +127,10 @@ mod tests {
             assert_eq!(owners.len(), 1);
             counts[owners[0]] += 1;
         }
-        assert!(counts.iter().all(|&c| (850..1150).contains(&c)), "{counts:?}");
+        assert!(
+            counts.iter().all(|&c| (850..1150).contains(&c)),
+            "{counts:?}"
+        );
     }
 
     #[test]

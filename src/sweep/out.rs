@@ -123,7 +123,8 @@ impl Journal {
                 .map_err(|e| io("open", e))?;
             f.set_len(keep).map_err(|e| io("truncate", e))?;
             let mut f = f;
-            f.seek(std::io::SeekFrom::End(0)).map_err(|e| io("seek", e))?;
+            f.seek(std::io::SeekFrom::End(0))
+                .map_err(|e| io("seek", e))?;
             f
         } else {
             let mut f = fs::File::create(&path).map_err(|e| io("create", e))?;
@@ -210,8 +211,12 @@ fn scan_positions(path: &Path, grid: &Grid, mut each: impl FnMut(Row, u64)) -> R
                 if end >= len && !ends_with_newline(path, len)? {
                     break;
                 }
-                let row = table::parse_row(&rec, grid.keys.len())
-                    .map_err(|why| bad(format!("line {}: {why}", rec.position().map_or(0, |p| p.line()))))?;
+                let row = table::parse_row(&rec, grid.keys.len()).map_err(|why| {
+                    bad(format!(
+                        "line {}: {why}",
+                        rec.position().map_or(0, |p| p.line())
+                    ))
+                })?;
                 each(row, at);
                 keep = end;
             }
@@ -279,7 +284,13 @@ pub struct Finished {
 /// Writes `runs.csv` (sorted), `runs.parquet`, `stats.json` and `stats.md` from the
 /// journal, and returns what is missing or repeated. Rows that are already in order
 /// are streamed; otherwise an index of (key, offset) is sorted — 24 bytes a run.
-pub fn finish(dir: &Path, grid: &Grid, shard: Option<Shard>, title: &str, reproduce: &str) -> Result<Finished> {
+pub fn finish(
+    dir: &Path,
+    grid: &Grid,
+    shard: Option<Shard>,
+    title: &str,
+    reproduce: &str,
+) -> Result<Finished> {
     let journal = dir.join("runs.csv");
     let mut sorted = true;
     let mut last: Option<(u32, u64)> = None;
@@ -359,7 +370,7 @@ pub fn finish(dir: &Path, grid: &Grid, shard: Option<Shard>, title: &str, reprod
             take(row, &mut f)?;
         }
     }
-    drop(take);
+    // (The closure's last use ends its borrows of `expected` and the writers.)
     for e in expected {
         f.missing.add(e);
     }

@@ -266,8 +266,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         )])
     })?;
     let base_scenario = scenario::from_toml_str(&base_text, &base)?;
-    let base_table: toml::Table = toml::from_str(&base_text)
-        .map_err(|e| invalid(vec![format!("base: {}", e.message())]))?;
+    let base_table: toml::Table =
+        toml::from_str(&base_text).map_err(|e| invalid(vec![format!("base: {}", e.message())]))?;
 
     let grid = Grid {
         keys: grid,
@@ -482,8 +482,12 @@ mod tests {
             ),
             "{p:?}"
         );
-        assert!(p[1].starts_with("grid point 3 (obstacles.0.radius = 2.0, robots.comm_range = -1.0)"));
-        let p = problems("base = \"base.toml\"\nreplicates = 2\n[grid]\n\"obstacles.1.radius\" = [1.0]\n");
+        assert!(
+            p[1].starts_with("grid point 3 (obstacles.0.radius = 2.0, robots.comm_range = -1.0)")
+        );
+        let p = problems(
+            "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"obstacles.1.radius\" = [1.0]\n",
+        );
         assert!(p[0].contains("there is no item 1"), "{p:?}");
     }
 }

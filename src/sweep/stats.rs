@@ -132,7 +132,11 @@ impl Acc {
             self.split += u64::from(!o.connected_throughout);
         }
         if r.failure != Failure::None {
-            match self.failures.iter_mut().find(|f| f.kind == r.failure.name()) {
+            match self
+                .failures
+                .iter_mut()
+                .find(|f| f.kind == r.failure.name())
+            {
                 Some(f) => {
                     f.runs += 1;
                     if r.replicate < f.example_replicate {
@@ -319,7 +323,10 @@ mod tests {
     fn wilson_matches_published_values() {
         // Wilson (1927) / Newcombe (1998), method 3: 81/263 → 0.2553–0.3662.
         let (lo, hi) = wilson(81, 263);
-        assert!((lo - 0.2553).abs() < 5e-4 && (hi - 0.3662).abs() < 5e-4, "{lo} {hi}");
+        assert!(
+            (lo - 0.2553).abs() < 5e-4 && (hi - 0.3662).abs() < 5e-4,
+            "{lo} {hi}"
+        );
         // All successes: the upper bound is 1, the lower n / (n + z²).
         let (lo, hi) = wilson(10, 10);
         assert!((hi - 1.0).abs() < 1e-12);

@@ -31,7 +31,8 @@ fn sweep_file(dir: &Path, name: &str, replicates: u64, grid: &str) -> PathBuf {
     path
 }
 
-const GRID: &str = "\"avoidance.law\" = [\"sliding\", \"angle\"]\n\"robots.comm_range\" = [1.5, 2.5]\n";
+const GRID: &str =
+    "\"avoidance.law\" = [\"sliding\", \"angle\"]\n\"robots.comm_range\" = [1.5, 2.5]\n";
 
 fn sweep(args: &[&str]) -> Output {
     bin().arg("sweep").args(args).output().unwrap()
@@ -72,7 +73,10 @@ fn a_runs_seed_and_digest_are_those_simulate_gives() {
         assert!(o.status.success(), "{}", stderr(&o));
         let text = String::from_utf8(o.stdout).unwrap();
         let run: toml::Table = text.parse().unwrap();
-        assert_eq!(run["sim"]["seed"].as_integer().unwrap().to_string(), seeds[row]);
+        assert_eq!(
+            run["sim"]["seed"].as_integer().unwrap().to_string(),
+            seeds[row]
+        );
         let file = dir.join(format!("run{row}.toml"));
         std::fs::write(&file, &text).unwrap();
         let sim_out = dir.join(format!("sim{row}"));
@@ -84,7 +88,11 @@ fn a_runs_seed_and_digest_are_those_simulate_gives() {
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(sim_out.join("summary.json")).unwrap())
                 .unwrap();
-        assert_eq!(summary["digest"].as_str().unwrap(), digests[row], "run {which}");
+        assert_eq!(
+            summary["digest"].as_str().unwrap(),
+            digests[row],
+            "run {which}"
+        );
     }
     // Seeds are hashed, not counted: no two consecutive.
     let seeds: Vec<u64> = seeds.iter().map(|x| x.parse().unwrap()).collect();
@@ -97,9 +105,15 @@ fn more_replicates_or_grid_values_leave_existing_runs_unchanged_and_jobs_do_not_
     let small = sweep_file(&dir, "small", 2, "\"robots.comm_range\" = [1.5]\n");
     let big = sweep_file(&dir, "big", 4, "\"robots.comm_range\" = [2.5, 1.5]\n");
     let (a, b, c) = (dir.join("a"), dir.join("b"), dir.join("c"));
-    assert!(sweep(&[s(&small), "--out", s(&a), "--jobs", "1"]).status.success());
-    assert!(sweep(&[s(&big), "--out", s(&b), "--jobs", "3"]).status.success());
-    assert!(sweep(&[s(&big), "--out", s(&c), "--jobs", "1"]).status.success());
+    assert!(sweep(&[s(&small), "--out", s(&a), "--jobs", "1"])
+        .status
+        .success());
+    assert!(sweep(&[s(&big), "--out", s(&b), "--jobs", "3"])
+        .status
+        .success());
+    assert!(sweep(&[s(&big), "--out", s(&c), "--jobs", "1"])
+        .status
+        .success());
     assert_eq!(table(&b), table(&c), "thread count changed the rows");
     // Point 0 of `small` (comm_range 1.5) is point 1 of `big`: same seeds and digests
     // for replicates 0 and 1, whatever else the grid holds.
@@ -134,7 +148,11 @@ fn three_shards_merged_equal_the_unsharded_sweep() {
         sizes.push(table(&d).len() - 1);
         shards.push(d);
     }
-    assert_eq!(sizes.iter().sum::<usize>(), 20, "shards {sizes:?} do not partition 20 runs");
+    assert_eq!(
+        sizes.iter().sum::<usize>(),
+        20,
+        "shards {sizes:?} do not partition 20 runs"
+    );
     let merged = dir.join("merged");
     let o = bin()
         .arg("merge")
@@ -163,11 +181,20 @@ fn three_shards_merged_equal_the_unsharded_sweep() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let msg = stderr(&o);
-    assert!(msg.contains(&format!("{} runs are missing: point", sizes[1])), "{msg}");
+    assert!(
+        msg.contains(&format!("{} runs are missing: point", sizes[1])),
+        "{msg}"
+    );
     assert_eq!(table(&partial).len() - 1, sizes[0] + sizes[2]);
     // A shard twice: duplicates named.
     let o = bin()
-        .args(["merge", s(&shards[0]), s(&shards[0]), s(&shards[1]), s(&shards[2])])
+        .args([
+            "merge",
+            s(&shards[0]),
+            s(&shards[0]),
+            s(&shards[1]),
+            s(&shards[2]),
+        ])
         .args(["--out", s(&dir.join("dup"))])
         .output()
         .unwrap();
@@ -176,7 +203,9 @@ fn three_shards_merged_equal_the_unsharded_sweep() {
     // A shard of another sweep: refused before anything is written.
     let other = sweep_file(&dir, "other", 5, "\"robots.comm_range\" = [1.5, 2.5]\n");
     let od = dir.join("other-out");
-    assert!(sweep(&[s(&other), "--out", s(&od), "--shard", "1/3"]).status.success());
+    assert!(sweep(&[s(&other), "--out", s(&od), "--shard", "1/3"])
+        .status
+        .success());
     let refused = dir.join("refused");
     let o = bin()
         .args(["merge", s(&shards[0]), s(&od), "--out", s(&refused)])
@@ -191,7 +220,10 @@ fn parquet_digests(path: &Path) -> Vec<String> {
     use arrow_array::Array;
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     let f = std::fs::File::open(path).unwrap();
-    let reader = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().build().unwrap();
+    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
+        .unwrap()
+        .build()
+        .unwrap();
     let mut out = Vec::new();
     for batch in reader {
         let batch = batch.unwrap();
@@ -203,7 +235,11 @@ fn parquet_digests(path: &Path) -> Vec<String> {
         out.extend((0..col.len()).map(|i| col.value(i).to_string()));
         // Grid keys are typed columns.
         assert_eq!(
-            batch.schema().field_with_name("robots.comm_range").unwrap().data_type(),
+            batch
+                .schema()
+                .field_with_name("robots.comm_range")
+                .unwrap()
+                .data_type(),
             &arrow_schema::DataType::Float64
         );
     }
@@ -281,7 +317,7 @@ fn sigint_stops_a_sweep_cleanly_and_resume_finishes_it() {
         assert!(msg.contains("--resume"), "{msg}");
         // What was kept is a consistent, finished folder.
         let kept = table(&out).len() - 1;
-        assert!(kept >= 19 && kept < 240, "{kept} rows kept");
+        assert!((19..240).contains(&kept), "{kept} rows kept");
         let m: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
                 .unwrap();
@@ -327,7 +363,10 @@ fn bad_sweep_files_exit_2_name_every_problem_and_write_nothing() {
         let o = sweep(&[s(&file), "--out", s(&out)]);
         let msg = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "case {k}: {msg}");
-        assert!(msg.contains(s(&file)), "case {k} does not name the file: {msg}");
+        assert!(
+            msg.contains(s(&file)),
+            "case {k} does not name the file: {msg}"
+        );
         for w in *wants {
             assert!(msg.contains(w), "case {k}: missing {w:?} in\n{msg}");
         }
@@ -378,7 +417,11 @@ fn the_slurm_scripts_run_shards_one_after_another_and_merge() {
         .env("SLURM_ARRAY_TASK_COUNT", "3");
     envs(&mut c);
     let o = c.output().unwrap();
-    assert!(o.status.success() && stderr(&o).contains("Ran 0 runs"), "{}", stderr(&o));
+    assert!(
+        o.status.success() && stderr(&o).contains("Ran 0 runs"),
+        "{}",
+        stderr(&o)
+    );
     let mut c = std::process::Command::new("bash");
     c.arg(scripts.join("slurm_merge.sh")).env("SHARDS", "3");
     envs(&mut c);
@@ -399,14 +442,22 @@ fn plot_draws_a_sweep_folder() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["converged_at.png", "min_clearance.png", "converged_fraction.png"] {
+    for f in [
+        "converged_at.png",
+        "min_clearance.png",
+        "converged_fraction.png",
+    ] {
         let img = image_size(&out.join("plots").join(f));
         assert_eq!(img, (600, 400), "{f}");
     }
     // A folder that is not a sweep's: a clear error.
     let o = bin().args(["plot", s(&dir)]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("not a sweep's output"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not a sweep's output"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 fn image_size(path: &Path) -> (u32, u32) {

@@ -172,7 +172,10 @@ fn cdf_plot(p: &CdfPlot, w: u32, h: u32) -> Result<Vec<u8>> {
         root.fill(&WHITE).map_err(&e)?;
         let (x0, x1) = p.x_range;
         let mut chart = ChartBuilder::on(&root)
-            .caption(&p.title, ("sans-serif", (h as f64 * 0.035).max(14.0) as u32))
+            .caption(
+                &p.title,
+                ("sans-serif", (h as f64 * 0.035).max(14.0) as u32),
+            )
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(72)
@@ -200,9 +203,12 @@ fn cdf_plot(p: &CdfPlot, w: u32, h: u32) -> Result<Vec<u8>> {
                     col.stroke_width(2),
                 ))
             };
-            series.map_err(&e)?.label(label.clone()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(3))
-            });
+            series
+                .map_err(&e)?
+                .label(label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(3))
+                });
         }
         if let Some((m, label)) = p.mark {
             let red = RGBColor(200, 30, 45);
@@ -302,7 +308,11 @@ fn fraction_plot(d: &SweepData, w: u32, h: u32) -> Result<Vec<u8>> {
 
 /// 0 → a dark red, 1 → a dark green, through a pale yellow (readable in grey too).
 fn ramp(f: f64) -> RGBColor {
-    let stops = [(165.0, 0.0, 38.0), (255.0, 255.0, 191.0), (0.0, 104.0, 55.0)];
+    let stops = [
+        (165.0, 0.0, 38.0),
+        (255.0, 255.0, 191.0),
+        (0.0, 104.0, 55.0),
+    ];
     let t = f.clamp(0.0, 1.0) * 2.0;
     let (a, b, s) = if t <= 1.0 {
         (stops[0], stops[1], t)
