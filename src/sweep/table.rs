@@ -225,7 +225,7 @@ pub fn parse_row(rec: &csv::StringRecord, n_keys: usize) -> std::result::Result<
 }
 
 /// Rows per Parquet row group.
-pub const ROW_GROUP: usize = 8192;
+pub const ROW_GROUP: usize = 1024;
 
 /// Writes `runs.parquet` from rows in order, `ROW_GROUP` at a time.
 pub struct ParquetRuns {
@@ -278,6 +278,10 @@ impl ParquetRuns {
                 parquet::basic::ZstdLevel::default(),
             ))
             .set_max_row_group_size(ROW_GROUP)
+            // Chunk statistics only, no page index: the writer keeps both for every row
+            // group until it closes, which would grow with the run count.
+            .set_statistics_enabled(parquet::file::properties::EnabledStatistics::Chunk)
+            .set_offset_index_disabled(true)
             .build();
         let writer = parquet::arrow::ArrowWriter::try_new(file, schema.clone(), Some(props))
             .map_err(|e| pq_err(path, e))?;

@@ -203,11 +203,15 @@ fn cdf_plot(p: &CdfPlot, w: u32, h: u32) -> Result<Vec<u8>> {
                     col.stroke_width(2),
                 ))
             };
+            // The legend's sample is dashed where the line is.
+            let gap = if i < ROBOT_HEX.len() { 0 } else { 6 };
             series
                 .map_err(&e)?
                 .label(label.clone())
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(3))
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (8, 0)], col.stroke_width(3))
+                        + PathElement::new(vec![(8 + gap, 0), (22, 0)], col.stroke_width(3))
                 });
         }
         if let Some((m, label)) = p.mark {
