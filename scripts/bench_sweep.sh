@@ -5,7 +5,8 @@
 # outside the timing). Rounds interleave the two; medians are printed. Then peak memory
 # of a sweep of 10^3 and of 10^5 runs (MEMORY=0 skips it: the 10^5 sweep takes minutes).
 #
-# Usage: scripts/bench_sweep.sh [RUNS] [LOOP_RUNS] [ROUNDS]   (defaults 10000 300 3)
+# Usage: scripts/bench_sweep.sh [RUNS] [LOOP_RUNS] [ROUNDS]   (defaults 10000 300 3;
+# ROUNDS 0 measures only the memory)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-10000}
@@ -37,8 +38,10 @@ for ((k = 1; k <= rounds; k++)); do
   sweep_rates+=("$s") loop_rates+=("$l")
 done
 median() { printf '%s\n' "$@" | sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
-ms=$(median "${sweep_rates[@]}") ml=$(median "${loop_rates[@]}")
-echo "median: sweep $ms runs/s, simulate loop $ml runs/s, ratio $(awk -v a="$ms" -v b="$ml" 'BEGIN { printf "%.1fx", a / b }')"
+if ((rounds > 0)); then
+  ms=$(median "${sweep_rates[@]}") ml=$(median "${loop_rates[@]}")
+  echo "median: sweep $ms runs/s, simulate loop $ml runs/s, ratio $(awk -v a="$ms" -v b="$ml" 'BEGIN { printf "%.1fx", a / b }')"
+fi
 if [[ ${MEMORY:-1} != 0 ]]; then
   for n in 1000 100000; do
     mk "$n" mem

@@ -17,6 +17,13 @@ pub enum Error {
         path: PathBuf,
         problems: Vec<String>,
     },
+    #[error("{}: invalid sweep file ({} problem{}):\n{}", path.display(), problems.len(),
+        if problems.len() == 1 { "" } else { "s" },
+        problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n"))]
+    InvalidSweep {
+        path: PathBuf,
+        problems: Vec<String>,
+    },
     #[error("{0}")]
     Usage(String),
     #[error("output directory '{}' already exists and is not empty; pass --force to overwrite it or choose another --out", path.display())]
@@ -51,6 +58,7 @@ impl Error {
             Error::Interrupted { signal, .. } => 128 + signal,
             Error::ReadScenario { .. }
             | Error::Invalid { .. }
+            | Error::InvalidSweep { .. }
             | Error::Usage(_)
             | Error::OutputExists { .. } => 2,
             Error::Io { .. }

@@ -90,7 +90,6 @@ pub(super) fn run(req: PlotRequest) -> Result<()> {
 /// `plot SWEEP_DIR`: the sweep's figures from its runs table.
 fn sweep_plots(req: &PlotRequest) -> Result<()> {
     use crate::sweep::out::{scan, Manifest};
-    use crate::sweep::stats::StatsBuilder;
     let dir = &req.scenario;
     check_plot_size(req.width, req.height)?;
     let m = Manifest::read(dir).map_err(|e| {
@@ -118,22 +117,43 @@ fn sweep_plots(req: &PlotRequest) -> Result<()> {
         count += 1;
     })?;
     // The statistics as `sweep` wrote them (recomputed: the table is the record).
-    let mut stats = StatsBuilder::new(&m.grid);
-    scan(&dir.join("runs.csv"), &m.grid, |r| {
-        if (r.point as usize) < n {
-            stats.add(&r);
-        }
-    })?;
-    let stats = stats.finish();
+    let stats = crate::sweep::out::stats_of(&dir.join("runs.csv"), &m.grid)?;
     for v in at.iter_mut().chain(clear.iter_mut()) {
         v.sort_by(f64::total_cmp);
     }
+    let g = &m.grid;
+    let axes = g
+        .keys
+        .iter()
+        .map(|k| plots::SweepAxis {
+            key: k.key.clone(),
+            values: k
+                .values
+                .iter()
+                .map(|v| match v {
+                    toml::Value::String(s) => s.clone(),
+                    v => v.to_string(),
+                })
+                .collect(),
+        })
+        .collect();
+    let points = stats
+        .iter()
+        .zip(at.into_iter().zip(clear))
+        .map(|(st, (converged_at, clearance))| plots::SweepPoint {
+            label: g.describe(st.point),
+            choice: g.choice(st.point),
+            n: st.n,
+            converged_fraction: st.converged_fraction,
+            ci95: (st.converged_ci95.low, st.converged_ci95.high),
+            converged_at,
+            clearance,
+        })
+        .collect();
     let data = plots::SweepData {
         name: &m.sweep,
-        grid: &m.grid,
-        stats: &stats,
-        converged_at: at,
-        clearance: clear,
+        axes,
+        points,
         duration: m.duration,
         min_clearance: m.criteria.min_clearance,
     };

@@ -388,12 +388,14 @@ pub fn leaf(path: &str) -> Result<Leaf, String> {
                     i += 1;
                     fields = f;
                 }
-                _ => return Err(format!(
+                _ => {
+                    return Err(format!(
                     "`{}` is a list of tables; name an item and one of its keys, such as `{}.0.{}`",
                     dotted(&walked),
                     dotted(&walked),
                     f[0].0
-                )),
+                ))
+                }
             },
             leaf if i == segs.len() => return Ok(Leaf(leaf)),
             _ => {

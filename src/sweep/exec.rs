@@ -57,7 +57,8 @@ pub fn execute(
             .filter(|k| !done.contains(k))
             .enumerate(),
     );
-    let (tx, rx) = crossbeam_channel::unbounded::<(usize, Result<Row>)>();
+    // Bounded: workers wait rather than pile finished rows up in memory.
+    let (tx, rx) = crossbeam_channel::bounded::<(usize, Result<Row>)>(64 * jobs.max(1));
     let mut written = 0u64;
     let mut interrupted = None;
     let mut failure: Option<Error> = None;

@@ -316,7 +316,6 @@ pub fn finish(
         .write_all(csv_line(&table::header(grid)).as_bytes())
         .map_err(|e| io(&tmp_csv, e))?;
     let mut pq = ParquetRuns::create(&tmp_pq, grid)?;
-    let mut st = StatsBuilder::new(grid);
     let mut f = Finished::default();
     let mut expected = grid.runs(shard).peekable();
     let mut prev: Option<(u32, u64)> = None;
@@ -345,7 +344,6 @@ pub fn finish(
         csv_out
             .write_all(csv_line(&table::fields(grid, &row)).as_bytes())
             .map_err(|e| io(&tmp_csv, e))?;
-        st.add(&row);
         pq.push(row)
     };
     if sorted {
@@ -377,7 +375,7 @@ pub fn finish(
     csv_out.flush().map_err(|e| io(&tmp_csv, e))?;
     drop(csv_out);
     pq.finish()?;
-    f.stats = st.finish();
+    f.stats = stats_of(&tmp_csv, grid)?;
     let mut json = serde_json::to_string_pretty(&f.stats)
         .map_err(|e| Error::Runtime(format!("cannot encode stats.json: {e}")))?;
     json.push('\n');
@@ -389,6 +387,71 @@ pub fn finish(
     fs::rename(&tmp_pq, dir.join("runs.parquet")).map_err(|e| io(&tmp_pq, e))?;
     fs::rename(&tmp_csv, &journal).map_err(|e| io(&journal, e))?;
     Ok(f)
+}
+
+/// The per-point statistics of a runs table sorted by point (`runs.csv` as written):
+/// one pass, then a few more over the rows of any point with more values than
+/// [`stats::KEPT`], so memory does not grow with the run count.
+pub fn stats_of(path: &Path, grid: &Grid) -> Result<Vec<PointStats>> {
+    let mut st = StatsBuilder::new(grid);
+    // Byte range of each point's rows.
+    let mut ranges: Vec<(u64, u64)> = vec![(0, 0); grid.point_count()];
+    let mut last: Option<usize> = None;
+    let end = scan_positions(path, grid, |row, at| {
+        let p = row.point as usize;
+        if let Some(l) = last {
+            if l != p && l < ranges.len() {
+                ranges[l].1 = at;
+            }
+        }
+        if last != Some(p) && p < ranges.len() {
+            ranges[p].0 = at;
+        }
+        last = Some(p);
+        if p < ranges.len() {
+            st.add(&row);
+        }
+    })?;
+    if let Some(l) = last.filter(|&l| l < ranges.len()) {
+        ranges[l].1 = end;
+    }
+    let (mut stats, pending) = st.finish();
+    if pending.is_empty() {
+        return Ok(stats);
+    }
+    let mut failed: Option<Error> = None;
+    let n_keys = grid.keys.len();
+    stats::refine(&mut stats, &pending, &mut |point, metric, f| {
+        let (a, b) = ranges[point];
+        let mut read = || -> Result<()> {
+            let io = |e| Error::io(format!("cannot read '{}'", path.display()), e);
+            let mut file = fs::File::open(path).map_err(io)?;
+            file.seek(std::io::SeekFrom::Start(a)).map_err(io)?;
+            let mut rdr = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(std::io::Read::take(file, b - a));
+            let mut rec = csv::StringRecord::new();
+            while rdr
+                .read_record(&mut rec)
+                .map_err(|e| Error::Runtime(format!("cannot read '{}': {e}", path.display())))?
+            {
+                let row = table::parse_row(&rec, n_keys).map_err(Error::Runtime)?;
+                if let Some(x) = metric.of(&row) {
+                    f(x);
+                }
+            }
+            Ok(())
+        };
+        if failed.is_none() {
+            if let Err(e) = read() {
+                failed = Some(e);
+            }
+        }
+    });
+    match failed {
+        Some(e) => Err(e),
+        None => Ok(stats),
+    }
 }
 
 /// Rows of a finished `runs.csv`, in file order (for plots and tests).

@@ -78,6 +78,7 @@ pub fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> (Outcom
         avoid_episodes: s.obstacles.avoid_episodes as u64,
         connected_throughout: s.graph.connected_throughout,
         max_components: s.graph.max_components as u64,
+        first_disconnected_at: s.graph.first_disconnected_at,
         consensus: [
             s.consensus.heading,
             s.consensus.speed,

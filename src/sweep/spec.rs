@@ -147,7 +147,7 @@ const TOP_KEYS: [&str; 6] = [
 
 /// Parses and validates sweep text; `path` is used in messages and to find the base.
 pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
-    let invalid = |problems: Vec<String>| Error::Invalid {
+    let invalid = |problems: Vec<String>| Error::InvalidSweep {
         path: path.to_path_buf(),
         problems,
     };
@@ -446,7 +446,7 @@ mod tests {
         )
         .unwrap();
         match parse(text, &dir.join("s.toml")) {
-            Err(Error::Invalid { problems, .. }) => problems,
+            Err(Error::InvalidSweep { problems, .. }) => problems,
             other => panic!("expected problems, got {other:?}"),
         }
     }

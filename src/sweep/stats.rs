@@ -100,8 +100,8 @@ pub struct PointStats {
 struct Acc {
     n: u64,
     converged: u64,
-    at: Vec<f64>,
-    clearance: Vec<f64>,
+    at: Sample,
+    clearance: Sample,
     collision: u64,
     contact: u64,
     robot: u64,
@@ -154,10 +154,7 @@ impl Acc {
         }
     }
 
-    fn finish(mut self, grid: &Grid, point: usize) -> PointStats {
-        let by = |a: &f64, b: &f64| a.total_cmp(b);
-        self.at.sort_by(by);
-        self.clearance.sort_by(by);
+    fn finish(mut self, grid: &Grid, point: usize, pending: &mut Vec<Pending>) -> PointStats {
         let (low, high) = wilson(self.converged, self.n);
         let mut values = serde_json::Map::new();
         for (k, g) in grid.keys.iter().enumerate() {
@@ -165,6 +162,31 @@ impl Acc {
             values.insert(g.key.clone(), v);
         }
         self.failures.sort_by_key(|f| Failure::from_name(f.kind));
+        for (metric, sample) in [
+            (Metric::ConvergedAt, &self.at),
+            (Metric::Clearance, &self.clearance),
+        ] {
+            if sample.kept.is_none() {
+                pending.push(Pending {
+                    point,
+                    metric,
+                    n: sample.n,
+                    lo: sample.min,
+                    hi: sample.max,
+                });
+            }
+        }
+        let q = |s: &mut Sample, qs: &[f64]| -> Vec<Option<f64>> {
+            match &mut s.kept {
+                Some(v) => {
+                    v.sort_by(f64::total_cmp);
+                    qs.iter().map(|&q| quantile(v, q)).collect()
+                }
+                None => vec![None; qs.len()],
+            }
+        };
+        let at = q(&mut self.at, &AT_QUANTILES);
+        let cl = q(&mut self.clearance, &CLEARANCE_QUANTILES);
         PointStats {
             point,
             values,
@@ -173,15 +195,15 @@ impl Acc {
             converged_fraction: (self.n > 0).then(|| self.converged as f64 / self.n as f64),
             converged_ci95: Interval { low, high },
             converged_at: ConvergedAt {
-                p50: quantile(&self.at, 0.5),
-                p90: quantile(&self.at, 0.9),
-                p99: quantile(&self.at, 0.99),
-                max: self.at.last().copied(),
+                p50: at[0],
+                p90: at[1],
+                p99: at[2],
+                max: (self.at.n > 0).then_some(self.at.max),
             },
             min_clearance: Clearance {
-                min: self.clearance.first().copied(),
-                p1: quantile(&self.clearance, 0.01),
-                p50: quantile(&self.clearance, 0.5),
+                min: (self.clearance.n > 0).then_some(self.clearance.min),
+                p1: cl[0],
+                p50: cl[1],
             },
             collision_runs: self.collision,
             obstacle_contact_runs: self.contact,
@@ -198,6 +220,7 @@ pub struct StatsBuilder<'g> {
     current: usize,
     acc: Acc,
     out: Vec<PointStats>,
+    pending: Vec<Pending>,
 }
 
 impl<'g> StatsBuilder<'g> {
@@ -207,6 +230,7 @@ impl<'g> StatsBuilder<'g> {
             current: 0,
             acc: Acc::default(),
             out: Vec::new(),
+            pending: Vec::new(),
         }
     }
 
@@ -215,20 +239,209 @@ impl<'g> StatsBuilder<'g> {
         let p = r.point as usize;
         while self.current < p {
             let acc = std::mem::take(&mut self.acc);
-            self.out.push(acc.finish(self.grid, self.current));
+            self.out
+                .push(acc.finish(self.grid, self.current, &mut self.pending));
             self.current += 1;
         }
         self.acc.add(r);
     }
 
-    pub fn finish(mut self) -> Vec<PointStats> {
+    /// Every point's statistics, and the quantiles still to find for the points whose
+    /// values were too many to keep ([`refine`] finds them).
+    pub fn finish(mut self) -> (Vec<PointStats>, Vec<Pending>) {
         let total = self.grid.point_count();
         while self.current < total {
             let acc = std::mem::take(&mut self.acc);
-            self.out.push(acc.finish(self.grid, self.current));
+            self.out
+                .push(acc.finish(self.grid, self.current, &mut self.pending));
             self.current += 1;
         }
-        self.out
+        (self.out, self.pending)
+    }
+}
+
+/// Values of one metric kept per grid point before they are read again instead:
+/// memory stays flat however many runs a point has.
+pub const KEPT: usize = 4096;
+
+/// The quantiles reported.
+const AT_QUANTILES: [f64; 3] = [0.5, 0.9, 0.99];
+const CLEARANCE_QUANTILES: [f64; 2] = [0.01, 0.5];
+
+/// Which per-run value a quantile is of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Metric {
+    /// converged_at of a converged run.
+    ConvergedAt,
+    /// min_clearance of a run that met an obstacle.
+    Clearance,
+}
+
+impl Metric {
+    /// The value of this metric in a row, if the row has one.
+    pub fn of(self, r: &Row) -> Option<f64> {
+        let o = r.outcome.as_ref()?;
+        match self {
+            Metric::ConvergedAt if r.converged() => o.converged_at,
+            Metric::ConvergedAt => None,
+            Metric::Clearance => o.min_clearance,
+        }
+    }
+}
+
+/// One metric's values at one point: count, range, and the values while few.
+struct Sample {
+    n: u64,
+    min: f64,
+    max: f64,
+    /// None once more than [`KEPT`] came.
+    kept: Option<Vec<f64>>,
+}
+
+impl Default for Sample {
+    fn default() -> Self {
+        Sample {
+            n: 0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            kept: Some(Vec::new()),
+        }
+    }
+}
+
+impl Sample {
+    fn push(&mut self, x: f64) {
+        self.n += 1;
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+        if let Some(v) = &mut self.kept {
+            if v.len() < KEPT {
+                v.push(x);
+            } else {
+                self.kept = None;
+            }
+        }
+    }
+}
+
+/// Quantiles still to find: a metric of a point with more than [`KEPT`] values.
+#[derive(Clone, Debug)]
+pub struct Pending {
+    pub point: usize,
+    pub metric: Metric,
+    n: u64,
+    lo: f64,
+    hi: f64,
+}
+
+/// Calls its argument with every value once: one pass over the values.
+pub type Pass<'a> = dyn FnMut(&mut dyn FnMut(f64)) + 'a;
+/// Calls its argument with every value of a metric at a point.
+pub type PointPass<'a> = dyn FnMut(usize, Metric, &mut dyn FnMut(f64)) + 'a;
+
+/// The value of 0-based rank `rank` among the values `pass` yields (each call of
+/// `pass` yields them all again), all within [lo, hi]: a histogram of 1024 bins
+/// narrows the range until at most [`KEPT`] values fall in it, which are then sorted.
+/// Exact, in memory independent of the count; about two passes per 10^5 values.
+fn select(rank: u64, mut lo: f64, mut hi: f64, pass: &mut Pass) -> f64 {
+    const BINS: usize = 1024;
+    loop {
+        let width = (hi - lo) / BINS as f64;
+        let mut below = 0u64;
+        let mut inside: Option<Vec<f64>> = Some(Vec::new());
+        let mut count = [0u64; BINS];
+        let mut bmin = [f64::INFINITY; BINS];
+        let mut bmax = [f64::NEG_INFINITY; BINS];
+        pass(&mut |x| {
+            if x < lo {
+                below += 1;
+            } else if x <= hi {
+                if let Some(v) = &mut inside {
+                    if v.len() < KEPT {
+                        v.push(x);
+                    } else {
+                        inside = None;
+                    }
+                }
+                // Monotonic in x, so the bins split the values in order.
+                let b = if width > 0.0 {
+                    (((x - lo) / width) as usize).min(BINS - 1)
+                } else {
+                    0
+                };
+                count[b] += 1;
+                bmin[b] = bmin[b].min(x);
+                bmax[b] = bmax[b].max(x);
+            }
+        });
+        if let Some(mut v) = inside {
+            v.sort_by(f64::total_cmp);
+            let k = rank.saturating_sub(below) as usize;
+            return v.get(k).or(v.last()).copied().unwrap_or(lo);
+        }
+        if lo >= hi {
+            return lo;
+        }
+        let mut acc = below;
+        let mut found = false;
+        for b in 0..BINS {
+            if acc + count[b] > rank {
+                (lo, hi) = (bmin[b], bmax[b]);
+                found = true;
+                break;
+            }
+            acc += count[b];
+        }
+        if !found || lo >= hi {
+            return lo;
+        }
+    }
+}
+
+/// The q-quantile (linear between closest ranks) of n values by [`select`].
+fn quantile_by(n: u64, q: f64, lo: f64, hi: f64, pass: &mut Pass) -> Option<f64> {
+    if n == 0 {
+        return None;
+    }
+    let h = (n - 1) as f64 * q;
+    let k = h.floor() as u64;
+    let a = select(k, lo, hi, pass);
+    let frac = h - k as f64;
+    if frac == 0.0 || k + 1 >= n {
+        return Some(a);
+    }
+    let b = select(k + 1, lo, hi, pass);
+    Some(a + frac * (b - a))
+}
+
+/// Fills in the quantiles of `pending`; `pass(point, metric, f)` calls `f` with every
+/// value of that metric at that point.
+pub fn refine(stats: &mut [PointStats], pending: &[Pending], pass: &mut PointPass) {
+    for p in pending {
+        let mut once = |f: &mut dyn FnMut(f64)| pass(p.point, p.metric, f);
+        let Some(st) = stats.iter_mut().find(|s| s.point == p.point) else {
+            continue;
+        };
+        match p.metric {
+            Metric::ConvergedAt => {
+                let q: Vec<Option<f64>> = AT_QUANTILES
+                    .iter()
+                    .map(|&q| quantile_by(p.n, q, p.lo, p.hi, &mut once))
+                    .collect();
+                (
+                    st.converged_at.p50,
+                    st.converged_at.p90,
+                    st.converged_at.p99,
+                ) = (q[0], q[1], q[2]);
+            }
+            Metric::Clearance => {
+                let q: Vec<Option<f64>> = CLEARANCE_QUANTILES
+                    .iter()
+                    .map(|&q| quantile_by(p.n, q, p.lo, p.hi, &mut once))
+                    .collect();
+                (st.min_clearance.p1, st.min_clearance.p50) = (q[0], q[1]);
+            }
+        }
     }
 }
 
@@ -343,5 +556,40 @@ mod tests {
         assert!((quantile(&v, 0.01).unwrap() - 1.03).abs() < 1e-12);
         assert_eq!(quantile(&[], 0.5), None);
         assert_eq!(quantile(&[7.0], 0.99), Some(7.0));
+    }
+
+    #[test]
+    fn selection_over_passes_equals_sorting_and_keeps_memory_flat() {
+        // 50 000 values with many repeats and a wide range, beyond what is kept.
+        let mut x: u64 = 12345;
+        let vals: Vec<f64> = (0..50_000)
+            .map(|i| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                if i % 7 == 0 {
+                    0.5
+                } else {
+                    ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.3) * 10f64.powi(i % 5)
+                }
+            })
+            .collect();
+        let mut sorted = vals.clone();
+        sorted.sort_by(f64::total_cmp);
+        let (lo, hi) = (sorted[0], sorted[sorted.len() - 1]);
+        let mut passes = 0;
+        let mut pass = |f: &mut dyn FnMut(f64)| {
+            passes += 1;
+            vals.iter().for_each(|&v| f(v));
+        };
+        for q in [0.0, 0.01, 0.5, 0.9, 0.99, 1.0] {
+            let want = quantile(&sorted, q);
+            let got = quantile_by(vals.len() as u64, q, lo, hi, &mut pass);
+            assert_eq!(got, want, "q = {q}");
+        }
+        assert!(passes < 60, "{passes} passes");
+        // All equal: one value.
+        let mut same = |f: &mut dyn FnMut(f64)| (0..10_000).for_each(|_| f(2.5));
+        assert_eq!(quantile_by(10_000, 0.5, 2.5, 2.5, &mut same), Some(2.5));
     }
 }

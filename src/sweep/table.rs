@@ -76,6 +76,8 @@ pub struct Outcome {
     pub avoid_episodes: u64,
     pub connected_throughout: bool,
     pub max_components: u64,
+    /// First talk time at which the graph had more than one component, s.
+    pub first_disconnected_at: Option<f64>,
     /// Robot 1's θ̃, ṽ, X̃, Ỹ at the end.
     pub consensus: [f64; 4],
     pub digest: String,
@@ -105,7 +107,7 @@ impl Row {
 }
 
 /// The columns after the grid keys' (the grid keys' come after `point`).
-const TAIL: [&str; 19] = [
+const TAIL: [&str; 20] = [
     "replicate",
     "seed",
     "converged",
@@ -118,6 +120,7 @@ const TAIL: [&str; 19] = [
     "avoid_episodes",
     "connected_throughout",
     "max_components",
+    "first_disconnected_at",
     "consensus_heading",
     "consensus_speed",
     "consensus_ref_x",
@@ -162,10 +165,11 @@ pub fn fields(grid: &Grid, row: &Row) -> Vec<String> {
             f.push(o.avoid_episodes.to_string());
             f.push(o.connected_throughout.to_string());
             f.push(o.max_components.to_string());
+            f.push(opt(o.first_disconnected_at));
             f.extend(o.consensus.iter().map(|x| x.to_string()));
             f.push(o.digest.clone());
         }
-        None => f.extend(std::iter::repeat_n(String::new(), 14)),
+        None => f.extend(std::iter::repeat_n(String::new(), 15)),
     }
     f.push(row.failure.name().to_string());
     f.push(format!("{:.3}", row.wall_ms));
@@ -190,8 +194,8 @@ pub fn parse_row(rec: &csv::StringRecord, n_keys: usize) -> std::result::Result<
             num(s, what).map(Some)
         }
     };
-    let failure = Failure::from_name(at(t + 17))
-        .ok_or_else(|| format!("failure: unknown kind {:?}", at(t + 17)))?;
+    let failure = Failure::from_name(at(t + 18))
+        .ok_or_else(|| format!("failure: unknown kind {:?}", at(t + 18)))?;
     let outcome = if at(t + 4).is_empty() {
         None
     } else {
@@ -205,13 +209,14 @@ pub fn parse_row(rec: &csv::StringRecord, n_keys: usize) -> std::result::Result<
             avoid_episodes: num(at(t + 9), "avoid_episodes")?,
             connected_throughout: num(at(t + 10), "connected_throughout")?,
             max_components: num(at(t + 11), "max_components")?,
+            first_disconnected_at: optf(at(t + 12), "first_disconnected_at")?,
             consensus: [
-                num(at(t + 12), "consensus_heading")?,
-                num(at(t + 13), "consensus_speed")?,
-                num(at(t + 14), "consensus_ref_x")?,
-                num(at(t + 15), "consensus_ref_y")?,
+                num(at(t + 13), "consensus_heading")?,
+                num(at(t + 14), "consensus_speed")?,
+                num(at(t + 15), "consensus_ref_x")?,
+                num(at(t + 16), "consensus_ref_y")?,
             ],
-            digest: at(t + 16).to_string(),
+            digest: at(t + 17).to_string(),
         })
     };
     Ok(Row {
@@ -220,12 +225,14 @@ pub fn parse_row(rec: &csv::StringRecord, n_keys: usize) -> std::result::Result<
         seed: num(at(t + 1), "seed")?,
         outcome,
         failure,
-        wall_ms: num(at(t + 18), "wall_ms")?,
+        wall_ms: num(at(t + 19), "wall_ms")?,
     })
 }
 
-/// Rows per Parquet row group.
-pub const ROW_GROUP: usize = 1024;
+/// Rows per Parquet row group (its encoded pages stay in memory until it is full).
+pub const ROW_GROUP: usize = 4096;
+/// Rows handed to the Parquet writer at a time.
+const BATCH: usize = 1024;
 
 /// Writes `runs.parquet` from rows in order, `ROW_GROUP` at a time.
 pub struct ParquetRuns {
@@ -262,6 +269,7 @@ impl ParquetRuns {
             u64n("avoid_episodes"),
             booln("connected_throughout", true),
             u64n("max_components"),
+            f64n("first_disconnected_at", true),
             f64n("consensus_heading", true),
             f64n("consensus_speed", true),
             f64n("consensus_ref_x", true),
@@ -278,10 +286,13 @@ impl ParquetRuns {
                 parquet::basic::ZstdLevel::default(),
             ))
             .set_max_row_group_size(ROW_GROUP)
-            // Chunk statistics only, no page index: the writer keeps both for every row
-            // group until it closes, which would grow with the run count.
-            .set_statistics_enabled(parquet::file::properties::EnabledStatistics::Chunk)
+            // No statistics and no page index: the writer keeps them for every row group
+            // until it closes, so they would grow with the run count.
+            .set_statistics_enabled(parquet::file::properties::EnabledStatistics::None)
             .set_offset_index_disabled(true)
+            // Seeds, digests and measured values are nearly all distinct: a dictionary
+            // would only cost memory; zstd takes the repeats.
+            .set_dictionary_enabled(false)
             .build();
         let writer = parquet::arrow::ArrowWriter::try_new(file, schema.clone(), Some(props))
             .map_err(|e| pq_err(path, e))?;
@@ -289,14 +300,14 @@ impl ParquetRuns {
             grid: grid.clone(),
             schema,
             writer,
-            pending: Vec::with_capacity(ROW_GROUP),
+            pending: Vec::with_capacity(BATCH),
             path: path.to_path_buf(),
         })
     }
 
     pub fn push(&mut self, row: Row) -> Result<()> {
         self.pending.push(row);
-        if self.pending.len() >= ROW_GROUP {
+        if self.pending.len() >= BATCH {
             self.flush()?;
         }
         Ok(())
@@ -375,6 +386,7 @@ impl ParquetRuns {
         cols.push(u64col(&|r| o(r).map(|o| o.avoid_episodes)));
         cols.push(boolcol(&|r| o(r).map(|o| o.connected_throughout)));
         cols.push(u64col(&|r| o(r).map(|o| o.max_components)));
+        cols.push(f64col(&|r| o(r).and_then(|o| o.first_disconnected_at)));
         for i in 0..4 {
             cols.push(f64col(&|r| o(r).map(|o| o.consensus[i])));
         }
@@ -390,5 +402,56 @@ impl ParquetRuns {
         self.flush()?;
         self.writer.close().map_err(|e| pq_err(&self.path, e))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::GridKey;
+
+    #[test]
+    fn a_row_reads_back_from_its_csv_fields_bit_for_bit() {
+        let grid = Grid {
+            keys: vec![GridKey {
+                key: "avoidance.law".into(),
+                values: vec!["sliding".into(), "angle".into()],
+            }],
+            replicates: 3,
+            master_seed: 1,
+        };
+        let full = Row {
+            point: 1,
+            replicate: 2,
+            seed: (1 << 62) + 12345,
+            outcome: Some(Outcome {
+                converged_at: Some(24.240000000000002),
+                formation_error: 0.1 + 0.2,
+                max_abs_heading: 1e-17,
+                min_clearance: Some(-0.25),
+                collisions: 3,
+                robot_collisions: 4,
+                avoid_episodes: 5,
+                connected_throughout: false,
+                max_components: 6,
+                first_disconnected_at: Some(0.1),
+                consensus: [1.5, 0.75, -2.0, 3.25],
+                digest: "0123456789abcdef".into(),
+            }),
+            failure: Failure::GraphSplit,
+            wall_ms: 4.5,
+        };
+        let empty = Row {
+            outcome: None,
+            failure: Failure::NoStart,
+            ..full.clone()
+        };
+        for row in [full, empty] {
+            let f = fields(&grid, &row);
+            assert_eq!(f.len(), header(&grid).len());
+            assert_eq!(f[1], "angle");
+            let rec = csv::StringRecord::from(f);
+            assert_eq!(parse_row(&rec, 1).unwrap(), row);
+        }
     }
 }

@@ -13,7 +13,7 @@ mod sweep;
 
 pub use figures::write_all;
 pub use series::Series;
-pub use sweep::{write_sweep, SweepData};
+pub use sweep::{write_sweep, SweepAxis, SweepData, SweepPoint};
 
 /// Plots draw at most this many robots (legends beyond it are unreadable).
 pub const MAX_PLOTTED: usize = 12;

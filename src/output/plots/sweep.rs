@@ -11,21 +11,38 @@ use super::draw::register_font;
 use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
 use crate::render::style::ROBOT_HEX;
-use crate::sweep::stats::PointStats;
-use crate::sweep::Grid;
 
 /// Most grid points drawn as lines in one figure (legends beyond it are unreadable).
 pub const MAX_LINES: usize = 21;
 
-/// What each figure needs, per grid point.
+/// One grid key: its name and its values as labels.
+pub struct SweepAxis {
+    pub key: String,
+    pub values: Vec<String>,
+}
+
+/// One grid point's results.
+pub struct SweepPoint {
+    /// The point in words, for legends.
+    pub label: String,
+    /// The value index of each grid key.
+    pub choice: Vec<usize>,
+    /// Runs at the point.
+    pub n: u64,
+    pub converged_fraction: Option<f64>,
+    /// The 95 % Wilson interval of the converged fraction.
+    pub ci95: (f64, f64),
+    /// converged_at of the converged runs, sorted.
+    pub converged_at: Vec<f64>,
+    /// Least clearance of the runs that met an obstacle, sorted.
+    pub clearance: Vec<f64>,
+}
+
+/// What each figure needs (plain data: the plots know nothing of sweeps).
 pub struct SweepData<'a> {
     pub name: &'a str,
-    pub grid: &'a Grid,
-    pub stats: &'a [PointStats],
-    /// converged_at of the converged runs, sorted, per point.
-    pub converged_at: Vec<Vec<f64>>,
-    /// Least clearance of the runs that met an obstacle, sorted, per point.
-    pub clearance: Vec<Vec<f64>>,
+    pub axes: Vec<SweepAxis>,
+    pub points: Vec<SweepPoint>,
     /// The run's duration (the time axis ends there).
     pub duration: f64,
     /// `criteria.min_clearance`, drawn as the collision line.
@@ -58,7 +75,7 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
         files.push(path);
         Ok(())
     };
-    let n = d.stats.len();
+    let n = d.points.len();
     let shown = n.min(MAX_LINES);
     let more = if n > shown {
         format!(" (first {shown} of {n} points)")
@@ -69,8 +86,8 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
     // fraction).
     let curves: Vec<Vec<(f64, f64)>> = (0..shown)
         .map(|p| {
-            let total = d.stats[p].n.max(1) as f64;
-            cdf(&d.converged_at[p], total, 0.0, d.duration)
+            let total = d.points[p].n.max(1) as f64;
+            cdf(&d.points[p].converged_at, total, 0.0, d.duration)
         })
         .collect();
     save(
@@ -89,19 +106,19 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
             h,
         )?,
     )?;
-    if d.clearance.iter().any(|c| !c.is_empty()) {
+    if d.points.iter().any(|p| !p.clearance.is_empty()) {
         let (lo, hi) = d
-            .clearance
+            .points
             .iter()
-            .flatten()
+            .flat_map(|p| &p.clearance)
             .fold((d.min_clearance, d.min_clearance), |(a, b), &x| {
                 (a.min(x), b.max(x))
             });
         let pad = ((hi - lo) * 0.05).max(1e-3);
         let curves: Vec<Vec<(f64, f64)>> = (0..shown)
             .map(|p| {
-                let k = d.clearance[p].len().max(1) as f64;
-                cdf(&d.clearance[p], k, lo - pad, hi + pad)
+                let k = d.points[p].clearance.len().max(1) as f64;
+                cdf(&d.points[p].clearance, k, lo - pad, hi + pad)
             })
             .collect();
         save(
@@ -121,7 +138,7 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
             )?,
         )?;
     }
-    match d.grid.keys.len() {
+    match d.axes.len() {
         1 => save("converged_fraction.png", fraction_plot(d, w, h)?)?,
         2 => save("converged_fraction.png", heatmap(d, w, h)?)?,
         _ => {}
@@ -132,10 +149,10 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
 fn labels(d: &SweepData, shown: usize) -> Vec<String> {
     (0..shown)
         .map(|p| {
-            if d.grid.keys.is_empty() {
+            if d.axes.is_empty() {
                 "all runs".into()
             } else {
-                d.grid.describe(p)
+                d.points[p].label.clone()
             }
         })
         .collect()
@@ -245,9 +262,9 @@ fn cdf_plot(p: &CdfPlot, w: u32, h: u32) -> Result<Vec<u8>> {
 /// Converged fraction against the one grid key's values, with Wilson intervals.
 fn fraction_plot(d: &SweepData, w: u32, h: u32) -> Result<Vec<u8>> {
     let mut buf = vec![255u8; (w * h * 3) as usize];
-    let key = &d.grid.keys[0];
+    let key = &d.axes[0];
     let n = key.values.len();
-    let names: Vec<String> = (0..n).map(|p| d.grid.cells(p).remove(0)).collect();
+    let names = &key.values;
     {
         let e = err("converged_fraction");
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
@@ -282,9 +299,9 @@ fn fraction_plot(d: &SweepData, w: u32, h: u32) -> Result<Vec<u8>> {
             .draw()
             .map_err(&e)?;
         let blue = RGBColor(0, 114, 178);
-        for (i, st) in d.stats.iter().enumerate().take(n) {
+        for (i, st) in d.points.iter().enumerate().take(n) {
             let x = i as f64;
-            let (lo, hi) = (st.converged_ci95.low, st.converged_ci95.high);
+            let (lo, hi) = st.ci95;
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x, lo), (x, hi)],
@@ -330,14 +347,9 @@ fn ramp(f: f64) -> RGBColor {
 /// Converged fraction over a two-key grid: the first key across, the second up.
 fn heatmap(d: &SweepData, w: u32, h: u32) -> Result<Vec<u8>> {
     let mut buf = vec![255u8; (w * h * 3) as usize];
-    let (kx, ky) = (&d.grid.keys[0], &d.grid.keys[1]);
+    let (kx, ky) = (&d.axes[0], &d.axes[1]);
     let (nx, ny) = (kx.values.len(), ky.values.len());
-    let cell = |k: usize, i: usize| -> String {
-        match &d.grid.keys[k].values[i] {
-            toml::Value::String(s) => s.clone(),
-            v => v.to_string(),
-        }
-    };
+    let cell = |k: usize, i: usize| -> String { d.axes[k].values[i].clone() };
     {
         let e = err("converged_fraction");
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
@@ -382,8 +394,8 @@ fn heatmap(d: &SweepData, w: u32, h: u32) -> Result<Vec<u8>> {
             .draw()
             .map_err(&e)?;
         let font = ("sans-serif", 16).into_font();
-        for st in d.stats {
-            let c = d.grid.choice(st.point);
+        for st in &d.points {
+            let c = &st.choice;
             let (x, y) = (c[0] as f64, c[1] as f64);
             let f = st.converged_fraction;
             let fill = f.map_or(RGBColor(220, 220, 220), ramp);
@@ -397,8 +409,8 @@ fn heatmap(d: &SweepData, w: u32, h: u32) -> Result<Vec<u8>> {
                 Some(f) => format!(
                     "{:.1} % ({:.1}–{:.1})",
                     100.0 * f,
-                    100.0 * st.converged_ci95.low,
-                    100.0 * st.converged_ci95.high
+                    100.0 * st.ci95.0,
+                    100.0 * st.ci95.1
                 ),
                 None => "no runs".into(),
             };
