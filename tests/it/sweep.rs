@@ -465,3 +465,40 @@ fn image_size(path: &Path) -> (u32, u32) {
     let r = d.read_info().unwrap();
     (r.info().width, r.info().height)
 }
+
+/// Hostile sweep files: each is bad input (exit 2 with a message naming it), never a
+/// panic or a hang, and nothing is written.
+#[test]
+fn hostile_sweep_files_are_refused_without_a_panic() {
+    let dir = temp_dir("sweep-hostile");
+    base(&dir);
+    let cases = [
+        "base = \"base.toml\"\nreplicates = 1000000000000\n[grid]\n\"robots.comm_range\" = [1.0, 2.0]\n",
+        "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"obstacles.99999999999999999999.radius\" = [1.0]\n",
+        "base = \".\"\nreplicates = 2\n",
+        "base = \"self.toml\"\nreplicates = 2\n",
+        "base = \"base.toml\"\nreplicates = 2\nmaster_seed = -5\n[criteria]\nformation_error = \"x\"\nmin_clearance = nan\n",
+        "base = \"base.toml\"\nreplicates = 2\ngrid = 5\n",
+        "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"robots.comm_range\" = []\n\"sensor.fov\" = [inf]\n",
+        "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"robots.v_max\" = [1e300]\n",
+        "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"sim.duration\" = [1e9]\n",
+        "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"initial.mode\" = [\"explicit\"]\n\"initial.poses\" = [[[0, 0, 0, 1]]]\n",
+        "base = \"base.toml\"\nreplicates = 1\n[grid]\n\"robots.comm_range\" = [1.0,1.1,1.2,1.3,1.4,1.5,1.6,1.7,1.8,1.9]\n\"robots.v_max\" = [1.5,1.6,1.7,1.8,1.9,2.0,2.1,2.2,2.3,2.4]\n\"robots.w_max\" = [2.0,2.1,2.2,2.3,2.4,2.5,2.6,2.7,2.8,2.9]\n\"robots.lookahead\" = [1.0,1.1,1.2,1.3,1.4,1.5,1.6,1.7,1.8,1.9]\n\"sensor.range\" = [1.5,1.6,1.7,1.8,1.9,2.0,2.1,2.2,2.3,2.4]\n\"sensor.fov\" = [90,100,110,120,130,140,150,160,170,180]\n",
+        "\u{0}\u{1}binary",
+        "base = \"base.toml\"\nreplicates = 2\n[grid]\n\"a.b.c.d.e.f\" = [1]\n\"\" = [1]\n\"robots..v_max\" = [1]\n",
+    ];
+    for (k, text) in cases.iter().enumerate() {
+        let file = if k == 3 {
+            dir.join("self.toml")
+        } else {
+            dir.join(format!("h{k}.toml"))
+        };
+        std::fs::write(&file, text).unwrap();
+        let out = dir.join(format!("out{k}"));
+        let o = sweep(&[s(&file), "--out", s(&out)]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {msg}");
+        assert!(msg.starts_with("error: ") && !msg.contains("panicked"), "case {k}: {msg}");
+        assert!(!out.exists(), "case {k} wrote {}", out.display());
+    }
+}

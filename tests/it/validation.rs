@@ -165,7 +165,7 @@ fn syntax_errors_and_unknown_keys_keep_line_and_column() {
 #[test]
 fn every_problem_of_a_file_is_reported_at_once() {
     let (code, err) = check_text(
-        "many",
+        "all-at-once",
         "bogus = 1\n[sim]\ndt = \"slow\"\nduration = -5.0\n[robots]\nv_max = \"fast\"\n[formation]\nshape = \"line\"\n",
     );
     assert_eq!(code, 2, "{err}");
