@@ -498,7 +498,10 @@ fn hostile_sweep_files_are_refused_without_a_panic() {
         let o = sweep(&[s(&file), "--out", s(&out)]);
         let msg = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "case {k}: {msg}");
-        assert!(msg.starts_with("error: ") && !msg.contains("panicked"), "case {k}: {msg}");
+        assert!(
+            msg.starts_with("error: ") && !msg.contains("panicked"),
+            "case {k}: {msg}"
+        );
         assert!(!out.exists(), "case {k} wrote {}", out.display());
     }
 }
