@@ -18,5 +18,5 @@ shards=()
 for ((k = 1; k <= N; k++)); do
   shards+=("$OUT/shard-$k-of-$N")
 done
+# Writes runs.csv, runs.parquet, stats.json, stats.md and plots/ into $OUT/merged.
 "$FORMATION_SIM" merge "${shards[@]}" --out "$OUT/merged" --force
-"$FORMATION_SIM" plot "$OUT/merged" --force

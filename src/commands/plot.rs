@@ -89,7 +89,7 @@ pub(super) fn run(req: PlotRequest) -> Result<()> {
 
 /// `plot SWEEP_DIR`: the sweep's figures from its runs table.
 fn sweep_plots(req: &PlotRequest) -> Result<()> {
-    use crate::sweep::out::{scan, Manifest};
+    use crate::sweep::out::Manifest;
     let dir = &req.scenario;
     check_plot_size(req.width, req.height)?;
     let m = Manifest::read(dir).map_err(|e| {
@@ -100,24 +100,64 @@ fn sweep_plots(req: &PlotRequest) -> Result<()> {
     })?;
     let mut plots_dir = PlotsDir::check(req.out.as_deref().unwrap_or(dir), req.force)?;
     let start = Instant::now();
+    plots_dir.clear()?;
+    let (files, runs) = sweep_figures(dir, &m, &plots_dir.path, (req.width, req.height))?;
+    eprintln!(
+        "Wrote {} sweep plots ({}x{}) from {runs} runs to {} in {:.1} s",
+        files.len(),
+        req.width,
+        req.height,
+        plots_dir.path.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Most runs per grid point whose values a figure draws: a point with more draws
+/// every k-th run (in replicate order), so that drawing stays flat in memory too. The
+/// numbers in the figures' intervals and in stats.md are always over every run.
+pub const PLOTTED_RUNS: u64 = 4096;
+
+/// Draws the figures of the sweep in `dir` into `plots` (created); returns the files
+/// and the number of runs in the table.
+pub(super) fn sweep_figures(
+    dir: &Path,
+    m: &crate::sweep::out::Manifest,
+    plots: &Path,
+    (width, height): (u32, u32),
+) -> Result<(Vec<PathBuf>, u64)> {
+    use crate::sweep::out::{scan, stats_of};
+    let table = dir.join("runs.csv");
+    // The statistics as `sweep` wrote them (recomputed: the table is the record).
+    let stats = stats_of(&table, &m.grid)?;
     let n = m.grid.point_count();
+    let stride: Vec<u64> = stats
+        .iter()
+        .map(|st| st.n.div_ceil(PLOTTED_RUNS).max(1))
+        .collect();
+    let mut seen = vec![0u64; n];
+    let mut sampled = vec![0u64; n];
     let mut at = vec![Vec::new(); n];
     let mut clear = vec![Vec::new(); n];
     let mut count = 0u64;
-    scan(&dir.join("runs.csv"), &m.grid, |r| {
-        let p = r.point as usize;
-        if p < n {
-            if let Some(o) = &r.outcome {
-                if r.converged() {
-                    at[p].extend(o.converged_at);
-                }
-                clear[p].extend(o.min_clearance);
-            }
-        }
+    scan(&table, &m.grid, |r| {
         count += 1;
+        let p = r.point as usize;
+        if p >= n {
+            return;
+        }
+        seen[p] += 1;
+        if (seen[p] - 1) % stride[p] != 0 {
+            return;
+        }
+        sampled[p] += 1;
+        if let Some(o) = &r.outcome {
+            if r.converged() {
+                at[p].extend(o.converged_at);
+            }
+            clear[p].extend(o.min_clearance);
+        }
     })?;
-    // The statistics as `sweep` wrote them (recomputed: the table is the record).
-    let stats = crate::sweep::out::stats_of(&dir.join("runs.csv"), &m.grid)?;
     for v in at.iter_mut().chain(clear.iter_mut()) {
         v.sort_by(f64::total_cmp);
     }
@@ -143,7 +183,7 @@ fn sweep_plots(req: &PlotRequest) -> Result<()> {
         .map(|(st, (converged_at, clearance))| plots::SweepPoint {
             label: g.describe(st.point),
             choice: g.choice(st.point),
-            n: st.n,
+            runs_drawn: sampled[st.point],
             converged_fraction: st.converged_fraction,
             ci95: (st.converged_ci95.low, st.converged_ci95.high),
             converged_at,
@@ -157,16 +197,6 @@ fn sweep_plots(req: &PlotRequest) -> Result<()> {
         duration: m.duration,
         min_clearance: m.criteria.min_clearance,
     };
-    plots_dir.clear()?;
-    let files = plots::write_sweep(&data, &plots_dir.path, req.width, req.height)?;
-    eprintln!(
-        "Wrote {} sweep plots ({}x{}) from {} runs to {} in {:.1} s",
-        files.len(),
-        req.width,
-        req.height,
-        count,
-        plots_dir.path.display(),
-        start.elapsed().as_secs_f64()
-    );
-    Ok(())
+    let files = plots::write_sweep(&data, plots, width, height)?;
+    Ok((files, count))
 }

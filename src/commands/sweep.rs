@@ -185,8 +185,9 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
     let mut m = manifest_for(&sweep, shard, total, fin.rows);
     m.complete = fin.rows == total && fin.missing.count == 0;
     m.write(&dir)?;
+    figures(&dir, &m)?;
     eprintln!(
-        "Ran {} runs in {secs:.2} s ({:.0} runs/s){}; {} of {total} in {}: runs.csv, runs.parquet, stats.json, stats.md",
+        "Ran {} runs in {secs:.2} s ({:.0} runs/s){}; {} of {total} in {}: runs.csv, runs.parquet, stats.json, stats.md, plots/",
         ran.written,
         ran.written as f64 / secs.max(1e-9),
         if ran.resumed > 0 {
@@ -208,6 +209,17 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
             ),
         });
     }
+    Ok(())
+}
+
+/// DIR/plots/ anew: the figures of `plot SWEEP_DIR` at the default size.
+fn figures(dir: &Path, m: &Manifest) -> Result<()> {
+    let plots = dir.join("plots");
+    if plots.exists() {
+        std::fs::remove_dir_all(&plots)
+            .map_err(|e| Error::io(format!("cannot remove old '{}'", plots.display()), e))?;
+    }
+    super::plot::sweep_figures(dir, m, &plots, crate::output::plots::DEFAULT_SIZE)?;
     Ok(())
 }
 
@@ -339,6 +351,7 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
     m.runs_done = fin.rows;
     m.complete = fin.missing.count == 0 && fin.duplicated.count == 0;
     m.write(&req.out)?;
+    figures(&req.out, &m)?;
     eprintln!(
         "Merged {} folders ({read} rows) into {}: {} of {total} runs",
         req.dirs.len(),

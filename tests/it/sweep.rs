@@ -437,18 +437,37 @@ fn plot_draws_a_sweep_folder() {
     let file = sweep_file(&dir, "s", 3, GRID);
     let out = dir.join("out");
     assert!(sweep(&[s(&file), "--out", s(&out)]).status.success());
-    let o = bin()
-        .args(["plot", s(&out), "--width", "600", "--height", "400"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    for f in [
+    // The sweep drew its figures; `plot` draws them again at another size (--force:
+    // they are there).
+    let names = [
         "converged_at.png",
         "min_clearance.png",
         "converged_fraction.png",
-    ] {
-        let img = image_size(&out.join("plots").join(f));
-        assert_eq!(img, (600, 400), "{f}");
+    ];
+    for f in names {
+        assert_eq!(image_size(&out.join("plots").join(f)), (1200, 700), "{f}");
+    }
+    let o = bin().args(["plot", s(&out)]).output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "existing plots overwritten without --force"
+    );
+    let o = bin()
+        .args([
+            "plot",
+            s(&out),
+            "--width",
+            "600",
+            "--height",
+            "400",
+            "--force",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in names {
+        assert_eq!(image_size(&out.join("plots").join(f)), (600, 400), "{f}");
     }
     // A folder that is not a sweep's: a clear error.
     let o = bin().args(["plot", s(&dir)]).output().unwrap();

@@ -27,14 +27,14 @@ pub struct SweepPoint {
     pub label: String,
     /// The value index of each grid key.
     pub choice: Vec<usize>,
-    /// Runs at the point.
-    pub n: u64,
+    /// Runs whose values are drawn (all, or every k-th of a large point).
+    pub runs_drawn: u64,
     pub converged_fraction: Option<f64>,
     /// The 95 % Wilson interval of the converged fraction.
     pub ci95: (f64, f64),
-    /// converged_at of the converged runs, sorted.
+    /// converged_at of the converged runs drawn, sorted.
     pub converged_at: Vec<f64>,
-    /// Least clearance of the runs that met an obstacle, sorted.
+    /// Least clearance of the runs drawn that met an obstacle, sorted.
     pub clearance: Vec<f64>,
 }
 
@@ -86,7 +86,7 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
     // fraction).
     let curves: Vec<Vec<(f64, f64)>> = (0..shown)
         .map(|p| {
-            let total = d.points[p].n.max(1) as f64;
+            let total = d.points[p].runs_drawn.max(1) as f64;
             cdf(&d.points[p].converged_at, total, 0.0, d.duration)
         })
         .collect();
