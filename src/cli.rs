@@ -42,6 +42,10 @@ pub enum Command {
         /// a run whose telemetry would exceed 1 GiB needs it given explicitly].
         #[arg(long, value_name = "N")]
         telemetry_every: Option<usize>,
+        /// Telemetry file format: csv (telemetry.csv) or parquet (telemetry.parquet:
+        /// typed columns, zstd) [default: telemetry.format, csv].
+        #[arg(long, value_enum, value_name = "FORMAT")]
+        telemetry_format: Option<TelemetryFormatArg>,
         /// Overwrite an existing, non-empty output directory.
         #[arg(long)]
         force: bool,
@@ -134,6 +138,24 @@ pub enum Command {
     },
 }
 
+/// The format a `--telemetry-format` flag may choose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TelemetryFormatArg {
+    /// telemetry.csv
+    Csv,
+    /// telemetry.parquet (typed columns, zstd)
+    Parquet,
+}
+
+impl From<TelemetryFormatArg> for crate::output::telemetry::TelemetryFormat {
+    fn from(a: TelemetryFormatArg) -> Self {
+        match a {
+            TelemetryFormatArg::Csv => Self::Csv,
+            TelemetryFormatArg::Parquet => Self::Parquet,
+        }
+    }
+}
+
 /// The camera a `--camera` flag may choose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum CameraArg {
@@ -186,6 +208,9 @@ pub struct RenderArgs {
     /// run whose telemetry would exceed 1 GiB needs it given explicitly].
     #[arg(long, value_name = "N")]
     pub telemetry_every: Option<usize>,
+    /// Telemetry file format: csv or parquet [default: telemetry.format, csv].
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub telemetry_format: Option<TelemetryFormatArg>,
     /// Overwrite an existing, non-empty output directory.
     #[arg(long)]
     pub force: bool,
@@ -213,6 +238,7 @@ impl Command {
                 gif_scale: args.gif_scale,
                 plots: args.plots,
                 telemetry_every: args.telemetry_every,
+                telemetry_format: args.telemetry_format.map(Into::into),
                 force: args.force,
                 lanes,
             }),
@@ -220,11 +246,13 @@ impl Command {
                 scenario,
                 out,
                 telemetry_every,
+                telemetry_format,
                 force,
             } => Request::Simulate(SimulateRequest {
                 scenario,
                 out,
                 telemetry_every,
+                telemetry_format: telemetry_format.map(Into::into),
                 force,
             }),
             Command::Compare {

@@ -30,7 +30,8 @@ pub(super) fn run(req: CheckRequest) -> Result<()> {
                 let b = super::telemetry_bytes(&s);
                 if b > super::TELEMETRY_LIMIT_BYTES && !s.telemetry.chosen {
                     warnings.push(format!(
-                        "telemetry: telemetry.csv would take about {} at every frame; simulate and render refuse that without [telemetry] every or --telemetry-every",
+                        "telemetry: {} would take about {} at every frame; simulate and render refuse that without [telemetry] every or --telemetry-every",
+                        s.telemetry.format.file_name(),
                         super::bytes_text(b)
                     ));
                 }

@@ -95,8 +95,9 @@ fn print_claims(s: &Summary) {
 /// Above this, telemetry is refused unless asked for explicitly.
 pub const TELEMETRY_LIMIT_BYTES: f64 = (1u64 << 30) as f64;
 
-/// About how many bytes `telemetry.csv` of `scn` will take, on the high side: 256 per
-/// row (rows measure 190–210), one set of rows per distinct step among the kept frames.
+/// About how many bytes the telemetry of `scn` will take, on the high side: 256 per CSV
+/// row (rows measure 190–210), 64 per Parquet row (they measure about 40), one set of rows per distinct step
+/// among the kept frames.
 pub fn telemetry_bytes(scn: &Scenario) -> f64 {
     let every = scn.telemetry.every;
     if every == 0 {
@@ -104,7 +105,7 @@ pub fn telemetry_bytes(scn: &Scenario) -> f64 {
     }
     let kept = scn.schedule().len().div_ceil(every) as f64;
     let samples = kept.min(scn.sim.steps as f64 + 1.0);
-    samples * scn.robot_count() as f64 * 256.0
+    samples * scn.robot_count() as f64 * scn.telemetry.format.bytes_per_row()
 }
 
 /// Human units: "225 GB", "3.1 MB".
@@ -122,9 +123,10 @@ fn check_telemetry_volume(scn: &Scenario) -> Result<()> {
     let b = telemetry_bytes(scn);
     if b > TELEMETRY_LIMIT_BYTES && !scn.telemetry.chosen {
         return Err(Error::Usage(format!(
-            "telemetry.csv would take about {} ({} robots × {} frames); set [telemetry] every = N \
+            "{} would take about {} ({} robots × {} frames); set [telemetry] every = N \
              in the scenario or pass --telemetry-every N for every Nth frame (0: the header only), \
              or --telemetry-every 1 to write it all anyway",
+            scn.telemetry.format.file_name(),
             bytes_text(b),
             scn.robot_count(),
             scn.schedule().len()

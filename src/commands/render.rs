@@ -41,6 +41,8 @@ pub struct RenderRequest {
     pub plots: bool,
     /// `--telemetry-every`, if given.
     pub telemetry_every: Option<usize>,
+    /// `--telemetry-format`, if given.
+    pub telemetry_format: Option<crate::output::telemetry::TelemetryFormat>,
     pub force: bool,
     /// `FORMATION_SIM_LANES` as the environment gave it: "1" or "2" devices.
     pub lanes: Option<String>,
@@ -127,7 +129,11 @@ pub fn apply_overrides(scn: &mut Scenario, req: &RenderRequest) -> Result<()> {
         scn.telemetry = TelemetrySettings {
             every,
             chosen: true,
+            ..scn.telemetry
         };
+    }
+    if let Some(format) = req.telemetry_format {
+        scn.telemetry.format = format;
     }
     Ok(())
 }
@@ -323,7 +329,7 @@ fn open(job: &mut Job) -> Result<Outputs> {
             .as_ref()
             .map(|d| PngSequence::new(d, w, h, stride, job.threads)),
         frames_dir,
-        telemetry: Telemetry::create(&job.dir.join("telemetry.csv"), job.scn.telemetry)?,
+        telemetry: Telemetry::create(job.dir.path(), job.scn.telemetry)?,
         series: job.plots_dir.as_ref().map(|_| Series::new(&job.scn.sim)),
         progress: Progress::new(job.range.end - job.range.start),
     })

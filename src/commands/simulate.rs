@@ -1,4 +1,4 @@
-//! `simulate`: run a scenario and write summary.json and telemetry.csv.
+//! `simulate`: run a scenario and write summary.json and its telemetry (CSV or Parquet).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -16,6 +16,8 @@ pub struct SimulateRequest {
     pub out: Option<PathBuf>,
     /// `--telemetry-every`, if given.
     pub telemetry_every: Option<usize>,
+    /// `--telemetry-format`, if given.
+    pub telemetry_format: Option<crate::output::telemetry::TelemetryFormat>,
     pub force: bool,
 }
 
@@ -25,27 +27,32 @@ pub(super) fn run(req: SimulateRequest) -> Result<()> {
         scn.telemetry = TelemetrySettings {
             every,
             chosen: true,
+            ..scn.telemetry
         };
+    }
+    if let Some(format) = req.telemetry_format {
+        scn.telemetry.format = format;
     }
     check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
     let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;
     dir.create()?;
     let start = Instant::now();
-    let mut tel = Telemetry::create(&dir.join("telemetry.csv"), scn.telemetry)?;
+    let mut tel = Telemetry::create(dir.path(), scn.telemetry)?;
+    let tel_name = scn.telemetry.format.file_name();
     let summary = FrameStream::new(&scn.sim, scn.schedule())
         .run(&mut [&mut tel])
         .map_err(|e| match e {
             Error::Interrupted { signal, .. } => Error::Interrupted {
                 signal,
-                kept: "nothing kept (summary.json and telemetry.csv are written at the end); run again with --force".into(),
+                kept: format!("nothing kept (summary.json and {tel_name} are written at the end); run again with --force"),
             },
             e => e,
         })?;
     tel.finish()?;
     write_summary(&dir, &summary)?;
     eprintln!(
-        "Simulated {} ({} robots, {} steps) in {:.2} s; wrote summary.json and telemetry.csv to {}",
+        "Simulated {} ({} robots, {} steps) in {:.2} s; wrote summary.json and {tel_name} to {}",
         scn.name,
         summary.robots,
         summary.steps,

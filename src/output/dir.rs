@@ -9,7 +9,13 @@ use crate::error::{Error, Result};
 
 /// Files and folders this program writes into an output directory; `--force` removes
 /// these (and only these) before a new run.
-pub const OWNED: [&str; 4] = ["summary.json", "telemetry.csv", "frames", "plots"];
+pub const OWNED: [&str; 5] = [
+    "summary.json",
+    "telemetry.csv",
+    "telemetry.parquet",
+    "frames",
+    "plots",
+];
 
 #[derive(Debug, Clone)]
 pub struct OutputDir {

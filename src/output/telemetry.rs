@@ -1,16 +1,46 @@
-//! `telemetry.csv`: one row per robot per sample (the header is a contract, see
-//! README.md "Output files"), written as an observer of the frame stream.
+//! `telemetry.csv` or `telemetry.parquet`: one row per robot per sample (the columns
+//! are a contract, see README.md "Output files"), written as an observer of the frame
+//! stream. Parquet has the same columns, typed (`robot` an unsigned integer, `mode` a
+//! string, `clearance` null without obstacles), zstd-compressed, for large runs.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use super::dir::temp_name;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::stream::Observer;
 
-/// Which samples become telemetry rows.
+/// The telemetry file's format.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TelemetryFormat {
+    /// `telemetry.csv` (the default: small runs, any tool).
+    #[default]
+    Csv,
+    /// `telemetry.parquet`: typed columns, zstd (pandas, polars, DuckDB).
+    Parquet,
+}
+
+impl TelemetryFormat {
+    pub fn file_name(self) -> &'static str {
+        match self {
+            TelemetryFormat::Csv => "telemetry.csv",
+            TelemetryFormat::Parquet => "telemetry.parquet",
+        }
+    }
+    /// About how many bytes a row takes, on the high side.
+    pub fn bytes_per_row(self) -> f64 {
+        match self {
+            TelemetryFormat::Csv => 256.0,
+            // Measured about 40 (delta_obstacle: 303 kB for 7505 rows).
+            TelemetryFormat::Parquet => 64.0,
+        }
+    }
+}
+
+/// Which samples become telemetry rows, and in which format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TelemetrySettings {
     /// Rows every Nth frame (default 1: every frame; 0: the header only).
@@ -18,6 +48,7 @@ pub struct TelemetrySettings {
     /// Whether `every` was chosen (`[telemetry] every` or `--telemetry-every`) rather
     /// than defaulted: a chosen rate may write a large file.
     pub chosen: bool,
+    pub format: TelemetryFormat,
 }
 
 impl Default for TelemetrySettings {
@@ -25,6 +56,7 @@ impl Default for TelemetrySettings {
         TelemetrySettings {
             every: 1,
             chosen: false,
+            format: TelemetryFormat::Csv,
         }
     }
 }
@@ -32,9 +64,15 @@ impl Default for TelemetrySettings {
 pub const HEADER: &str =
     "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance";
 
+enum Sink {
+    Csv(BufWriter<File>),
+    Parquet(Box<ParquetRows>),
+}
+
 /// Streams rows to a temporary file; [`Telemetry::finish`] renames it into place.
 pub struct Telemetry {
-    out: BufWriter<File>,
+    /// None once finished.
+    out: Option<Sink>,
     /// Write every Nth frame's rows (0: header only).
     every: usize,
     /// The step of the last rows written: frames that show the same step (fps above
@@ -46,22 +84,36 @@ pub struct Telemetry {
 }
 
 impl Telemetry {
-    /// Rows every `settings.every` frames (1: every frame; 0: header only).
-    pub fn create(path: &Path, settings: TelemetrySettings) -> Result<Telemetry> {
+    /// `dir/telemetry.csv` or `dir/telemetry.parquet` (by `settings.format`), rows
+    /// every `settings.every` frames (1: every frame; 0: header only).
+    pub fn create(dir: &Path, settings: TelemetrySettings) -> Result<Telemetry> {
         let every = settings.every;
-        let tmp = temp_name(path);
+        let path = dir.join(settings.format.file_name());
+        let tmp = temp_name(&path);
         let f = File::create(&tmp)
             .map_err(|e| Error::io(format!("cannot create '{}'", tmp.display()), e))?;
-        let mut t = Telemetry {
-            out: BufWriter::with_capacity(1 << 16, f),
+        let out = match settings.format {
+            TelemetryFormat::Csv => {
+                let mut w = BufWriter::with_capacity(1 << 16, f);
+                writeln!(w, "{HEADER}")
+                    .map_err(|e| Error::io(format!("cannot write '{}'", tmp.display()), e))?;
+                Sink::Csv(w)
+            }
+            TelemetryFormat::Parquet => Sink::Parquet(Box::new(ParquetRows::new(f, &tmp)?)),
+        };
+        Ok(Telemetry {
+            out: Some(out),
             every,
             last_step: None,
             finished: false,
             tmp,
-            path: path.to_path_buf(),
-        };
-        writeln!(t.out, "{HEADER}").map_err(|e| t.err(e))?;
-        Ok(t)
+            path,
+        })
+    }
+
+    /// The file this writes (once finished).
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     fn err(&self, e: std::io::Error) -> Error {
@@ -71,9 +123,14 @@ impl Telemetry {
     /// Rows for every robot of `frame` (robot indices 1-based; `clearance` empty
     /// without obstacles). Numbers print in Rust's shortest round-trip form.
     pub fn write(&mut self, frame: &Frame) -> Result<()> {
+        let out = match &mut self.out {
+            Some(Sink::Parquet(p)) => return p.frame(frame),
+            Some(Sink::Csv(out)) => out,
+            None => return Ok(()),
+        };
         for (i, r) in frame.robots.iter().enumerate() {
             let res = write!(
-                self.out,
+                out,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},",
                 frame.t,
                 i + 1,
@@ -92,21 +149,144 @@ impl Telemetry {
             )
             .and_then(|_| {
                 if r.clearance.is_finite() {
-                    writeln!(self.out, "{}", r.clearance)
+                    writeln!(out, "{}", r.clearance)
                 } else {
-                    writeln!(self.out)
+                    writeln!(out)
                 }
             });
-            res.map_err(|e| self.err(e))?;
+            res.map_err(|e| Error::io(format!("cannot write '{}'", self.tmp.display()), e))?;
         }
         Ok(())
     }
 
     pub fn finish(mut self) -> Result<()> {
-        self.out.flush().map_err(|e| self.err(e))?;
+        match self.out.take() {
+            Some(Sink::Csv(mut w)) => w.flush().map_err(|e| self.err(e))?,
+            Some(Sink::Parquet(p)) => p.finish()?,
+            None => {}
+        }
         std::fs::rename(&self.tmp, &self.path)
             .map_err(|e| Error::io(format!("cannot write '{}'", self.path.display()), e))?;
         self.finished = true;
+        Ok(())
+    }
+}
+
+/// Rows buffered per column and written as Parquet record batches.
+struct ParquetRows {
+    schema: Arc<arrow_schema::Schema>,
+    writer: parquet::arrow::ArrowWriter<File>,
+    t: Vec<f64>,
+    robot: Vec<u32>,
+    /// x, y, theta, v, w, theta_c, v_c, ref_x, ref_y, target_x, target_y.
+    num: [Vec<f64>; 11],
+    mode: Vec<&'static str>,
+    clearance: Vec<Option<f64>>,
+    tmp: PathBuf,
+}
+
+/// Rows per record batch handed to the writer.
+const PARQUET_BATCH: usize = 1 << 16;
+
+impl ParquetRows {
+    fn new(f: File, tmp: &Path) -> Result<ParquetRows> {
+        use arrow_schema::{DataType, Field, Schema};
+        let mut fields = Vec::new();
+        for name in HEADER.split(',') {
+            let (ty, null) = match name {
+                "robot" => (DataType::UInt32, false),
+                "mode" => (DataType::Utf8, false),
+                "clearance" => (DataType::Float64, true),
+                _ => (DataType::Float64, false),
+            };
+            fields.push(Field::new(name, ty, null));
+        }
+        let schema = Arc::new(Schema::new(fields));
+        let props = parquet::file::properties::WriterProperties::builder()
+            .set_compression(parquet::basic::Compression::ZSTD(
+                parquet::basic::ZstdLevel::default(),
+            ))
+            .set_max_row_group_size(4 * PARQUET_BATCH)
+            .build();
+        let writer = parquet::arrow::ArrowWriter::try_new(f, schema.clone(), Some(props))
+            .map_err(|e| Error::Runtime(format!("cannot write '{}': {e}", tmp.display())))?;
+        Ok(ParquetRows {
+            schema,
+            writer,
+            t: Vec::new(),
+            robot: Vec::new(),
+            num: Default::default(),
+            mode: Vec::new(),
+            clearance: Vec::new(),
+            tmp: tmp.to_path_buf(),
+        })
+    }
+
+    fn frame(&mut self, frame: &Frame) -> Result<()> {
+        for (i, r) in frame.robots.iter().enumerate() {
+            self.t.push(frame.t);
+            self.robot.push(i as u32 + 1);
+            let vals = [
+                r.x,
+                r.y,
+                r.theta,
+                r.v,
+                r.w,
+                r.theta_c,
+                r.v_c,
+                r.ref_x,
+                r.ref_y,
+                r.target[0],
+                r.target[1],
+            ];
+            for (col, v) in self.num.iter_mut().zip(vals) {
+                col.push(v);
+            }
+            self.mode.push(r.mode.as_str());
+            self.clearance
+                .push(r.clearance.is_finite().then_some(r.clearance));
+            if self.t.len() >= PARQUET_BATCH {
+                self.flush()?;
+            }
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array};
+        if self.t.is_empty() {
+            return Ok(());
+        }
+        let f64s =
+            |v: &mut Vec<f64>| -> ArrayRef { Arc::new(Float64Array::from(std::mem::take(v))) };
+        let mut cols: Vec<ArrayRef> = vec![
+            f64s(&mut self.t),
+            Arc::new(UInt32Array::from(std::mem::take(&mut self.robot))),
+        ];
+        let [x, y, th, v, w, tc, vc, rx, ry, tx, ty] = &mut self.num;
+        for c in [x, y, th, v, w] {
+            cols.push(f64s(c));
+        }
+        cols.push(Arc::new(StringArray::from(std::mem::take(&mut self.mode))));
+        for c in [tc, vc, rx, ry, tx, ty] {
+            cols.push(f64s(c));
+        }
+        cols.push(Arc::new(Float64Array::from(std::mem::take(
+            &mut self.clearance,
+        ))));
+        let fail = |e: &dyn std::fmt::Display| {
+            Error::Runtime(format!("cannot write '{}': {e}", self.tmp.display()))
+        };
+        let batch = RecordBatch::try_new(self.schema.clone(), cols).map_err(|e| fail(&e))?;
+        self.writer.write(&batch).map_err(|e| fail(&e))
+    }
+
+    fn finish(mut self) -> Result<()> {
+        self.flush()?;
+        let tmp = self.tmp.clone();
+        self.writer
+            .close()
+            .map_err(|e| Error::Runtime(format!("cannot write '{}': {e}", tmp.display())))?;
         Ok(())
     }
 }

@@ -32,6 +32,7 @@ pub struct ScenarioFile {
 #[serde(deny_unknown_fields)]
 pub struct TelemetrySection {
     pub every: Option<i64>,
+    pub format: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]

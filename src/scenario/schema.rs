@@ -97,7 +97,7 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("sensor_fill", Str),
         ]),
     ),
-    ("telemetry", Section(&[("every", Integer)])),
+    ("telemetry", Section(&[("every", Integer), ("format", Str)])),
 ];
 
 /// Line and column (1-based) of byte offset `at` of `text`.

@@ -14,7 +14,7 @@ use super::schema;
 use super::shapes::formation;
 use super::Scenario;
 use crate::error::{Error, Result};
-use crate::output::telemetry::TelemetrySettings;
+use crate::output::telemetry::{TelemetryFormat, TelemetrySettings};
 use crate::render::settings::{
     frame_too_big, Camera, Layer, LayerSet, RenderSettings, SensorFill, MAX_FRAME_BYTES,
 };
@@ -88,11 +88,12 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
     let (sensor, avoidance) = sensing(&mut p, &f.sensor, &f.avoidance, &robots);
     let obstacles = obstacles(&mut p, &f.obstacles);
     let render = render(&mut p, &f.render);
-    let telemetry = match f.telemetry.every {
+    let mut telemetry = match f.telemetry.every {
         None => TelemetrySettings::default(),
         Some(n) if (0..=1_000_000_000).contains(&n) => TelemetrySettings {
             every: n as usize,
             chosen: true,
+            ..TelemetrySettings::default()
         },
         Some(n) => {
             p.add(
@@ -100,6 +101,17 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
                 format!("must be a whole number of frames, 0 (header only) or more (got {n})"),
             );
             TelemetrySettings::default()
+        }
+    };
+    telemetry.format = match f.telemetry.format.as_deref() {
+        None | Some("csv") => TelemetryFormat::Csv,
+        Some("parquet") => TelemetryFormat::Parquet,
+        Some(other) => {
+            p.add(
+                "telemetry.format",
+                format!("must be \"csv\" or \"parquet\" (got {other:?})"),
+            );
+            TelemetryFormat::Csv
         }
     };
 

@@ -159,3 +159,82 @@ fn usage_errors_exit_2() {
     let o = run(&["--help"]);
     assert_eq!(o.status.code(), Some(0));
 }
+
+/// `--telemetry-format parquet`: the same rows and columns as the CSV, typed, and the
+/// same values to the bit; the summary does not change.
+#[test]
+fn parquet_telemetry_holds_the_csv_rows_typed() {
+    use arrow_array::{Array, Float64Array, StringArray, UInt32Array};
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let dir = temp_dir("cli-parquet");
+    let scn = scenario_path("delta_obstacle");
+    let (csv_dir, pq_dir) = (dir.join("csv"), dir.join("pq"));
+    for (d, format) in [(&csv_dir, "csv"), (&pq_dir, "parquet")] {
+        let o = run(&[
+            "simulate",
+            scn.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "--telemetry-format",
+            format,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert!(!pq_dir.join("telemetry.csv").exists());
+    assert_eq!(
+        std::fs::read(csv_dir.join("summary.json")).unwrap(),
+        std::fs::read(pq_dir.join("summary.json")).unwrap()
+    );
+    let text = std::fs::read_to_string(csv_dir.join("telemetry.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+
+    let f = std::fs::File::open(pq_dir.join("telemetry.parquet")).unwrap();
+    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
+        .unwrap()
+        .build()
+        .unwrap();
+    let mut n = 0;
+    for batch in reader {
+        let batch = batch.unwrap();
+        let names: Vec<String> = batch
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| f.name().clone())
+            .collect();
+        assert_eq!(names, header);
+        let col = |name: &str| batch.column_by_name(name).unwrap().clone();
+        let robot = col("robot");
+        let robot = robot.as_any().downcast_ref::<UInt32Array>().unwrap();
+        let x = col("x");
+        let x = x.as_any().downcast_ref::<Float64Array>().unwrap();
+        let mode = col("mode");
+        let mode = mode.as_any().downcast_ref::<StringArray>().unwrap();
+        let clear = col("clearance");
+        let clear = clear.as_any().downcast_ref::<Float64Array>().unwrap();
+        for i in 0..batch.num_rows() {
+            let r = &rows[n + i];
+            assert_eq!(robot.value(i).to_string(), r[1]);
+            assert_eq!(x.value(i), r[2].parse::<f64>().unwrap(), "row {}", n + i);
+            assert_eq!(mode.value(i), r[7]);
+            match r[14] {
+                "" => assert!(clear.is_null(i)),
+                c => assert_eq!(clear.value(i), c.parse::<f64>().unwrap()),
+            }
+        }
+        n += batch.num_rows();
+    }
+    assert_eq!(n, rows.len());
+    // Smaller than the CSV.
+    let (a, b) = (
+        std::fs::metadata(csv_dir.join("telemetry.csv"))
+            .unwrap()
+            .len(),
+        std::fs::metadata(pq_dir.join("telemetry.parquet"))
+            .unwrap()
+            .len(),
+    );
+    assert!(b * 3 < a, "parquet {b} bytes, csv {a}");
+}

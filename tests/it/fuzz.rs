@@ -168,6 +168,7 @@ fn run_case(dir: &Path, case: usize, bytes: &[u8]) {
             scenario: path.clone(),
             out: Some(out.clone()),
             telemetry_every: Some(10),
+            telemetry_format: None,
             force: false,
         })))
     });

@@ -241,6 +241,15 @@ fn telemetry_every_in_the_scenario() {
         err.contains("telemetry.every: must be a whole number"),
         "{err}"
     );
+    let (code, err) = check_text(
+        "telemetry-format",
+        "[formation]\nshape = \"line\"\n[telemetry]\nformat = \"xlsx\"\n",
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("telemetry.format: must be \"csv\" or \"parquet\" (got \"xlsx\")"),
+        "{err}"
+    );
     let dir = temp_dir("telemetry-every");
     let path = dir.join("t.toml");
     std::fs::write(
