@@ -78,6 +78,34 @@ impl Manifest {
                 m.format
             )));
         }
+        // A hand-edited manifest must still describe a grid this program could have
+        // written (an empty value list would leave no grid point to divide by).
+        let points = m
+            .grid
+            .keys
+            .iter()
+            .try_fold(1usize, |acc, k| acc.checked_mul(k.values.len()));
+        let why = if m.grid.keys.iter().any(|k| k.values.is_empty()) {
+            Some("a grid key has no values")
+        } else if points.is_none_or(|n| n > super::spec::MAX_POINTS) {
+            Some("the grid has too many points")
+        } else if m.grid.replicates == 0
+            || (points.unwrap_or(0) as u64)
+                .checked_mul(m.grid.replicates)
+                .is_none_or(|n| n > super::spec::MAX_RUNS)
+        {
+            Some("replicates is 0 or the run count is too large")
+        } else if !(m.duration.is_finite() && m.duration > 0.0) {
+            Some("duration is not a positive number")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(Error::Usage(format!(
+                "'{}' is damaged: {why}; run the sweep again into a new folder, or with --force",
+                path.display()
+            )));
+        }
         Ok(m)
     }
 

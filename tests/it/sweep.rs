@@ -524,3 +524,41 @@ fn hostile_sweep_files_are_refused_without_a_panic() {
         assert!(!out.exists(), "case {k} wrote {}", out.display());
     }
 }
+
+/// A damaged manifest (hand-edited, truncated) is bad input for merge, plot and
+/// resume, never a panic.
+#[test]
+fn a_damaged_manifest_is_refused() {
+    let dir = temp_dir("sweep-damaged");
+    let file = sweep_file(&dir, "s", 2, GRID);
+    let out = dir.join("out");
+    assert!(sweep(&[s(&file), "--out", s(&out)]).status.success());
+    let path = out.join("manifest.json");
+    let good = std::fs::read_to_string(&path).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(&good).unwrap();
+    m["grid"]["keys"][0]["values"] = serde_json::json!([]);
+    let damaged = [
+        m.to_string(),
+        good[..good.len() / 2].to_string(),
+        "[]".to_string(),
+    ];
+    for (k, text) in damaged.iter().enumerate() {
+        std::fs::write(&path, text).unwrap();
+        for args in [
+            vec!["merge", s(&out), "--out", s(&dir.join("m"))],
+            vec!["plot", s(&out), "--force"],
+            vec!["sweep", s(&file), "--out", s(&out), "--resume"],
+        ] {
+            let o = bin().args(&args).output().unwrap();
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            if k == 0 {
+                assert!(
+                    stderr(&o).contains("a grid key has no values"),
+                    "{}",
+                    stderr(&o)
+                );
+            }
+        }
+    }
+    assert!(!dir.join("m").exists());
+}
