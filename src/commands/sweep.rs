@@ -92,18 +92,7 @@ fn is_empty_dir(dir: &Path) -> Result<bool> {
 }
 
 fn remove_owned(dir: &Path) -> Result<()> {
-    for name in out::OWNED {
-        let p = dir.join(name);
-        let res = if p.is_dir() {
-            std::fs::remove_dir_all(&p)
-        } else if p.exists() {
-            std::fs::remove_file(&p)
-        } else {
-            Ok(())
-        };
-        res.map_err(|e| Error::io(format!("cannot remove old '{}'", p.display()), e))?;
-    }
-    Ok(())
+    crate::output::dir::remove_owned(dir, &out::OWNED)
 }
 
 pub(super) fn run(req: SweepRequest) -> Result<()> {
@@ -214,11 +203,8 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
 
 /// DIR/plots/ anew: the figures of `plot SWEEP_DIR` at the default size.
 fn figures(dir: &Path, m: &Manifest) -> Result<()> {
+    crate::output::dir::remove_owned(dir, &["plots"])?;
     let plots = dir.join("plots");
-    if plots.exists() {
-        std::fs::remove_dir_all(&plots)
-            .map_err(|e| Error::io(format!("cannot remove old '{}'", plots.display()), e))?;
-    }
     super::plot::sweep_figures(dir, m, &plots, crate::output::plots::DEFAULT_SIZE)?;
     Ok(())
 }
@@ -360,41 +346,25 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
     );
     print_points(&grid, &fin);
     let mut wrong = Vec::new();
-    if fin.missing.count > 0 {
-        wrong.push(format!(
-            "{} run{} missing: {}",
-            fin.missing.count,
-            if fin.missing.count == 1 {
-                " is"
-            } else {
-                "s are"
-            },
-            fin.missing.describe()
-        ));
-    }
-    if fin.duplicated.count > 0 {
-        wrong.push(format!(
-            "{} run{} more than once (one copy kept): {}",
-            fin.duplicated.count,
-            if fin.duplicated.count == 1 {
-                " came"
-            } else {
-                "s came"
-            },
-            fin.duplicated.describe()
-        ));
-    }
-    if fin.unexpected.count > 0 {
-        wrong.push(format!(
-            "{} row{} not of this sweep's grid (left out): {}",
-            fin.unexpected.count,
-            if fin.unexpected.count == 1 {
-                " is"
-            } else {
-                "s are"
-            },
-            fin.unexpected.describe()
-        ));
+    for (list, one, many, what) in [
+        (&fin.missing, "run is", "runs are", "missing"),
+        (
+            &fin.duplicated,
+            "run came",
+            "runs came",
+            "more than once (one copy kept)",
+        ),
+        (
+            &fin.unexpected,
+            "row is",
+            "rows are",
+            "not of this sweep's grid (left out)",
+        ),
+    ] {
+        if list.count > 0 {
+            let noun = if list.count == 1 { one } else { many };
+            wrong.push(format!("{} {noun} {what}: {}", list.count, list.describe()));
+        }
     }
     if !wrong.is_empty() {
         return Err(Error::Runtime(format!(

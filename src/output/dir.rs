@@ -17,6 +17,23 @@ pub const OWNED: [&str; 5] = [
     "plots",
 ];
 
+/// Removes the files and folders `names` from `root` (what an earlier run of this
+/// program wrote there), leaving anything else.
+pub fn remove_owned(root: &Path, names: &[&str]) -> Result<()> {
+    for name in names {
+        let p = root.join(name);
+        let res = if p.is_dir() {
+            fs::remove_dir_all(&p)
+        } else if p.exists() {
+            fs::remove_file(&p)
+        } else {
+            Ok(())
+        };
+        res.map_err(|e| Error::io(format!("cannot remove old '{}'", p.display()), e))?;
+    }
+    Ok(())
+}
+
 #[derive(Debug, Clone)]
 pub struct OutputDir {
     root: PathBuf,
@@ -63,18 +80,7 @@ impl OutputDir {
     pub fn create(&self) -> Result<()> {
         fs::create_dir_all(&self.root)
             .map_err(|e| Error::io(format!("cannot create '{}'", self.root.display()), e))?;
-        for name in OWNED {
-            let p = self.root.join(name);
-            let res = if p.is_dir() {
-                fs::remove_dir_all(&p)
-            } else if p.exists() {
-                fs::remove_file(&p)
-            } else {
-                Ok(())
-            };
-            res.map_err(|e| Error::io(format!("cannot remove old '{}'", p.display()), e))?;
-        }
-        Ok(())
+        remove_owned(&self.root, &OWNED)
     }
 
     pub fn path(&self) -> &Path {

@@ -15,7 +15,7 @@ mod warnings;
 
 use std::path::Path;
 
-pub use schema::{leaf as key_at, set as set_key, Leaf};
+pub use schema::{leaf as key_at, line_col, set as set_key, Leaf};
 pub use shapes::shape_offsets;
 pub use validate::{from_toml_str, MAX_NAME_BYTES, MAX_ROBOTS, MAX_SIDE};
 pub use warnings::warnings;
@@ -69,40 +69,45 @@ pub const MAX_FILE_BYTES: u64 = 32 << 20;
 /// Reads and validates a scenario file: a regular file (not a FIFO or device, which
 /// could block or never end) of at most [`MAX_FILE_BYTES`], in UTF-8.
 pub fn load(path: &Path) -> Result<Scenario> {
-    use std::io::Read;
-    let fail = |source: std::io::Error| Error::ReadScenario {
-        path: path.to_path_buf(),
-        source,
-    };
-    let bad = |why: String| fail(std::io::Error::new(std::io::ErrorKind::InvalidInput, why));
-    let meta = std::fs::metadata(path).map_err(fail)?;
+    let text =
+        read_text(path, MAX_FILE_BYTES, "a scenario").map_err(|source| Error::ReadScenario {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    from_toml_str(&text, path)
+}
+
+/// The UTF-8 text of a regular file of at most `max` bytes (`what` names the kind of
+/// file in the messages: "a scenario", "a sweep file").
+pub fn read_text(path: &Path, max: u64, what: &str) -> std::io::Result<String> {
+    use std::io::{Error as IoError, ErrorKind, Read};
+    let bad = |why: String| IoError::new(ErrorKind::InvalidInput, why);
+    let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         return Err(bad("not a regular file".into()));
     }
-    if meta.len() > MAX_FILE_BYTES {
+    let limit = if max >= 1 << 20 {
+        format!("{} MiB", max >> 20)
+    } else {
+        format!("{} KiB", max >> 10)
+    };
+    if meta.len() > max {
         return Err(bad(format!(
-            "{} bytes, more than the {} MiB a scenario may have",
-            meta.len(),
-            MAX_FILE_BYTES >> 20
+            "{} bytes, more than the {limit} {what} may have",
+            meta.len()
         )));
     }
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .map_err(fail)?
-        .take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(fail)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(bad(format!(
-            "more than the {} MiB a scenario may have",
-            MAX_FILE_BYTES >> 20
-        )));
+    std::fs::File::open(path)?
+        .take(max + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(bad(format!("more than the {limit} {what} may have")));
     }
-    let text = String::from_utf8(bytes).map_err(|e| {
+    String::from_utf8(bytes).map_err(|e| {
         bad(format!(
             "not UTF-8 text (invalid byte at offset {})",
             e.utf8_error().valid_up_to()
         ))
-    })?;
-    from_toml_str(&text, path)
+    })
 }

@@ -101,7 +101,7 @@ const SCHEMA: &[(&str, Kind)] = &[
 ];
 
 /// Line and column (1-based) of byte offset `at` of `text`.
-pub(super) fn line_col(text: &str, at: usize) -> (usize, usize) {
+pub fn line_col(text: &str, at: usize) -> (usize, usize) {
     let mut at = at.min(text.len());
     while !text.is_char_boundary(at) {
         at -= 1;

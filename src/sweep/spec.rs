@@ -43,8 +43,6 @@ impl Default for Criteria {
 pub struct Point {
     /// 0-based, in the grid's order (the first key varies slowest).
     pub index: usize,
-    /// The value index of each grid key.
-    pub choice: Vec<usize>,
     /// `key=value` pairs, keys in alphabetical order, values as TOML writes them: what
     /// the seeds and run keys hash.
     pub canonical: String,
@@ -101,39 +99,13 @@ impl Sweep {
 
 /// Reads and validates a sweep file and its base scenario.
 pub fn load(path: &Path) -> Result<Sweep> {
-    let text = read_text(path, MAX_FILE_BYTES).map_err(|source| Error::ReadScenario {
-        path: path.to_path_buf(),
-        source,
+    let text = scenario::read_text(path, MAX_FILE_BYTES, "a sweep file").map_err(|source| {
+        Error::ReadScenario {
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
     parse(&text, path)
-}
-
-/// A regular UTF-8 file of at most `max` bytes.
-fn read_text(path: &Path, max: u64) -> std::io::Result<String> {
-    use std::io::{Error as IoError, ErrorKind, Read};
-    let meta = std::fs::metadata(path)?;
-    if !meta.is_file() {
-        return Err(IoError::new(ErrorKind::InvalidInput, "not a regular file"));
-    }
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)?
-        .take(max + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > max {
-        return Err(IoError::new(
-            ErrorKind::InvalidInput,
-            format!("more than the {} KiB a sweep file may have", max >> 10),
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        IoError::new(
-            ErrorKind::InvalidInput,
-            format!(
-                "not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-        )
-    })
 }
 
 const TOP_KEYS: [&str; 6] = [
@@ -152,13 +124,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         problems,
     };
     let doc: toml::Table = toml::from_str(text).map_err(|e| {
-        let at = e.span().map(|s| {
-            let before = &text[..s.start.min(text.len())];
-            (
-                before.matches('\n').count() + 1,
-                before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
-            )
-        });
+        let at = e.span().map(|s| scenario::line_col(text, s.start));
         let msg = e.message().lines().next().unwrap_or("").trim().to_string();
         invalid(vec![match at {
             Some((l, c)) => format!("line {l}, column {c}: {msg}"),
@@ -259,12 +225,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
     }
 
     // The base scenario, as `simulate` would read it (its own problems name its file).
-    let base_text = read_text(&base, scenario::MAX_FILE_BYTES).map_err(|source| {
-        invalid(vec![format!(
-            "base: cannot read the base scenario '{}': {source}",
-            base.display()
-        )])
-    })?;
+    let base_text =
+        scenario::read_text(&base, scenario::MAX_FILE_BYTES, "a scenario").map_err(|source| {
+            invalid(vec![format!(
+                "base: cannot read the base scenario '{}': {source}",
+                base.display()
+            )])
+        })?;
     let base_scenario = scenario::from_toml_str(&base_text, &base)?;
     let base_table: toml::Table =
         toml::from_str(&base_text).map_err(|e| invalid(vec![format!("base: {}", e.message())]))?;
@@ -276,9 +243,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
     };
     let mut points = Vec::with_capacity(npoints);
     for index in 0..npoints {
-        let choice = grid.choice(index);
         let mut table = base_table.clone();
-        for (g, &c) in grid.keys.iter().zip(&choice) {
+        for (g, c) in grid.keys.iter().zip(grid.choice(index)) {
             if let Err(why) = scenario::set_key(&mut table, &g.key, g.values[c].clone()) {
                 // A key that cannot be set fails the same way at every point.
                 return Err(invalid(vec![format!("grid.\"{}\": {why}", g.key)]));
@@ -286,7 +252,6 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         }
         points.push(Point {
             index,
-            choice,
             canonical: grid.canonical(index),
             table,
         });
