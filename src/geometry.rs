@@ -68,6 +68,7 @@ impl Neg for V2 {
 }
 
 /// Wraps an angle to (-π, π].
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::PI;
     if a > -PI && a <= PI {

@@ -13,6 +13,8 @@ pub struct Consensus {
     pub ref_y: Vec<f64>,
     // Double buffer: every robot updates from the values at talk k, never in place.
     next: [Vec<f64>; 4],
+    /// Scratch of a talk: (θ̃, ṽ, X̃, Ỹ) of each robot side by side.
+    packed: Vec<[f64; 4]>,
 }
 
 impl Consensus {
@@ -25,35 +27,52 @@ impl Consensus {
             ref_x,
             ref_y,
             next: std::array::from_fn(|_| vec![0.0; n]),
+            packed: Vec::with_capacity(n),
         }
     }
 
     /// One talk: each variable becomes the mean of the robot's own value and its
     /// neighbours' values. Sums run own value first, then neighbours in increasing index
     /// order, so the result does not depend on how neighbours were found.
+    ///
+    /// The four variables are gathered together: a packed copy holds each robot's four
+    /// values side by side, so a neighbour costs one read of 32 bytes, not four reads
+    /// from four arrays.
     pub fn update(&mut self, nb: &Neighbours) {
         use rayon::prelude::*;
-        let cur = [&self.theta_c, &self.v_c, &self.ref_x, &self.ref_y];
+        let n = self.theta_c.len();
+        self.packed.clear();
+        self.packed
+            .extend((0..n).map(|i| [self.theta_c[i], self.v_c[i], self.ref_x[i], self.ref_y[i]]));
+        let packed = &self.packed;
         let chunk = super::CHUNK;
-        for (var, next) in cur.iter().zip(self.next.iter_mut()) {
-            // Each output depends only on its own robot's neighbours: the same result
-            // however the chunks are spread over threads.
-            let work = |(ci, out): (usize, &mut [f64])| {
-                for (k, slot) in out.iter_mut().enumerate() {
-                    let i = ci * chunk + k;
-                    let ns = nb.of(i);
-                    let mut s = var[i];
-                    for &j in ns {
-                        s += var[j as usize];
+        // Each output depends only on its own robot's neighbours: the same result
+        // however the chunks are spread over threads.
+        let work = |(ci, (((a, b), c), d)): (usize, Quad)| {
+            for k in 0..a.len() {
+                let i = ci * chunk + k;
+                let ns = nb.of(i);
+                let mut sum = packed[i];
+                for &j in ns {
+                    let q = &packed[j as usize];
+                    for (s, q) in sum.iter_mut().zip(q) {
+                        *s += q;
                     }
-                    *slot = s / (1 + ns.len()) as f64;
                 }
-            };
-            if next.len() <= chunk {
-                next.chunks_mut(chunk).enumerate().for_each(work);
-            } else {
-                next.par_chunks_mut(chunk).enumerate().for_each(work);
+                let m = (1 + ns.len()) as f64;
+                (a[k], b[k], c[k], d[k]) = (sum[0] / m, sum[1] / m, sum[2] / m, sum[3] / m);
             }
+        };
+        let [a, b, c, d] = &mut self.next;
+        if n <= chunk {
+            work((0, (((&mut a[..], &mut b[..]), &mut c[..]), &mut d[..])));
+        } else {
+            a.par_chunks_mut(chunk)
+                .zip(b.par_chunks_mut(chunk))
+                .zip(c.par_chunks_mut(chunk))
+                .zip(d.par_chunks_mut(chunk))
+                .enumerate()
+                .for_each(work);
         }
         std::mem::swap(&mut self.theta_c, &mut self.next[0]);
         std::mem::swap(&mut self.v_c, &mut self.next[1]);
@@ -61,6 +80,12 @@ impl Consensus {
         std::mem::swap(&mut self.ref_y, &mut self.next[3]);
     }
 }
+
+/// Four output slices of one chunk, as rayon zips them.
+type Quad<'a> = (
+    ((&'a mut [f64], &'a mut [f64]), &'a mut [f64]),
+    &'a mut [f64],
+);
 
 /// max − min of a slice (0 for an empty one).
 pub fn spread(v: &[f64]) -> f64 {

@@ -87,6 +87,7 @@ pub struct LawParams {
 /// Eqs. 6–9: robots behind their slot run at V_M towards a target c ahead of the slot;
 /// robots ahead of it crawl at V_m towards a target c ahead of themselves on the slot's
 /// cross-track line.
+#[inline]
 pub fn control(p: &LawParams, inp: &LawInput) -> LawOutput {
     let along = inp.z.dot(inp.e);
     let ref_along = inp.reference.dot(inp.e);
@@ -109,17 +110,14 @@ pub fn control(p: &LawParams, inp: &LawInput) -> LawOutput {
 /// F: the sign of the angle from the heading `u` (a unit vector) to `d`: +1
 /// counter-clockwise, −1 clockwise, 0 when aligned; +1 when `d` points exactly
 /// backwards (turn rather than stall).
+#[inline]
 pub fn turn_sign(u: V2, d: V2) -> f64 {
     let cr = u.cross(d);
-    if cr > 0.0 {
-        1.0
-    } else if cr < 0.0 {
-        -1.0
-    } else if u.dot(d) < 0.0 {
-        1.0
-    } else {
-        0.0
-    }
+    // Branch-free (the sign of a bang-bang law is a coin toss for the branch
+    // predictor): +1, −1, or the backwards tie; NaN gives 0 as the comparisons do.
+    let sign = i32::from(cr > 0.0) - i32::from(cr < 0.0);
+    let backwards = i32::from(cr == 0.0 && u.dot(d) < 0.0);
+    f64::from(sign + backwards)
 }
 
 #[cfg(test)]

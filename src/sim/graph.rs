@@ -158,25 +158,44 @@ pub fn neighbours_grid(
             let (cx, cy) = (c % cols, c / cols);
             let first = list.len();
             let (x_lo, x_hi) = (cx.saturating_sub(1), (cx + 1).min(cols - 1));
-            for ny in cy.saturating_sub(1)..=(cy + 1).min(rows - 1) {
-                // The three cells of a row are consecutive: one contiguous run.
-                let (a, b) = (
-                    cell_start[ny * cols + x_lo] as usize,
-                    cell_start[ny * cols + x_hi + 1] as usize,
-                );
-                let (xi, yi) = (xs[i], ys[i]);
-                for (&j, p) in sorted[a..b].iter().zip(&sxy[a..b]) {
+            let (y_lo, y_hi) = (cy.saturating_sub(1), (cy + 1).min(rows - 1));
+            // The three cells of a row are consecutive: one contiguous run per row.
+            let run = |ny: usize| {
+                cell_start[ny * cols + x_lo] as usize..cell_start[ny * cols + x_hi + 1] as usize
+            };
+            let candidates: usize = (y_lo..=y_hi).map(|ny| run(ny).len()).sum();
+            // Room for every candidate, then branch-free writes: each candidate is
+            // written and kept only if it is within r (and not robot i itself).
+            list.resize(first + candidates, 0);
+            let mut kept = first;
+            let (xi, yi) = (xs[i], ys[i]);
+            for ny in y_lo..=y_hi {
+                let r = run(ny);
+                for (&j, p) in sorted[r.clone()].iter().zip(&sxy[r]) {
                     let (dx, dy) = (xi - p[0], yi - p[1]);
-                    if dx * dx + dy * dy <= r2 && j as usize != i {
-                        list.push(j);
-                    }
+                    list[kept] = j;
+                    kept += usize::from((dx * dx + dy * dy <= r2) & (j as usize != i));
                 }
             }
+            list.truncate(kept);
             list[first..].sort_unstable();
             ends.push(list.len());
         }
     };
-    const PAR_CHUNK: usize = 4096;
+    fill_lists(n, out, scan);
+}
+
+/// Robots per parallel part of a list search.
+const PAR_CHUNK: usize = 4096;
+
+/// Fills `out` with every robot's list, `scan(range, list, ends)` appending the lists
+/// of robots `range` in order: in parallel parts that are concatenated in order, so
+/// the result is the same for any thread count.
+fn fill_lists(
+    n: usize,
+    out: &mut Neighbours,
+    scan: impl Fn(std::ops::Range<usize>, &mut Vec<u32>, &mut Vec<usize>) + Sync,
+) {
     if n <= PAR_CHUNK {
         let mut ends = Vec::with_capacity(n);
         scan(0..n, &mut out.list, &mut ends);
@@ -201,6 +220,117 @@ pub fn neighbours_grid(
             out.start.extend(ends.into_iter().map(|e| e + base));
         }
     }
+}
+
+/// The neighbour search of a run: the exact lists within r at every talk, from
+/// candidate lists (Verlet lists) within r + skin that are reused while they are
+/// certain to hold every neighbour, and filtered exactly at each talk. The lists it
+/// returns are always identical to [`neighbours_grid`]'s, so the trajectory does not
+/// depend on when candidates are rebuilt.
+///
+/// Why reuse is exact: if every robot's displacement since the build, d_i, lies within
+/// skin/2 of one common vector d̄, then |(z_i − z_j) − (b_i − b_j)| = |d_i − d_j| ≤ skin,
+/// so a pair within r now was within r + skin at the build. d̄ is the centre of the
+/// displacements' bounding box, so a formation moving together keeps its candidates
+/// however far it travels. Where robots move every which way (a scattered start), the
+/// candidates would not outlive a talk: after a build that lasted one talk, the next
+/// few talks search within r directly, then candidates are tried again.
+#[derive(Debug, Default)]
+pub struct NeighbourSearch {
+    scratch: GridScratch,
+    candidates: Neighbours,
+    /// Positions at the last build, and the skin it used; `None` before the first.
+    base: Option<(Vec<f64>, Vec<f64>, f64)>,
+    /// Talks the current candidates have served.
+    served: u32,
+    /// Direct searches left before candidates are tried again.
+    direct_left: u32,
+    /// Candidate builds and talks, for tests and profiles.
+    pub builds: u64,
+    pub talks: u64,
+}
+
+/// Skin of the candidate lists, as a fraction of r.
+const SKIN: f64 = 0.25;
+/// Direct searches after candidates that served a single talk.
+const DIRECT_TALKS: u32 = 8;
+
+impl NeighbourSearch {
+    /// The exact neighbour lists within r of the robots at (xs, ys).
+    pub fn find(&mut self, xs: &[f64], ys: &[f64], r: f64, out: &mut Neighbours) {
+        self.talks += 1;
+        if self.valid(xs, ys) {
+            self.served += 1;
+            filter(xs, ys, r, &self.candidates, out);
+            return;
+        }
+        if self.base.is_some() && self.served <= 1 && self.direct_left == 0 {
+            self.direct_left = DIRECT_TALKS;
+        }
+        if self.direct_left > 0 {
+            self.direct_left -= 1;
+            self.base = None;
+            self.served = 0;
+            neighbours_grid(xs, ys, r, &mut self.scratch, out);
+            return;
+        }
+        let skin = SKIN * r;
+        neighbours_grid(xs, ys, r + skin, &mut self.scratch, &mut self.candidates);
+        self.builds += 1;
+        let (mut bx, mut by, _) = self.base.take().unwrap_or_default();
+        bx.clear();
+        bx.extend_from_slice(xs);
+        by.clear();
+        by.extend_from_slice(ys);
+        self.base = Some((bx, by, skin));
+        self.served = 1;
+        filter(xs, ys, r, &self.candidates, out);
+    }
+
+    /// Whether the candidates still hold every pair within r (see the type's doc).
+    fn valid(&self, xs: &[f64], ys: &[f64]) -> bool {
+        let Some((bx, by, skin)) = &self.base else {
+            return false;
+        };
+        if bx.len() != xs.len() {
+            return false;
+        }
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for i in 0..xs.len() {
+            let (dx, dy) = (xs[i] - bx[i], ys[i] - by[i]);
+            x0 = x0.min(dx);
+            x1 = x1.max(dx);
+            y0 = y0.min(dy);
+            y1 = y1.max(dy);
+        }
+        // Half the diagonal bounds every |d_i − d̄|; NaN fails the test.
+        let (hx, hy) = ((x1 - x0) * 0.5, (y1 - y0) * 0.5);
+        hx * hx + hy * hy <= skin * skin * 0.25
+    }
+}
+
+/// The pairs of `candidates` within r, in the candidates' (increasing) order.
+fn filter(xs: &[f64], ys: &[f64], r: f64, candidates: &Neighbours, out: &mut Neighbours) {
+    out.start.clear();
+    out.list.clear();
+    out.start.push(0);
+    let r2 = r * r;
+    fill_lists(xs.len(), out, |range, list, ends| {
+        for i in range {
+            let cand = candidates.of(i);
+            let first = list.len();
+            list.resize(first + cand.len(), 0);
+            let mut kept = first;
+            let (xi, yi) = (xs[i], ys[i]);
+            for &j in cand {
+                let (dx, dy) = (xi - xs[j as usize], yi - ys[j as usize]);
+                list[kept] = j;
+                kept += usize::from(dx * dx + dy * dy <= r2);
+            }
+            list.truncate(kept);
+            ends.push(kept);
+        }
+    });
 }
 
 /// The O(n²) reference search; used in tests and for tiny groups.
@@ -258,13 +388,43 @@ impl UnionFind {
     }
 }
 
-/// Number of connected components of the graph (union–find, deterministic).
+/// Number of connected components of the graph.
 pub fn components(nb: &Neighbours) -> usize {
-    let mut uf = UnionFind::new(nb.robots());
-    for (i, j) in nb.edges() {
-        uf.union(i as u32, j as u32);
+    count_components(nb, &mut ComponentScratch::default())
+}
+
+/// Reusable scratch of [`count_components`], so a talk allocates nothing once warm.
+#[derive(Debug, Default)]
+pub struct ComponentScratch {
+    seen: Vec<bool>,
+    stack: Vec<u32>,
+}
+
+/// Number of connected components, by depth-first search over the lists: each robot
+/// is visited once and each list read once.
+pub fn count_components(nb: &Neighbours, s: &mut ComponentScratch) -> usize {
+    let n = nb.robots();
+    s.seen.clear();
+    s.seen.resize(n, false);
+    s.stack.clear();
+    let mut count = 0;
+    for root in 0..n {
+        if s.seen[root] {
+            continue;
+        }
+        count += 1;
+        s.seen[root] = true;
+        s.stack.push(root as u32);
+        while let Some(i) = s.stack.pop() {
+            for &j in nb.of(i as usize) {
+                if !s.seen[j as usize] {
+                    s.seen[j as usize] = true;
+                    s.stack.push(j);
+                }
+            }
+        }
     }
-    uf.sets
+    count
 }
 
 /// Components of the disc graph over `points` (radius r) without building its edges,
@@ -450,6 +610,54 @@ mod tests {
             let ys: Vec<f64> = pts.iter().map(|p| p.y).collect();
             let want = components(&neighbours_brute(&xs, &ys, r));
             assert_eq!(components_of(&pts, r), want, "trial {trial}");
+        }
+    }
+
+    #[test]
+    fn reused_candidates_give_the_exact_lists_as_robots_move() {
+        // A swarm drifting together (candidates reused over many talks) with some
+        // robots wandering off, then scattering fast (direct searches): every talk's
+        // lists equal the brute-force ones.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let n = 600;
+        let mut xs: Vec<f64> = (0..n).map(|_| u() * 30.0).collect();
+        let mut ys: Vec<f64> = (0..n).map(|_| u() * 30.0).collect();
+        let vel: Vec<(f64, f64)> = (0..n).map(|_| (u() - 0.5, u() - 0.5)).collect();
+        let mut search = NeighbourSearch::default();
+        let mut got = Neighbours::default();
+        for talk in 0..80 {
+            let jitter = if talk < 50 { 0.004 } else { 0.3 };
+            for i in 0..n {
+                xs[i] += 0.12 + jitter * vel[i].0;
+                ys[i] += 0.05 + jitter * vel[i].1;
+            }
+            search.find(&xs, &ys, 2.0, &mut got);
+            let want = neighbours_brute(&xs, &ys, 2.0);
+            assert_eq!(
+                (&got.start, &got.list),
+                (&want.start, &want.list),
+                "talk {talk}"
+            );
+        }
+        assert!(search.builds < 20, "{} builds in 80 talks", search.builds);
+    }
+
+    #[test]
+    fn search_and_union_find_count_the_same_components() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for trial in 0..40 {
+            let n = 1 + (rng.next_u32() % 500) as usize;
+            let side = 1.0 + (rng.next_u32() % 80) as f64;
+            let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            let xs: Vec<f64> = (0..n).map(|_| u() * side).collect();
+            let ys: Vec<f64> = (0..n).map(|_| u() * side).collect();
+            let nb = neighbours_brute(&xs, &ys, 1.0 + (trial % 3) as f64);
+            let mut uf = UnionFind::new(n);
+            for (i, j) in nb.edges() {
+                uf.union(i as u32, j as u32);
+            }
+            assert_eq!(components(&nb), uf.sets, "trial {trial}");
         }
     }
 

@@ -40,7 +40,7 @@ use crate::geometry::V2;
 use avoidance::AvoidParams;
 use consensus::Consensus;
 use formation::LawParams;
-use graph::{GridScratch, Neighbours};
+use graph::{ComponentScratch, NeighbourSearch, Neighbours};
 use obstacle_index::ObstacleIndex;
 use robot::Turn;
 pub use state::NonFinite;
@@ -50,7 +50,7 @@ use state::{Kin, Robot, StepTotals};
 pub const CONVERGED_ERROR: f64 = 0.05;
 
 /// Robots per chunk of parallel work. Fixed, so sums do not depend on thread count.
-pub const CHUNK: usize = 2048;
+pub const CHUNK: usize = 1024;
 
 /// Above this many robots, pair distances are checked at talk times over the
 /// communication neighbours (within r_c) instead of over all pairs at every step.
@@ -86,7 +86,8 @@ pub struct Sim {
     /// ([`formation::expected_offset`]).
     mean_theta_c: f64,
     nb: Neighbours,
-    scratch: GridScratch,
+    search: NeighbourSearch,
+    comp_scratch: ComponentScratch,
     stats: summary::Stats,
     pool: Option<rayon::ThreadPool>,
     /// Per-chunk results of a step, reused so a step allocates nothing.
@@ -157,7 +158,8 @@ impl Sim {
             cons,
             mean_theta_c: 0.0,
             nb: Neighbours::default(),
-            scratch: GridScratch::default(),
+            search: NeighbourSearch::default(),
+            comp_scratch: ComponentScratch::default(),
             stats: summary::Stats::new(cfg.steps, cfg.dt, cfg.converged_error),
             pool,
             totals: Vec::new(),
@@ -167,7 +169,7 @@ impl Sim {
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
         sim.find_neighbours();
         sim.stats.graph_at(0.0, graph::components(&sim.nb));
-        sim.decide();
+        sim.decide(false);
         sim
     }
 
@@ -211,12 +213,16 @@ impl Sim {
         if self.done() {
             return;
         }
-        self.integrate();
         self.step += 1;
         if self.step % self.talk_every == 0 {
+            // The talk reads every robot's new position: integrate all of them first.
+            self.integrate();
             self.talk();
+            self.decide(false);
+        } else {
+            // Integration and the decision fused, robot by robot.
+            self.decide(true);
         }
-        self.decide();
     }
 
     /// Step (1) of a talk time: neighbours, the consensus update, graph statistics.
@@ -226,7 +232,8 @@ impl Sim {
         Self::in_pool(&self.pool, || cons.update(nb));
         self.mean_theta_c = self.chunked_mean(|c, i| c.cons.theta_c[i]);
         let t = self.time();
-        self.stats.graph_at(t, graph::components(&self.nb));
+        self.stats
+            .graph_at(t, graph::count_components(&self.nb, &mut self.comp_scratch));
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
             self.stats
                 .pairs_over(&self.kin.x, &self.kin.y, &self.nb, self.p.body_radius);
@@ -248,11 +255,8 @@ impl Sim {
     }
 
     fn find_neighbours(&mut self) {
-        let (kin, range, scratch, nb) =
-            (&self.kin, self.comm_range, &mut self.scratch, &mut self.nb);
-        Self::in_pool(&self.pool, || {
-            graph::neighbours_grid(&kin.x, &kin.y, range, scratch, nb)
-        });
+        let (kin, range, search, nb) = (&self.kin, self.comm_range, &mut self.search, &mut self.nb);
+        Self::in_pool(&self.pool, || search.find(&kin.x, &kin.y, range, nb));
     }
 
     /// Mean over robots of `f(self, i)`, summed chunk by chunk in order.

@@ -69,38 +69,52 @@ pub struct KinSlices<'a> {
 /// Turns of exactly 0 or ±w_max rotate (cos θ, sin θ) by the precomputed rotation and
 /// renormalise it; any other turn rate falls back to [`unicycle_step`].
 pub fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64)) {
-    let KinSlices {
-        x,
-        y,
-        theta: th,
-        cos: c,
-        sin: s,
-    } = k;
-    let (cd, sd, dt, w_max) = (turn.cos, turn.sin, turn.dt, turn.w_max);
-    for i in 0..x.len() {
+    for i in 0..k.x.len() {
         let (v, w) = vw(i);
-        if w == 0.0 {
-            x[i] += v * c[i] * dt;
-            y[i] += v * s[i] * dt;
-        } else if w == w_max || w == -w_max {
-            let sd = if w > 0.0 { sd } else { -sd };
-            let nc = c[i] * cd - s[i] * sd;
-            let ns = s[i] * cd + c[i] * sd;
-            let k = v / w;
-            x[i] += k * (ns - s[i]);
-            y[i] -= k * (nc - c[i]);
-            let inv = 1.0 / libm::sqrt(nc * nc + ns * ns);
-            c[i] = nc * inv;
-            s[i] = ns * inv;
-            th[i] = wrap_angle(th[i] + w * dt);
-        } else {
-            let (nx, ny, nth) = unicycle_step(x[i], y[i], th[i], v, w, dt);
-            x[i] = nx;
-            y[i] = ny;
-            th[i] = nth;
-            c[i] = libm::cos(nth);
-            s[i] = libm::sin(nth);
-        }
+        advance(
+            turn,
+            (&mut k.x[i], &mut k.y[i], &mut k.theta[i]),
+            (&mut k.cos[i], &mut k.sin[i]),
+            v,
+            w,
+        );
+    }
+}
+
+/// One robot's exact step ([`rotate_chunk`]): position and heading, and the heading's
+/// unit vector, with (v, w) held over `turn.dt`.
+#[inline(always)]
+pub fn advance(
+    turn: &Turn,
+    (x, y, th): (&mut f64, &mut f64, &mut f64),
+    (c, s): (&mut f64, &mut f64),
+    v: f64,
+    w: f64,
+) {
+    let (cd, sd, dt, w_max) = (turn.cos, turn.sin, turn.dt, turn.w_max);
+    if w == 0.0 {
+        *x += v * *c * dt;
+        *y += v * *s * dt;
+    } else if w == w_max || w == -w_max {
+        let sd = sd * 1.0_f64.copysign(w);
+        let nc = *c * cd - *s * sd;
+        let ns = *s * cd + *c * sd;
+        let k = v / w;
+        *x += k * (ns - *s);
+        *y -= k * (nc - *c);
+        // Back to unit length: the rotation keeps |(c, s)| within rounding of 1, where
+        // one Newton step for 1/√q, (3 − q)/2, is exact to rounding; no sqrt, no divide.
+        let inv = 1.5 - 0.5 * (nc * nc + ns * ns);
+        *c = nc * inv;
+        *s = ns * inv;
+        *th = wrap_angle(*th + w * dt);
+    } else {
+        let (nx, ny, nth) = unicycle_step(*x, *y, *th, v, w, dt);
+        *x = nx;
+        *y = ny;
+        *th = nth;
+        *c = libm::cos(nth);
+        *s = libm::sin(nth);
     }
 }
 

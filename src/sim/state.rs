@@ -88,7 +88,7 @@ impl Kin {
     pub fn par_chunks_mut(
         &mut self,
         size: usize,
-    ) -> impl rayon::iter::ParallelIterator<Item = (usize, KinSlices<'_>)> {
+    ) -> impl rayon::iter::IndexedParallelIterator<Item = (usize, KinSlices<'_>)> {
         use rayon::prelude::*;
         self.x
             .par_chunks_mut(size)

@@ -9,14 +9,16 @@ use super::avoidance::{self, Behaviour};
 use super::consensus::Consensus;
 use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
-use super::state::{Kin, NonFinite, Robot, StepTotals};
+use super::state::{NonFinite, Robot, StepTotals};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
 use crate::geometry::V2;
 
 /// What every chunk of a decision reads.
 struct Shared<'a> {
     p: &'a Params,
-    kin: &'a Kin,
+    /// Whether each robot is first integrated from t − dt with its held controls (step
+    /// (6) of the previous step, fused into this pass when no talk lies between).
+    integrate_first: bool,
     cons: &'a Consensus,
     offsets: &'a [V2],
     /// The heading of the frame of travel of the formation error (mean θ̃).
@@ -28,11 +30,13 @@ struct Shared<'a> {
 
 impl Sim {
     /// Steps (2)–(5) of a step at the current time: sense, switch modes, decide every
-    /// robot's (v, w), record statistics.
-    pub(super) fn decide(&mut self) {
+    /// robot's (v, w), record statistics. With `integrate_first`, each robot is first
+    /// moved from t − dt to t with its held controls (step (6) of the step before, which
+    /// depends only on the robot itself), in the same pass over memory.
+    pub(super) fn decide(&mut self, integrate_first: bool) {
         let shared = Shared {
             p: &self.p,
-            kin: &self.kin,
+            integrate_first,
             cons: &self.cons,
             offsets: &self.offsets,
             mean_theta_c: self.mean_theta_c,
@@ -40,17 +44,23 @@ impl Sim {
             in_window: self.stats.in_window(self.step),
         };
         let chunks = self.robots.len().div_ceil(CHUNK);
-        let work = |(ci, chunk): (usize, &mut [Robot])| decide_chunk(&shared, ci * CHUNK, chunk);
+        let work = |((ci, kin), chunk): ((usize, robot::KinSlices), &mut [Robot])| {
+            decide_chunk(&shared, ci * CHUNK, kin, chunk)
+        };
         let mut totals = std::mem::take(&mut self.totals);
         totals.clear();
+        let (kin, robots) = (&mut self.kin, &mut self.robots);
         if chunks <= 1 {
-            totals.extend(self.robots.chunks_mut(CHUNK).enumerate().map(work));
-        } else {
-            let robots = &mut self.robots;
-            Self::in_pool(&self.pool, || {
-                robots
-                    .par_chunks_mut(CHUNK)
+            totals.extend(
+                kin.chunks_mut(CHUNK)
                     .enumerate()
+                    .zip(robots.chunks_mut(CHUNK))
+                    .map(work),
+            );
+        } else {
+            Self::in_pool(&self.pool, || {
+                kin.par_chunks_mut(CHUNK)
+                    .zip(robots.par_chunks_mut(CHUNK))
                     .map(work)
                     .collect_into_vec(&mut totals)
             });
@@ -147,16 +157,40 @@ impl Sim {
     }
 }
 
-/// Sense, switch modes and decide the controls of robots `first..first + chunk.len()`.
-fn decide_chunk(s: &Shared, first: usize, chunk: &mut [Robot]) -> StepTotals {
+/// Sense, switch modes and decide the controls of robots `first..first + chunk.len()`
+/// (first integrating each from t − dt when `s.integrate_first`).
+fn decide_chunk(
+    s: &Shared,
+    first: usize,
+    kin: robot::KinSlices,
+    chunk: &mut [Robot],
+) -> StepTotals {
     let p = s.p;
     let mut out = StepTotals::default();
     let fixed = formation::travel_frame(p.travel, 0.0);
     let formation_frame = TravelFrame::of_formation(p.travel, s.mean_theta_c);
+    let no_obstacles = p.obstacles.is_empty();
+    let robot::KinSlices {
+        x: xs,
+        y: ys,
+        theta: ths,
+        cos: coss,
+        sin: sins,
+    } = kin;
     for (k, r) in chunk.iter_mut().enumerate() {
         let i = first + k;
-        let z = V2::new(s.kin.x[i], s.kin.y[i]);
-        let u = V2::new(s.kin.cos[i], s.kin.sin[i]);
+        if s.integrate_first {
+            robot::advance(
+                &p.turn,
+                (&mut xs[k], &mut ys[k], &mut ths[k]),
+                (&mut coss[k], &mut sins[k]),
+                r.v,
+                r.w,
+            );
+        }
+        let z = V2::new(xs[k], ys[k]);
+        let u = V2::new(coss[k], sins[k]);
+        let th = ths[k];
         let (e, nrm) = match p.travel {
             TravelMode::XAxis => fixed,
             TravelMode::Consensus => formation::travel_frame(p.travel, s.cons.theta_c[i]),
@@ -176,36 +210,45 @@ fn decide_chunk(s: &Shared, first: usize, chunk: &mut [Robot]) -> StepTotals {
         );
         r.slot = law.slot;
         r.target = law.target;
-        // Sense: the nearest boundary, and whether any is in the sensor's view.
-        let mut seen = false;
-        let mut least = f64::INFINITY;
-        let near = p.index.near(z);
-        for &k in near {
-            let o = &p.obstacles[k as usize];
-            least = least.min(o.clearance(z));
-            seen = seen || p.avoid.sensor.sees(z, u, o);
-        }
-        r.sensing = seen;
-        r.clearance = least;
-        let (behaviour, entered) = avoidance::switch(
-            &p.avoid,
-            r.behaviour,
-            seen,
-            (z, u, law.target),
-            near,
-            &p.obstacles,
-        );
-        r.behaviour = behaviour;
-        out.episodes += usize::from(entered);
-        (r.v, r.w) = match behaviour {
-            Behaviour::Form => (law.v, law.w),
-            Behaviour::Avoid { obstacle, side } => {
-                avoidance::avoid_controls(&p.avoid, z, u, side, &p.obstacles[obstacle as usize])
+        let near: &[u32] = if no_obstacles { &[] } else { p.index.near(z) };
+        let least = if near.is_empty() && r.behaviour == Behaviour::Form {
+            // Nothing within reach: nothing sensed, and FORM stays FORM.
+            r.sensing = false;
+            r.clearance = f64::INFINITY;
+            (r.v, r.w) = (law.v, law.w);
+            f64::INFINITY
+        } else {
+            // Sense: the nearest boundary, and whether any is in the sensor's view.
+            let mut seen = false;
+            let mut least = f64::INFINITY;
+            for &k in near {
+                let o = &p.obstacles[k as usize];
+                least = least.min(o.clearance(z));
+                seen = seen || p.avoid.sensor.sees(z, u, o);
             }
+            r.sensing = seen;
+            r.clearance = least;
+            let (behaviour, entered) = avoidance::switch(
+                &p.avoid,
+                r.behaviour,
+                seen,
+                (z, u, law.target),
+                near,
+                &p.obstacles,
+            );
+            r.behaviour = behaviour;
+            out.episodes += usize::from(entered);
+            (r.v, r.w) = match behaviour {
+                Behaviour::Form => (law.v, law.w),
+                Behaviour::Avoid { obstacle, side } => {
+                    avoidance::avoid_controls(&p.avoid, z, u, side, &p.obstacles[obstacle as usize])
+                }
+            };
+            least
         };
         // Statistics.
         if s.in_window {
-            r.sum_abs_theta += s.kin.th[i].abs();
+            r.sum_abs_theta += th.abs();
             r.sum_v += r.v;
         }
         out.min_clearance = out.min_clearance.min(least);
@@ -219,18 +262,25 @@ fn decide_chunk(s: &Shared, first: usize, chunk: &mut [Robot]) -> StepTotals {
         out.sum_offset = out.sum_offset + rc;
         // One sum tells whether anything is NaN or infinite (or overflows together);
         // only then look at which.
-        let state = [
-            ("x", z.x),
-            ("y", z.y),
-            ("theta", s.kin.th[i]),
-            ("v", r.v),
-            ("w", r.w),
-            ("theta_c", s.cons.theta_c[i]),
-            ("v_c", s.cons.v_c[i]),
-            ("ref_x", s.cons.ref_x[i]),
-            ("ref_y", s.cons.ref_y[i]),
-        ];
-        if out.nonfinite.is_none() && !state.iter().map(|q| q.1).sum::<f64>().is_finite() {
+        let (tc, vc, rx, ry) = (
+            s.cons.theta_c[i],
+            s.cons.v_c[i],
+            s.cons.ref_x[i],
+            s.cons.ref_y[i],
+        );
+        if out.nonfinite.is_none() && !(z.x + z.y + th + r.v + r.w + tc + vc + rx + ry).is_finite()
+        {
+            let state = [
+                ("x", z.x),
+                ("y", z.y),
+                ("theta", th),
+                ("v", r.v),
+                ("w", r.w),
+                ("theta_c", tc),
+                ("v_c", vc),
+                ("ref_x", rx),
+                ("ref_y", ry),
+            ];
             out.nonfinite = state.iter().find(|q| !q.1.is_finite()).map(|q| (i, q.0));
         }
     }
