@@ -235,8 +235,8 @@ impl Sim {
         self.stats
             .graph_at(t, graph::count_components(&self.nb, &mut self.comp_scratch));
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
-            self.stats
-                .pairs_over(&self.kin.x, &self.kin.y, &self.nb, self.p.body_radius);
+            let (stats, kin, nb, body) = (&mut self.stats, &self.kin, &self.nb, self.p.body_radius);
+            Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb, body));
         }
     }
 

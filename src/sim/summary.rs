@@ -171,9 +171,52 @@ impl Stats {
         );
     }
 
-    /// The communication neighbours' pairs (swarms, at talk times).
+    /// The communication neighbours' pairs (swarms, at talk times), robots in parallel
+    /// chunks whose results are joined in order (min is exact in any order; contacts
+    /// stay sorted).
     pub fn pairs_over(&mut self, x: &[f64], y: &[f64], nb: &Neighbours, body_radius: f64) {
-        self.pairs_from(nb.edges(), x, y, body_radius);
+        use rayon::prelude::*;
+        let n = nb.robots();
+        let contact2 = 4.0 * body_radius * body_radius;
+        let chunk = |range: std::ops::Range<usize>, contacts: &mut Vec<(u32, u32)>| {
+            let mut best = f64::INFINITY;
+            for i in range {
+                let (xi, yi) = (x[i], y[i]);
+                // Lists are sorted: the pairs with j > i are a tail.
+                let list = nb.of(i);
+                let later = &list[list.partition_point(|&j| j as usize <= i)..];
+                for &j in later {
+                    let (dx, dy) = (xi - x[j as usize], yi - y[j as usize]);
+                    let d2 = dx * dx + dy * dy;
+                    best = best.min(d2);
+                    if d2 < contact2 {
+                        contacts.push((i as u32, j));
+                    }
+                }
+            }
+            best
+        };
+        self.new_pairs.clear();
+        const PART: usize = 4096;
+        let best = if n <= PART {
+            chunk(0..n, &mut self.new_pairs)
+        } else {
+            let parts: Vec<(f64, Vec<(u32, u32)>)> = (0..n.div_ceil(PART))
+                .into_par_iter()
+                .map(|k| {
+                    let mut contacts = Vec::new();
+                    let best = chunk(k * PART..((k + 1) * PART).min(n), &mut contacts);
+                    (best, contacts)
+                })
+                .collect();
+            let mut best = f64::INFINITY;
+            for (b, contacts) in parts {
+                best = best.min(b);
+                self.new_pairs.extend(contacts);
+            }
+            best
+        };
+        self.finish_pairs(best);
     }
 
     /// Least distance and new contacts over `pairs` (i < j, in increasing order).

@@ -8,10 +8,10 @@ use crate::common::{load_with, scenario_path};
 
 #[test]
 fn one_two_and_four_threads_give_the_same_bits() {
-    // 6000 robots: three chunks of parallel work, 60 steps with 6 talks; 12 obstacles
+    // 6000 robots: six chunks of parallel work, 60 steps with 6 talks; 12 obstacles
     // so the obstacle index is used too.
     let mut s = load_with(
-        "swarm_10k",
+        "swarm_10k_scattered",
         &[
             ("formation", "count", 6000.into()),
             (
@@ -57,10 +57,51 @@ fn one_two_and_four_threads_give_the_same_bits() {
 }
 
 #[test]
+fn threads_give_the_same_bits_when_candidate_lists_are_reused() {
+    // A swarm around its slots moves together, so the neighbour search reuses its
+    // candidate lists across talks (every 2 steps here): still the same bits for any
+    // number of threads.
+    let s = load_with(
+        "swarm_10k",
+        &[
+            ("formation", "count", 5000.into()),
+            ("sim", "duration", 0.4.into()),
+        ],
+    );
+    let run = |threads: usize| {
+        let mut sim = Sim::with_threads(&s.sim, threads);
+        let mut trace = Vec::new();
+        while !sim.done() {
+            sim.step();
+            trace.push(sim.digest());
+        }
+        trace
+    };
+    let one = run(1);
+    assert_eq!(one, run(2), "2 threads differ from 1 thread at some step");
+}
+
+#[test]
+fn the_thousand_robot_swarm_builds_its_formation_connected() {
+    // swarm_1k's header promises it: formation error below 0.05 m before the end of
+    // the run, and one connected graph throughout.
+    let s = scenario::load(&scenario_path("swarm_1k")).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = Sim::new(&s.sim);
+    sim.run_to_end();
+    let summary = sim.summary();
+    assert!(summary.graph.connected_throughout, "{:?}", summary.graph);
+    let at = summary
+        .formation_converged_at
+        .unwrap_or_else(|| panic!("not converged: error {}", summary.final_.formation_error));
+    assert!(at < s.sim.steps as f64 * s.sim.dt, "converged at {at} s");
+    assert!(summary.final_.formation_error < 0.05);
+}
+
+#[test]
 fn swarm_scenarios_are_valid_and_connected_at_start() {
-    for name in ["swarm_10k", "swarm_100k"] {
+    for name in ["swarm_1k", "swarm_10k", "swarm_10k_scattered", "swarm_100k"] {
         let s = scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"));
-        assert!(s.robot_count() >= 10_000);
+        assert!(s.robot_count() >= 1000);
         assert!(
             scenario::warnings(&s).is_empty(),
             "{name}: {:?}",

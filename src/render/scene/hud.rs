@@ -5,6 +5,7 @@
 use super::Ctx;
 use crate::frame::Mode;
 use crate::render::primitives::{GlyphInstance, ShapeInstance};
+use crate::render::settings::Layer;
 use crate::render::style::Style;
 use crate::render::text::Atlas;
 
@@ -145,6 +146,19 @@ impl LegendItem {
         LegendItem::Clearance,
     ];
 
+    /// Whether the frame shows this mark: its layer is drawn (and, for slots and
+    /// targets, not hidden by the level of detail).
+    fn shown(self, c: &Ctx) -> bool {
+        match self {
+            LegendItem::Robot | LegendItem::Avoid => c.layers.contains(Layer::Robots),
+            LegendItem::Slot => c.layers.contains(Layer::Slots) && !c.lod,
+            LegendItem::Target => c.layers.contains(Layer::Targets) && !c.lod,
+            LegendItem::Sensor => c.layers.contains(Layer::Sensors),
+            LegendItem::Edge => c.layers.contains(Layer::Edges),
+            LegendItem::Clearance => c.layers.contains(Layer::Obstacles),
+        }
+    }
+
     fn label(self) -> &'static str {
         match self {
             LegendItem::Robot => "robot, heading",
@@ -259,7 +273,14 @@ fn legend(c: &Ctx, atlas: &Atlas, out: &mut Hud) {
     let small = atlas.sizes[1];
     let sw = small.px * 1.6; // sample width
     let gap = small.px * 1.1;
-    let widths: Vec<f32> = LegendItem::ALL
+    let items: Vec<LegendItem> = LegendItem::ALL
+        .into_iter()
+        .filter(|item| item.shown(c))
+        .collect();
+    if items.is_empty() {
+        return;
+    }
+    let widths: Vec<f32> = items
         .iter()
         .map(|item| sw + small.px * 0.4 + atlas.measure(1, item.label()))
         .collect();
@@ -290,7 +311,7 @@ fn legend(c: &Ctx, atlas: &Atlas, out: &mut Hud) {
         let mut x = lx0 + pad;
         let cy = ly0 + pad * 0.5 + row_h * (r as f32 + 0.5);
         for &i in row {
-            let item = LegendItem::ALL[i];
+            let item = items[i];
             let s = small.px * 0.38;
             item.sample([x + sw / 2.0, cy], s, sw, k, style, &mut layer.shapes);
             let tx = x + sw + small.px * 0.4;

@@ -102,6 +102,8 @@ struct Ctx<'a> {
     lod: bool,
     /// Robot body radius, px.
     body: f32,
+    /// The layers drawn (the legend explains only what is drawn).
+    layers: LayerSet,
 }
 
 impl<'a> Ctx<'a> {
@@ -126,6 +128,7 @@ impl<'a> Ctx<'a> {
             k,
             lod,
             body,
+            layers: inp.layers,
         }
     }
 }
