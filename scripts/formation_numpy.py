@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """numpy + scipy baseline of the formation law, for scripts/bench_sim.sh.
 
-Usage: python3 scripts/formation_numpy.py N STEPS
+Usage: python3 scripts/formation_numpy.py N STEPS [TALK_EVERY [START]]
 
 N robots start scattered uniformly over a square of side 1.2*sqrt(N) (the density
 examples/sim_throughput.rs uses) with headings in [0, pi) and speeds in [V_m, V_M],
@@ -24,6 +24,13 @@ Only the stepping loop is timed. It prints one line,
   numpy n=N steps=STEPS <seconds> s  <rate> M robot-steps/s
 
 and scripts/bench_sim.sh reads the number in front of "M robot-steps".
+
+TALK_EVERY (default 10) sets T_c = TALK_EVERY * dt. START = "slots" instead of the
+default "scattered" starts the robots as scenarios/swarm_10k.toml does: around the
+slots of a grid of 0.5 m spacing, each within 0.2 m of its slot (the
+`initial.mode = "around_slots"` of the scenarios), so that the cost per step can be
+compared with `formation-sim simulate scenarios/swarm_10k.toml` at the same density
+and talk rate.
 """
 
 import math
@@ -69,14 +76,14 @@ def talk(x, y, cons):
     return (adj @ cons) / size[:, None]
 
 
-def run(x, y, th, v, ox, oy, steps):
+def run(x, y, th, v, ox, oy, steps, talk_every=TALK_EVERY):
     """Runs `steps` steps from the given poses towards offsets (ox, oy); returns the
     final (x, y, th, cons) and the seconds the loop took."""
     cons = np.column_stack((th, v, x, y))  # heading, speed, ref x, ref y at t = 0
     slot_x, slot_y, speed = cons[:, 2] + ox, cons[:, 3] + oy, cons[:, 1]
     start = time.perf_counter()
     for s in range(steps):
-        if s > 0 and s % TALK_EVERY == 0:
+        if s > 0 and s % talk_every == 0:
             cons = talk(x, y, cons)
             # Between talks the reference point and the agreed speed are constant.
             slot_x, slot_y, speed = cons[:, 2] + ox, cons[:, 3] + oy, cons[:, 1]
@@ -107,17 +114,24 @@ def run(x, y, th, v, ox, oy, steps):
 
 
 def main(argv):
-    if len(argv) != 3:
-        sys.exit(f"usage: {argv[0]} N STEPS")
+    if len(argv) not in (3, 4, 5):
+        sys.exit(f"usage: {argv[0]} N STEPS [TALK_EVERY [scattered|slots]]")
     n, steps = int(argv[1]), int(argv[2])
-    if n < 1 or steps < 1:
-        sys.exit("N and STEPS must be at least 1")
+    talk_every = int(argv[3]) if len(argv) > 3 else TALK_EVERY
+    start = argv[4] if len(argv) > 4 else "scattered"
+    if n < 1 or steps < 1 or talk_every < 1 or start not in ("scattered", "slots"):
+        sys.exit("N, STEPS and TALK_EVERY must be at least 1; START scattered or slots")
     rng = np.random.default_rng(1)
-    side = 1.2 * math.sqrt(n)
-    x, y = rng.uniform(0.0, side, n), rng.uniform(0.0, side, n)
+    if start == "scattered":
+        side = 1.2 * math.sqrt(n)
+        x, y = rng.uniform(0.0, side, n), rng.uniform(0.0, side, n)
+        ox, oy = grid_offsets(n)
+    else:
+        ox, oy = grid_offsets(n, spacing=0.5)
+        r, a = 0.2 * np.sqrt(rng.uniform(0.0, 1.0, n)), rng.uniform(0.0, TWO_PI, n)
+        x, y = ox + r * np.cos(a), oy + r * np.sin(a)
     th, v = rng.uniform(0.0, math.pi, n), rng.uniform(V_MIN, V_MAX, n)
-    ox, oy = grid_offsets(n)
-    _, elapsed = run(x, y, th, v, ox, oy, steps)
+    _, elapsed = run(x, y, th, v, ox, oy, steps, talk_every)
     rate = n * steps / elapsed / 1e6
     print(f"numpy n={n} steps={steps} {elapsed:.3f} s  {rate:.2f} M robot-steps/s")
 

@@ -27,7 +27,7 @@ impl Consensus {
             ref_x,
             ref_y,
             next: std::array::from_fn(|_| vec![0.0; n]),
-            packed: Vec::with_capacity(n),
+            packed: Vec::new(),
         }
     }
 
@@ -74,6 +74,10 @@ impl Consensus {
                 .enumerate()
                 .for_each(work);
         }
+        // The packed copy is rebuilt at every talk; between talks its memory (32 bytes a
+        // robot) is better given back, so it does not add to the peak of the next
+        // neighbour search.
+        self.packed = Vec::new();
         std::mem::swap(&mut self.theta_c, &mut self.next[0]);
         std::mem::swap(&mut self.v_c, &mut self.next[1]);
         std::mem::swap(&mut self.ref_x, &mut self.next[2]);

@@ -269,7 +269,10 @@ impl NeighbourSearch {
         }
         if self.direct_left > 0 {
             self.direct_left -= 1;
+            // Candidates that do not pay are not kept either: their memory (about
+            // 1.6 lists and two coordinates per robot) goes back.
             self.base = None;
+            self.candidates = Neighbours::default();
             self.served = 0;
             neighbours_grid(xs, ys, r, &mut self.scratch, out);
             return;
