@@ -396,6 +396,69 @@ pub fn components(nb: &Neighbours) -> usize {
     count_components(nb, &mut ComponentScratch::default())
 }
 
+/// Counts the components of the graph at every talk, exactly, and cheaply while a
+/// connected graph stays connected: after a search that finds one component it keeps a
+/// spanning tree made only of edges no longer than [`TREE_REACH`]·r (when those alone
+/// connect the graph). At the next talk, if every tree edge is still within r, every
+/// tree edge is an edge of the new graph, so the graph is connected: one pass over n − 1
+/// pairs instead of a search over every list. Otherwise it searches again. Robots have
+/// to move about 0.2·r relative to each other to break a tree edge, so in a formation
+/// the search is rare.
+#[derive(Debug, Default)]
+pub struct ComponentCounter {
+    scratch: ComponentScratch,
+    /// (robot, its parent in the tree), n − 1 pairs; empty when there is no certificate.
+    tree: Vec<(u32, u32)>,
+    /// Full searches so far (tests and profiles).
+    pub searches: u64,
+}
+
+/// How long, as a fraction of r, the edges of the spanning tree may be.
+pub const TREE_REACH: f64 = 0.8;
+
+impl ComponentCounter {
+    /// Number of components of `nb`, the exact lists within r of robots at (xs, ys).
+    pub fn count(&mut self, nb: &Neighbours, xs: &[f64], ys: &[f64], r: f64) -> usize {
+        let n = nb.robots();
+        let within = |(a, b): (u32, u32), reach2: f64| {
+            let (dx, dy) = (
+                xs[a as usize] - xs[b as usize],
+                ys[a as usize] - ys[b as usize],
+            );
+            dx * dx + dy * dy <= reach2
+        };
+        if n > 1 && self.tree.len() + 1 == n && self.tree.iter().all(|&e| within(e, r * r)) {
+            return 1;
+        }
+        self.tree.clear();
+        self.searches += 1;
+        let count = count_components(nb, &mut self.scratch);
+        if count == 1 && n > 1 {
+            // The certificate: a depth-first tree over the short edges only.
+            let reach2 = (TREE_REACH * r) * (TREE_REACH * r);
+            let ComponentScratch { seen, stack } = &mut self.scratch;
+            seen.clear();
+            seen.resize(n, false);
+            seen[0] = true;
+            stack.clear();
+            stack.push(0);
+            while let Some(i) = stack.pop() {
+                for &j in nb.of(i as usize) {
+                    if !seen[j as usize] && within((i, j), reach2) {
+                        seen[j as usize] = true;
+                        self.tree.push((j, i));
+                        stack.push(j);
+                    }
+                }
+            }
+            if self.tree.len() + 1 != n {
+                self.tree.clear();
+            }
+        }
+        count
+    }
+}
+
 /// Reusable scratch of [`count_components`], so a talk allocates nothing once warm.
 #[derive(Debug, Default)]
 pub struct ComponentScratch {
@@ -644,6 +707,37 @@ mod tests {
             );
         }
         assert!(search.builds < 20, "{} builds in 80 talks", search.builds);
+    }
+
+    #[test]
+    fn the_tree_certificate_counts_exactly_as_robots_drift_and_split() {
+        // Robots on a line 1 m apart (r = 2) drift; from talk 30 on the last 20 move
+        // away, which must split the graph at the talk their gap passes r, not later.
+        let n = 100;
+        let mut xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let mut ys = vec![0.0; n];
+        let mut counter = ComponentCounter::default();
+        let mut nb = Neighbours::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        for talk in 0..60 {
+            for i in 0..n {
+                let wobble = (rng.next_u32() % 1000) as f64 * 1e-5;
+                xs[i] += 0.1 + wobble + if talk >= 30 && i >= 80 { 0.05 } else { 0.0 };
+                ys[i] += wobble;
+            }
+            nb = neighbours_brute(&xs, &ys, 2.0);
+            assert_eq!(
+                counter.count(&nb, &xs, &ys, 2.0),
+                components(&nb),
+                "talk {talk}"
+            );
+        }
+        assert_eq!(components(&nb), 2);
+        assert!(
+            counter.searches < 40,
+            "{} searches in 60 talks",
+            counter.searches
+        );
     }
 
     #[test]

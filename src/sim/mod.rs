@@ -40,7 +40,7 @@ use crate::geometry::V2;
 use avoidance::AvoidParams;
 use consensus::Consensus;
 use formation::LawParams;
-use graph::{ComponentScratch, NeighbourSearch, Neighbours};
+use graph::{ComponentCounter, NeighbourSearch, Neighbours};
 use obstacle_index::ObstacleIndex;
 use robot::Turn;
 pub use state::NonFinite;
@@ -87,7 +87,7 @@ pub struct Sim {
     mean_theta_c: f64,
     nb: Neighbours,
     search: NeighbourSearch,
-    comp_scratch: ComponentScratch,
+    components: ComponentCounter,
     stats: summary::Stats,
     pool: Option<rayon::ThreadPool>,
     /// Per-chunk results of a step, reused so a step allocates nothing.
@@ -159,7 +159,7 @@ impl Sim {
             mean_theta_c: 0.0,
             nb: Neighbours::default(),
             search: NeighbourSearch::default(),
-            comp_scratch: ComponentScratch::default(),
+            components: ComponentCounter::default(),
             stats: summary::Stats::new(cfg.steps, cfg.dt, cfg.converged_error),
             pool,
             totals: Vec::new(),
@@ -232,8 +232,10 @@ impl Sim {
         Self::in_pool(&self.pool, || cons.update(nb));
         self.mean_theta_c = self.chunked_mean(|c, i| c.cons.theta_c[i]);
         let t = self.time();
-        self.stats
-            .graph_at(t, graph::count_components(&self.nb, &mut self.comp_scratch));
+        let count = self
+            .components
+            .count(&self.nb, &self.kin.x, &self.kin.y, self.comm_range);
+        self.stats.graph_at(t, count);
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
             let (stats, kin, nb, body) = (&mut self.stats, &self.kin, &self.nb, self.p.body_radius);
             Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb, body));
