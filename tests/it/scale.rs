@@ -2,9 +2,20 @@
 //! of threads (chunks are fixed, cross-robot sums are combined in chunk order).
 
 use formation_sim::scenario;
-use formation_sim::sim::Sim;
+use formation_sim::sim::{Sim, SimConfig, Summary};
 
 use crate::common::{load_with, scenario_path};
+
+/// The state's digest after every step of a run on `threads` threads, and its summary.
+fn digests_per_step(cfg: &SimConfig, threads: usize) -> (Vec<u64>, Summary) {
+    let mut sim = Sim::with_threads(cfg, threads);
+    let mut trace = Vec::new();
+    while !sim.done() {
+        sim.step();
+        trace.push(sim.digest());
+    }
+    (trace, sim.summary())
+}
 
 #[test]
 fn one_two_and_four_threads_give_the_same_bits() {
@@ -31,18 +42,9 @@ fn one_two_and_four_threads_give_the_same_bits() {
             radius: 1.0,
         })
         .collect();
-    let run = |threads: usize| {
-        let mut sim = Sim::with_threads(&s.sim, threads);
-        let mut trace = Vec::new();
-        while !sim.done() {
-            sim.step();
-            trace.push(sim.digest());
-        }
-        (trace, sim.summary())
-    };
-    let (one, s1) = run(1);
+    let (one, s1) = digests_per_step(&s.sim, 1);
     for threads in [2, 4] {
-        let (other, sn) = run(threads);
+        let (other, sn) = digests_per_step(&s.sim, threads);
         assert_eq!(
             one, other,
             "{threads} threads differ from 1 thread at some step"
@@ -68,17 +70,9 @@ fn threads_give_the_same_bits_when_candidate_lists_are_reused() {
             ("sim", "duration", 0.4.into()),
         ],
     );
-    let run = |threads: usize| {
-        let mut sim = Sim::with_threads(&s.sim, threads);
-        let mut trace = Vec::new();
-        while !sim.done() {
-            sim.step();
-            trace.push(sim.digest());
-        }
-        trace
-    };
-    let one = run(1);
-    assert_eq!(one, run(2), "2 threads differ from 1 thread at some step");
+    let (one, _) = digests_per_step(&s.sim, 1);
+    let (two, _) = digests_per_step(&s.sim, 2);
+    assert_eq!(one, two, "2 threads differ from 1 thread at some step");
 }
 
 #[test]
