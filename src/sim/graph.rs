@@ -245,9 +245,8 @@ pub struct NeighbourSearch {
     served: u32,
     /// Direct searches left before candidates are tried again.
     direct_left: u32,
-    /// Candidate builds and talks, for tests and profiles.
+    /// Candidate builds so far (tests and profiles).
     pub builds: u64,
-    pub talks: u64,
 }
 
 /// Skin of the candidate lists, as a fraction of r.
@@ -258,7 +257,6 @@ const DIRECT_TALKS: u32 = 8;
 impl NeighbourSearch {
     /// The exact neighbour lists within r of the robots at (xs, ys).
     pub fn find(&mut self, xs: &[f64], ys: &[f64], r: f64, out: &mut Neighbours) {
-        self.talks += 1;
         if self.valid(xs, ys) {
             self.served += 1;
             filter(xs, ys, r, &self.candidates, out);

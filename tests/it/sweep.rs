@@ -19,6 +19,16 @@ fn base(dir: &Path) -> PathBuf {
     path
 }
 
+/// A fresh folder `tag` with a sweep file of `replicates` over [`GRID`], swept once
+/// into `whole/` there: (folder, sweep file, that output).
+fn swept(tag: &str, replicates: u64) -> (PathBuf, PathBuf, PathBuf) {
+    let dir = temp_dir(tag);
+    let file = sweep_file(&dir, "s", replicates, GRID);
+    let whole = dir.join("whole");
+    assert!(sweep(&[s(&file), "--out", s(&whole)]).status.success());
+    (dir, file, whole)
+}
+
 /// Writes a sweep file over `base.toml` in `dir`.
 fn sweep_file(dir: &Path, name: &str, replicates: u64, grid: &str) -> PathBuf {
     base(dir);
@@ -135,10 +145,7 @@ fn more_replicates_or_grid_values_leave_existing_runs_unchanged_and_jobs_do_not_
 
 #[test]
 fn three_shards_merged_equal_the_unsharded_sweep() {
-    let dir = temp_dir("sweep-shards");
-    let file = sweep_file(&dir, "s", 5, GRID);
-    let whole = dir.join("whole");
-    assert!(sweep(&[s(&file), "--out", s(&whole)]).status.success());
+    let (dir, file, whole) = swept("sweep-shards", 5);
     let mut shards = Vec::new();
     let mut sizes = Vec::new();
     for k in 1..=3 {
@@ -248,10 +255,7 @@ fn parquet_digests(path: &Path) -> Vec<String> {
 
 #[test]
 fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
-    let dir = temp_dir("sweep-resume");
-    let file = sweep_file(&dir, "s", 6, GRID);
-    let whole = dir.join("whole");
-    assert!(sweep(&[s(&file), "--out", s(&whole)]).status.success());
+    let (dir, file, whole) = swept("sweep-resume", 6);
     // As a kill -9 leaves it: the journal cut in the middle of a row, no stats.
     let killed = dir.join("killed");
     assert!(sweep(&[s(&file), "--out", s(&killed)]).status.success());
@@ -283,10 +287,7 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
 #[test]
 #[cfg(unix)]
 fn sigint_stops_a_sweep_cleanly_and_resume_finishes_it() {
-    let dir = temp_dir("sweep-sigint");
-    let file = sweep_file(&dir, "s", 60, GRID);
-    let whole = dir.join("whole");
-    assert!(sweep(&[s(&file), "--out", s(&whole)]).status.success());
+    let (dir, file, whole) = swept("sweep-sigint", 60);
     let out = dir.join("out");
     let child = bin()
         .args(["sweep", s(&file), "--out", s(&out)])
@@ -389,10 +390,7 @@ fn bad_sweep_files_exit_2_name_every_problem_and_write_nothing() {
 #[test]
 #[cfg(unix)]
 fn the_slurm_scripts_run_shards_one_after_another_and_merge() {
-    let dir = temp_dir("sweep-slurm");
-    let file = sweep_file(&dir, "s", 4, GRID);
-    let whole = dir.join("whole");
-    assert!(sweep(&[s(&file), "--out", s(&whole)]).status.success());
+    let (dir, file, whole) = swept("sweep-slurm", 4);
     let out = dir.join("cluster");
     let scripts = crate::common::repo().join("scripts");
     let envs = |c: &mut std::process::Command| {
@@ -433,10 +431,7 @@ fn the_slurm_scripts_run_shards_one_after_another_and_merge() {
 
 #[test]
 fn plot_draws_a_sweep_folder() {
-    let dir = temp_dir("sweep-plot");
-    let file = sweep_file(&dir, "s", 3, GRID);
-    let out = dir.join("out");
-    assert!(sweep(&[s(&file), "--out", s(&out)]).status.success());
+    let (dir, _, out) = swept("sweep-plot", 3);
     // The sweep drew its figures; `plot` draws them again at another size (--force:
     // they are there).
     let names = [
@@ -529,10 +524,7 @@ fn hostile_sweep_files_are_refused_without_a_panic() {
 /// resume, never a panic.
 #[test]
 fn a_damaged_manifest_is_refused() {
-    let dir = temp_dir("sweep-damaged");
-    let file = sweep_file(&dir, "s", 2, GRID);
-    let out = dir.join("out");
-    assert!(sweep(&[s(&file), "--out", s(&out)]).status.success());
+    let (dir, file, out) = swept("sweep-damaged", 2);
     let path = out.join("manifest.json");
     let good = std::fs::read_to_string(&path).unwrap();
     let mut m: serde_json::Value = serde_json::from_str(&good).unwrap();
