@@ -221,6 +221,16 @@ fn fs_triangle(in: VsOut) -> @location(0) vec4<f32> {
 }
 
 @fragment
+fn fs_solid(in: VsOut) -> @location(0) vec4<f32> {
+    // p: a, b; q: c. Hard edges grown by half a pixel (tessellated fills: neighbouring
+    // triangles overlap instead of leaving anti-aliased seams).
+    if (sd_triangle(in.px, in.p.xy, in.p.zw, in.q.xy) > 0.5) {
+        discard;
+    }
+    return in.color;
+}
+
+@fragment
 fn fs_flat(in: VsOut) -> @location(0) vec4<f32> {
     // Opaque pixel-aligned rectangles (grid lines, HUD panels): no anti-aliasing,
     // and drawn without blending.

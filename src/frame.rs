@@ -1,6 +1,8 @@
 //! The plain-data snapshot the simulation hands to the renderer, telemetry and plots
 //! (the only thing they share), and the frame schedule: which step each frame shows.
 
+pub use crate::obstacle::Shape;
+
 /// Robot behaviour mode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Mode {
@@ -45,14 +47,6 @@ pub struct RobotFrame {
     pub clearance: f64,
 }
 
-/// A disc obstacle as drawn.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObstacleFrame {
-    pub x: f64,
-    pub y: f64,
-    pub radius: f64,
-}
-
 /// Everything needed to draw the world at one instant.
 #[derive(Clone, Debug)]
 pub struct Frame {
@@ -62,7 +56,8 @@ pub struct Frame {
     pub robots: Vec<RobotFrame>,
     /// Current communication edges (i < j, 0-based), from the last talk.
     pub edges: Vec<(u32, u32)>,
-    pub obstacles: Vec<ObstacleFrame>,
+    /// The obstacles (shared: they do not move).
+    pub obstacles: std::sync::Arc<[Shape]>,
     /// The formation error (docs/algorithm.md), m.
     pub formation_error: f64,
     /// The heading of the frame of travel the formation is judged in (mean θ̃, rad; see

@@ -13,6 +13,7 @@ pub mod error;
 pub mod frame;
 pub mod geometry;
 pub mod interrupt;
+pub mod obstacle;
 pub mod output;
 pub mod pipeline;
 pub mod render;

@@ -201,7 +201,9 @@ pub fn run_bounds(scn: &Scenario) -> Result<(V2, V2)> {
         hi: V2::new(f64::MIN, f64::MIN),
     };
     for o in &scn.sim.obstacles {
-        b.add(o.center.x, o.center.y, o.radius);
+        let (lo, hi) = o.bbox();
+        b.add(lo.x, lo.y, 0.0);
+        b.add(hi.x, hi.y, 0.0);
     }
     FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut b])?;
     Ok((b.lo, b.hi))

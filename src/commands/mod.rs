@@ -89,6 +89,19 @@ fn print_claims(s: &Summary) {
             s.obstacles.avoid_episodes, s.obstacles.collisions
         );
     }
+    let o = &s.obstacles;
+    if let Some(r) = o.longest_avoid_robot {
+        eprintln!(
+            "  longest AVOID episode {:.2} s (robot {r}); {} robots still in AVOID at the end",
+            o.longest_avoid_episode, o.in_avoid_at_end
+        );
+    }
+    if o.in_avoid_at_end > 0 {
+        eprintln!(
+            "  warning: {} robots are still in AVOID at the end: a robot that stays there is trapped (longest episode {:.1} s)",
+            o.in_avoid_at_end, o.longest_avoid_episode
+        );
+    }
     eprintln!("  digest {}", s.digest);
 }
 

@@ -33,10 +33,14 @@ pub enum Kind {
     Fill = 7,
     /// A ring small enough that its bounding box beats the 96-triangle strip.
     SmallRing = 8,
+    /// A triangle with hard edges grown by half a pixel, for tessellated fills: the
+    /// triangles of one polygon share edges, which anti-aliased triangles would show as
+    /// seams; the polygon's outline stroke covers its outer edge.
+    Solid = 9,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 9] = [
+    pub const ALL: [Kind; 10] = [
         Kind::Disc,
         Kind::Ring,
         Kind::Capsule,
@@ -46,6 +50,7 @@ impl Kind {
         Kind::Segment,
         Kind::Fill,
         Kind::SmallRing,
+        Kind::Solid,
     ];
 
     /// Vertex and fragment entry points in shapes.wgsl.
@@ -60,6 +65,7 @@ impl Kind {
             Kind::Segment => ("vs_line", "fs_segment"),
             Kind::Fill => ("vs_box", "fs_flat"),
             Kind::SmallRing => ("vs_box", "fs_ring"),
+            Kind::Solid => ("vs_box", "fs_solid"),
         }
     }
 
@@ -247,6 +253,13 @@ impl ShapeInstance {
             [c[0], c[1], 0.0, 0.0],
             color,
         )
+    }
+
+    /// A hard-edged triangle (see [`Kind::Solid`]).
+    pub fn solid(a: [f32; 2], b: [f32; 2], c: [f32; 2], color: [f32; 4]) -> Self {
+        let mut t = Self::triangle(a, b, c, color);
+        t.kind = Kind::Solid;
+        t
     }
 
     /// An opaque rectangle snapped to whole pixels, no AA margin; alpha is ignored.

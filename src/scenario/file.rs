@@ -99,6 +99,9 @@ pub struct AvoidanceSection {
 pub struct ObstacleSection {
     pub center: Option<Vec<f64>>,
     pub radius: Option<f64>,
+    pub polygon: Option<Vec<Vec<f64>>>,
+    pub wall: Option<Vec<Vec<f64>>>,
+    pub thickness: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

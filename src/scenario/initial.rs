@@ -12,7 +12,7 @@ use super::file::InitialSection;
 use super::problems::Problems;
 use crate::geometry::{wrap_angle, V2};
 use crate::sim::graph::components_of;
-use crate::sim::{Disc, Pose};
+use crate::sim::{Pose, Shape};
 
 /// Tries of the random initial draw before giving up on `require_connected`.
 pub const MAX_DRAWS: u32 = 1000;
@@ -29,7 +29,7 @@ pub(super) struct Context<'a> {
     pub speeds: [f64; 2],
     pub comm_range: f64,
     pub body_radius: f64,
-    pub obstacles: &'a [Disc],
+    pub obstacles: &'a [Shape],
     /// C_i, one per robot (for `around_slots`).
     pub offsets: &'a [V2],
 }
@@ -138,8 +138,8 @@ fn explicit_pose(p: &mut Problems, i: usize, q: &[f64], s: &Context) -> Option<P
             p.add(
                 &key,
                 format!(
-                    "robot {} at ({}, {}) starts inside obstacles[{k}] (centre ({}, {}), radius {})",
-                    i + 1, z.x, z.y, o.center.x, o.center.y, o.radius
+                    "robot {} at ({}, {}) starts inside obstacles.{k} ({}): its centre is {:.3} m from the boundary, less than robots.body_radius = {} m",
+                    i + 1, z.x, z.y, describe(o), o.clearance(z), s.body_radius
                 ),
             );
         }
@@ -320,6 +320,22 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
     None
 }
 
+/// An obstacle in words, for messages.
+fn describe(o: &Shape) -> String {
+    match o {
+        Shape::Disc(d) => format!(
+            "disc, centre ({}, {}), radius {}",
+            d.center.x, d.center.y, d.radius
+        ),
+        Shape::Polygon(p) => format!("polygon of {} vertices", p.vertices().len()),
+        Shape::Wall(w) => format!(
+            "wall of {} vertices, thickness {}",
+            w.vertices().len(),
+            w.thickness()
+        ),
+    }
+}
+
 /// A uniform position for robot `i` clear of the obstacles: the first draw and up to
 /// [`MAX_REDRAWS`] more, or `None`.
 fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> Option<V2> {
@@ -364,7 +380,7 @@ fn unit(rng: &mut ChaCha8Rng) -> f64 {
 mod tests {
     use super::*;
 
-    fn context(obstacles: &[Disc]) -> Context<'_> {
+    fn context(obstacles: &[Shape]) -> Context<'_> {
         Context {
             n: 4,
             seed: 7,
@@ -459,10 +475,10 @@ mod tests {
 
     #[test]
     fn a_covered_region_is_reported_not_looped_on() {
-        let big = [Disc {
+        let big = [Shape::Disc(crate::sim::Disc {
             center: V2::new(2.0, 2.0),
             radius: 10.0,
-        }];
+        })];
         let mut p = Problems::new();
         assert!(initial_poses(&mut p, &InitialSection::default(), &context(&big)).is_none());
         assert_eq!(

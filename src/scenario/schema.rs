@@ -82,7 +82,13 @@ const SCHEMA: &[(&str, Kind)] = &[
     ),
     (
         "obstacles",
-        Tables(&[("center", Numbers), ("radius", Number)]),
+        Tables(&[
+            ("center", Numbers),
+            ("radius", Number),
+            ("polygon", NumberLists),
+            ("wall", NumberLists),
+            ("thickness", Number),
+        ]),
     ),
     (
         "render",
@@ -517,7 +523,7 @@ mod tests {
                 "sim.dt (line 3, column 6): must be a number (got a string)",
                 "robots.v_max (line 6, column 9): must be a number (got a string)",
                 "obstacles.0.center.1 (line 8, column 14): must be a number (got a string)",
-                "obstacles.0.shape (line 10, column 1): unknown key `shape`; [obstacles.0] takes center, radius",
+                "obstacles.0.shape (line 10, column 1): unknown key `shape`; [obstacles.0] takes center, radius, polygon, wall, thickness",
             ]
         );
     }

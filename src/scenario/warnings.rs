@@ -12,9 +12,10 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
     if c.avoidance.law == AvoidLaw::Angle {
         let r_min = c.sensor.range * c.sensor.range / (2.0 * c.avoidance.standoff);
         for (k, o) in c.obstacles.iter().enumerate() {
+            let Some(o) = o.as_disc() else { continue };
             if o.radius <= r_min {
                 w.push(format!(
-                    "obstacles[{k}].radius: the angle law holds its clearance only on discs with r_o > r_s² / (2 d_o) = {r_min:.3} m; robots will likely collide with this one (radius {}); use avoidance.law = \"sliding\"",
+                    "obstacles.{k}.radius: the angle law holds its clearance only on discs with r_o > r_s² / (2 d_o) = {r_min:.3} m; robots will likely collide with this one (radius {}); use avoidance.law = \"sliding\"",
                     o.radius
                 ));
             }

@@ -1,9 +1,9 @@
 //! Obstacle avoidance (docs/algorithm.md, "Obstacle avoidance"): the FORM/AVOID state
 //! machine of each robot and the two boundary-following laws that drive it in AVOID.
 
-use super::sensor::{Disc, SensorSpec};
+use super::sensor::{SensorSpec, Shape};
 use crate::frame::Mode;
-use crate::geometry::{ray_meets_disc, signed_angle, V2};
+use crate::geometry::{signed_angle, V2};
 
 /// Which avoidance law drives a robot in AVOID.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -80,7 +80,7 @@ pub fn switch(
     sensed: bool,
     (z, u, target): (V2, V2, V2),
     near: &[u32],
-    obstacles: &[Disc],
+    obstacles: &[Shape],
 ) -> (Behaviour, bool) {
     match current {
         Behaviour::Form => {
@@ -112,15 +112,18 @@ pub fn switch(
 }
 
 /// Entry rule: the obstacle is seen and both the heading ray and the ray towards the
-/// target meet the disc enlarged by d_o. Returns the side s ([`Side::Left`] when the
-/// centre is left of the heading).
-pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, disc: &Disc) -> Option<Side> {
-    let big = disc.radius + p.standoff;
-    if p.sensor.sees(z, u, disc)
-        && ray_meets_disc(z, u, disc.center, big)
-        && ray_meets_disc(z, target - z, disc.center, big)
+/// target meet the obstacle enlarged by d_o. Returns the side s ([`Side::Left`] when the
+/// nearest boundary point, for a disc the centre, is left of the heading).
+pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, o: &Shape) -> Option<Side> {
+    if p.sensor.sees(z, u, o)
+        && o.ray_meets_enlarged(z, u, p.standoff)
+        && o.ray_meets_enlarged(z, target - z, p.standoff)
     {
-        Some(if u.cross(disc.center - z) > 0.0 {
+        let towards = match o {
+            Shape::Disc(d) => d.center - z,
+            _ => o.nearest(z).0 - z,
+        };
+        Some(if u.cross(towards) > 0.0 {
             Side::Left
         } else {
             Side::Right
@@ -130,23 +133,45 @@ pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, disc: &Disc) -> O
     }
 }
 
-/// Exit rule: the ray towards the target no longer meets the enlarged disc.
-pub fn should_leave(p: &AvoidParams, z: V2, target: V2, disc: &Disc) -> bool {
-    !ray_meets_disc(z, target - z, disc.center, disc.radius + p.standoff)
+/// Exit rule: the ray towards the target no longer meets the enlarged obstacle.
+pub fn should_leave(p: &AvoidParams, z: V2, target: V2, o: &Shape) -> bool {
+    !o.ray_meets_enlarged(z, target - z, p.standoff)
 }
 
-/// ψ ∈ {−1, 0, +1} for a robot at `z` heading `u` in AVOID on side `side`.
-pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, disc: &Disc) -> f64 {
-    match p.law {
-        AvoidLaw::Sliding => {
+/// The clearance d and its rate ḋ = v u·∇d for a robot at `z` moving at `v` along `u`.
+/// Outside, ∇d = −n̂ with n̂ the unit vector from `z` to the nearest boundary point p, so
+/// ḋ = −v u·n̂ as for a disc; inside (d < 0, a collision) ∇d = +n̂.
+fn clearance_and_rate(o: &Shape, z: V2, u: V2, v: f64) -> (f64, f64) {
+    match o {
+        Shape::Disc(disc) => {
             let rel = disc.center - z;
             let dist = rel.norm();
             let d = dist - disc.radius;
             let d_dot = if dist > 0.0 {
-                -p.v_max * u.dot(rel) / dist
+                -v * u.dot(rel) / dist
             } else {
                 0.0
             };
+            (d, d_dot)
+        }
+        _ => {
+            let (near, d) = o.nearest(z);
+            // ∇d = (z − p) / d on both sides of the boundary.
+            let d_dot = if d != 0.0 {
+                v * u.dot(z - near) / d
+            } else {
+                0.0
+            };
+            (d, d_dot)
+        }
+    }
+}
+
+/// ψ ∈ {−1, 0, +1} for a robot at `z` heading `u` in AVOID on side `side`.
+pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, o: &Shape) -> f64 {
+    match p.law {
+        AvoidLaw::Sliding => {
+            let (d, d_dot) = clearance_and_rate(o, z, u, p.v_max);
             let lim = p.gain * p.saturation;
             let chi = (p.gain * (d - p.standoff)).clamp(-lim, lim);
             if d_dot + chi >= 0.0 {
@@ -157,11 +182,12 @@ pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, disc: &Disc) -> f64 {
         }
         AvoidLaw::Angle => {
             let phi_o = libm::asin(p.standoff / p.sensor.range);
-            let (pts, n) = p.sensor.boundary_crossings(z, u, disc);
-            let phi = pts[..n]
-                .iter()
-                .map(|&q| side.sign() * signed_angle(u, q - z))
-                .fold(f64::INFINITY, f64::min);
+            let mut phi = f64::INFINITY;
+            let mut n = 0;
+            p.sensor.boundary_crossings(z, u, o, |q| {
+                n += 1;
+                phi = phi.min(side.sign() * signed_angle(u, q - z));
+            });
             if n == 0 || phi >= phi_o {
                 1.0
             } else {
@@ -172,13 +198,14 @@ pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, disc: &Disc) -> f64 {
 }
 
 /// The controls in AVOID: v = V_M, w = s·w_max·ψ.
-pub fn avoid_controls(p: &AvoidParams, z: V2, u: V2, side: Side, disc: &Disc) -> (f64, f64) {
-    (p.v_max, side.sign() * p.w_max * psi(p, z, u, side, disc))
+pub fn avoid_controls(p: &AvoidParams, z: V2, u: V2, side: Side, o: &Shape) -> (f64, f64) {
+    (p.v_max, side.sign() * p.w_max * psi(p, z, u, side, o))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::obstacle::{Disc, Polygon};
     use std::f64::consts::FRAC_PI_2;
 
     fn params(law: AvoidLaw) -> AvoidParams {
@@ -206,7 +233,7 @@ mod tests {
             radius: 0.75,
         };
         assert_eq!(
-            should_enter(&p, z, u, V2::new(5.0, 0.0), &above),
+            should_enter(&p, z, u, V2::new(5.0, 0.0), &Shape::Disc(above)),
             Some(Side::Left)
         );
         let below = Disc {
@@ -214,11 +241,14 @@ mod tests {
             radius: 0.75,
         };
         assert_eq!(
-            should_enter(&p, z, u, V2::new(5.0, 0.0), &below),
+            should_enter(&p, z, u, V2::new(5.0, 0.0), &Shape::Disc(below)),
             Some(Side::Right)
         );
         // The target ray clears the enlarged disc: no need to avoid.
-        assert_eq!(should_enter(&p, z, u, V2::new(1.0, -3.0), &above), None);
+        assert_eq!(
+            should_enter(&p, z, u, V2::new(1.0, -3.0), &Shape::Disc(above)),
+            None
+        );
     }
 
     #[test]
@@ -231,10 +261,13 @@ mod tests {
         // Heading straight at it: ḋ ≈ −1.5, χ = +0.25·… saturated at most 0.5 → ψ = −1.
         let z = V2::new(0.0, 0.0);
         let u = (disc.center - z) * (1.0 / (disc.center - z).norm());
-        assert_eq!(psi(&p, z, u, Side::Left, &disc), -1.0);
+        assert_eq!(psi(&p, z, u, Side::Left, &Shape::Disc(disc)), -1.0);
         // Moving tangentially too far out: ḋ = 0, χ > 0 → turn towards it.
         let z = V2::new(1.5, 0.5 - 0.75 - 1.0);
-        assert_eq!(psi(&p, z, V2::new(1.0, 0.0), Side::Left, &disc), 1.0);
+        assert_eq!(
+            psi(&p, z, V2::new(1.0, 0.0), Side::Left, &Shape::Disc(disc)),
+            1.0
+        );
     }
 
     #[test]
@@ -245,8 +278,88 @@ mod tests {
             radius: 0.5,
         };
         assert_eq!(
-            psi(&p, V2::new(0.0, 0.0), V2::new(1.0, 0.0), Side::Left, &disc),
+            psi(
+                &p,
+                V2::new(0.0, 0.0),
+                V2::new(1.0, 0.0),
+                Side::Left,
+                &Shape::Disc(disc)
+            ),
             1.0
         );
+    }
+
+    /// The square [2, 4] × [−1, 1].
+    fn square() -> Shape {
+        Shape::Polygon(Polygon::new(vec![
+            V2::new(2.0, -1.0),
+            V2::new(4.0, -1.0),
+            V2::new(4.0, 1.0),
+            V2::new(2.0, 1.0),
+        ]))
+    }
+
+    #[test]
+    fn enters_a_polygon_on_the_side_of_its_nearest_point() {
+        let p = params(AvoidLaw::Sliding);
+        let u = V2::new(1.0, 0.0);
+        let goal = V2::new(8.0, 0.0);
+        // Seen at 1.2 m, heading and target rays both through the square.
+        let z = V2::new(0.8, 0.2);
+        // Nearest point (2, 0.2) is straight ahead, on the heading: s = −1 (right).
+        assert_eq!(should_enter(&p, z, u, goal, &square()), Some(Side::Right));
+        // Heading a little up: the nearest point is right of the heading → s = −1;
+        // heading a little down → s = +1.
+        let up = V2::from_angle(0.2);
+        let down = V2::from_angle(-0.2);
+        assert_eq!(should_enter(&p, z, up, goal, &square()), Some(Side::Right));
+        assert_eq!(should_enter(&p, z, down, goal, &square()), Some(Side::Left));
+        // Out of sensor range (1.7 m), nothing happens.
+        assert_eq!(
+            should_enter(&p, V2::new(0.3, 0.2), u, goal, &square()),
+            None
+        );
+        // The heading ray passes 0.6 m above the corner (more than d_o): no entry.
+        let z = V2::new(0.8, 1.6);
+        assert_eq!(should_enter(&p, z, u, V2::new(8.0, 1.6), &square()), None);
+        // ... and 0.4 m above it (within d_o) with the target beyond: entry, s = −1.
+        let z = V2::new(0.8, 1.4);
+        assert_eq!(
+            should_enter(&p, z, u, V2::new(8.0, 1.4), &square()),
+            Some(Side::Right)
+        );
+    }
+
+    #[test]
+    fn leaves_a_polygon_once_the_target_ray_clears_it() {
+        let p = params(AvoidLaw::Sliding);
+        // Following the top edge at d_o = 0.5, travelling +x.
+        let z = V2::new(3.0, 1.5);
+        // Target below the far side: the ray passes within d_o → stay.
+        assert!(!should_leave(&p, z, V2::new(6.0, 0.0), &square()));
+        // Target straight ahead along the edge, parallel at the same clearance: leave.
+        assert!(should_leave(&p, z, V2::new(6.0, 1.5), &square()));
+        // Target up and away: leave.
+        assert!(should_leave(&p, z, V2::new(6.0, 3.0), &square()));
+        // Past the corner, the target behind the square's far side but above it: the
+        // ray runs away from the corner → leave.
+        assert!(should_leave(
+            &p,
+            V2::new(4.2, 1.4),
+            V2::new(8.0, 0.0),
+            &square()
+        ));
+    }
+
+    #[test]
+    fn sliding_on_a_polygon_edge_holds_the_clearance() {
+        let p = params(AvoidLaw::Sliding);
+        let u = V2::new(1.0, 0.0);
+        // Travelling along the top edge (s = +1 would circle counter-clockwise; along
+        // +x above the square the obstacle is to the right: s = −1).
+        // Too far out (0.9 m): ḋ = 0, χ > 0 → ψ = +1, i.e. turn towards (w = s·w·ψ < 0).
+        assert_eq!(psi(&p, V2::new(3.0, 1.9), u, Side::Right, &square()), 1.0);
+        // Too close (0.2 m): χ < 0 → ψ = −1, turn away.
+        assert_eq!(psi(&p, V2::new(3.0, 1.2), u, Side::Right, &square()), -1.0);
     }
 }

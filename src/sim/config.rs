@@ -6,7 +6,7 @@ use crate::geometry::V2;
 pub use super::avoidance::AvoidLaw;
 pub use super::formation::TravelMode;
 pub use super::robot::Pose;
-pub use super::sensor::{Disc, SensorSpec};
+pub use super::sensor::{Disc, SensorSpec, Shape};
 
 /// Robot limits and parameters (docs/algorithm.md, "Robots" and "Formation control law").
 #[derive(Clone, Debug)]
@@ -61,7 +61,7 @@ pub struct SimConfig {
     /// r_s and half the field of view.
     pub sensor: SensorSpec,
     pub avoidance: AvoidConfig,
-    pub obstacles: Vec<Disc>,
+    pub obstacles: Vec<Shape>,
     /// Formation error under which the formation counts as converged, m
     /// ([`super::CONVERGED_ERROR`] for scenarios; a sweep's `criteria.formation_error`).
     pub converged_error: f64,

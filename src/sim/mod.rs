@@ -29,13 +29,13 @@ mod step;
 mod summary;
 
 pub use config::{
-    AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, SimConfig, TravelMode,
+    AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, Shape, SimConfig, TravelMode,
 };
 pub use summary::{
     ConsensusSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
 };
 
-use crate::frame::{Frame, ObstacleFrame, RobotFrame};
+use crate::frame::{Frame, RobotFrame};
 use crate::geometry::V2;
 use avoidance::AvoidParams;
 use consensus::Consensus;
@@ -63,7 +63,7 @@ struct Params {
     avoid: AvoidParams,
     travel: TravelMode,
     body_radius: f64,
-    obstacles: Vec<Disc>,
+    obstacles: std::sync::Arc<[Shape]>,
     index: ObstacleIndex,
     turn: Turn,
 }
@@ -140,7 +140,7 @@ impl Sim {
                 avoid,
                 travel: cfg.travel,
                 body_radius: r.body_radius,
-                obstacles: cfg.obstacles.clone(),
+                obstacles: cfg.obstacles.clone().into(),
                 index: ObstacleIndex::new(
                     &cfg.obstacles,
                     cfg.sensor.range + cfg.avoidance.standoff,
@@ -311,16 +311,7 @@ impl Sim {
             step: self.step,
             robots,
             edges: self.nb.edges().map(|(i, j)| (i as u32, j as u32)).collect(),
-            obstacles: self
-                .p
-                .obstacles
-                .iter()
-                .map(|o| ObstacleFrame {
-                    x: o.center.x,
-                    y: o.center.y,
-                    radius: o.radius,
-                })
-                .collect(),
+            obstacles: self.p.obstacles.clone(),
             formation_error: self.stats.last_error,
             travel_heading: self.mean_theta_c,
             sensor_range: self.p.avoid.sensor.range,

@@ -1,8 +1,9 @@
 //! A uniform grid over the obstacles, so sensing costs little however many there are:
-//! each cell lists the obstacles whose disc, enlarged by the reach that matters (sensor
-//! range plus the stand-off distance d_o), overlaps it.
+//! each cell lists the obstacles whose bounding box, enlarged by the reach that matters
+//! (sensor range plus the stand-off distance d_o), overlaps it. Any shape works, through
+//! its bounding box.
 
-use super::sensor::Disc;
+use super::sensor::Shape;
 use crate::geometry::V2;
 
 /// Up to this many obstacles every robot simply checks all of them (exact clearances
@@ -21,7 +22,7 @@ pub struct ObstacleIndex {
 }
 
 impl ObstacleIndex {
-    pub fn new(obstacles: &[Disc], reach: f64) -> ObstacleIndex {
+    pub fn new(obstacles: &[Shape], reach: f64) -> ObstacleIndex {
         let all = (0..obstacles.len() as u32).collect();
         if obstacles.len() <= BRUTE_MAX {
             return ObstacleIndex {
@@ -32,8 +33,8 @@ impl ObstacleIndex {
         let boxes: Vec<(V2, V2)> = obstacles
             .iter()
             .map(|o| {
-                let r = o.radius + reach;
-                (o.center - V2::new(r, r), o.center + V2::new(r, r))
+                let (lo, hi) = o.bbox();
+                (lo - V2::new(reach, reach), hi + V2::new(reach, reach))
             })
             .collect();
         let lo = boxes.iter().fold(V2::new(f64::MAX, f64::MAX), |a, b| {
@@ -102,16 +103,29 @@ impl ObstacleIndex {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::obstacle::{Disc, Polygon, Wall};
     use rand_chacha::rand_core::{RngCore, SeedableRng};
 
     #[test]
     fn index_finds_every_obstacle_within_reach() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        let obstacles: Vec<Disc> = (0..100)
-            .map(|_| Disc {
-                center: V2::new(u() * 200.0, u() * 100.0),
-                radius: 0.3 + u() * 2.0,
+        let obstacles: Vec<Shape> = (0..100)
+            .map(|k| {
+                let c = V2::new(u() * 200.0, u() * 100.0);
+                let r = 0.3 + u() * 2.0;
+                match k % 3 {
+                    0 => Shape::Disc(Disc {
+                        center: c,
+                        radius: r,
+                    }),
+                    1 => Shape::Polygon(Polygon::new(vec![
+                        c,
+                        c + V2::new(r, 0.2),
+                        c + V2::new(0.5 * r, 2.0 * r),
+                    ])),
+                    _ => Shape::Wall(Wall::new(vec![c, c + V2::new(3.0 * r, -r)], 0.3)),
+                }
             })
             .collect();
         let reach = 2.0;

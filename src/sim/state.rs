@@ -12,6 +12,8 @@ pub(super) struct Robot {
     pub v: f64,
     pub w: f64,
     pub behaviour: Behaviour,
+    /// When the current AVOID episode began, s (meaningless in FORM).
+    pub avoid_since: f64,
     pub slot: V2,
     pub target: V2,
     pub sensing: bool,
@@ -31,6 +33,7 @@ impl Default for Robot {
             v: 0.0,
             w: 0.0,
             behaviour: Behaviour::Form,
+            avoid_since: 0.0,
             slot: V2::default(),
             target: V2::default(),
             sensing: false,
@@ -117,6 +120,8 @@ impl Kin {
 pub(super) struct StepTotals {
     /// FORM → AVOID switches.
     pub episodes: usize,
+    /// The longest AVOID episode that ended in this step (s) and its robot.
+    pub longest_avoid: Option<(f64, usize)>,
     /// Robots whose body came to touch an obstacle.
     pub collisions: usize,
     pub min_clearance: f64,
@@ -132,6 +137,7 @@ impl Default for StepTotals {
     fn default() -> Self {
         StepTotals {
             episodes: 0,
+            longest_avoid: None,
             collisions: 0,
             min_clearance: f64::INFINITY,
             sum_position: V2::default(),

@@ -81,6 +81,9 @@ impl Sim {
             sum_z = sum_z + o.sum_position;
             sum_c = sum_c + o.sum_offset;
             self.stats.avoid_episodes += o.episodes;
+            if let Some((long, i)) = o.longest_avoid {
+                self.stats.longest_avoid(long, i);
+            }
             self.stats.collisions += o.collisions;
             self.stats.min_clearance = self.stats.min_clearance.min(o.min_clearance);
         }
@@ -236,6 +239,14 @@ fn decide_chunk(
                 near,
                 &p.obstacles,
             );
+            if entered {
+                r.avoid_since = s.t;
+            } else if behaviour == Behaviour::Form && r.behaviour != Behaviour::Form {
+                let long = s.t - r.avoid_since;
+                if out.longest_avoid.is_none_or(|(l, _)| long > l) {
+                    out.longest_avoid = Some((long, i));
+                }
+            }
             r.behaviour = behaviour;
             out.episodes += usize::from(entered);
             (r.v, r.w) = match behaviour {

@@ -54,6 +54,11 @@ pub struct ObstacleSummary {
     pub avoid_episodes: usize,
     /// Robots still in AVOID at the end (0 when every episode ended).
     pub in_avoid_at_end: usize,
+    /// The longest AVOID episode of any robot, s (one still running at the end counts
+    /// up to the end); 0 when there was none.
+    pub longest_avoid_episode: f64,
+    /// Which robot (1-based) had it; null when there was none.
+    pub longest_avoid_robot: Option<usize>,
 }
 
 /// Consecutive robots i, j = i + 1 at the last sample: their offset and the offset
@@ -104,6 +109,8 @@ pub(super) struct Stats {
     pub min_clearance: f64,
     pub collisions: usize,
     pub avoid_episodes: usize,
+    /// The longest AVOID episode that ended, s, and its robot (0-based).
+    pub longest_avoid: Option<(f64, usize)>,
     pub min_distance: Option<f64>,
     touching_pairs: Vec<(u32, u32)>,
     new_pairs: Vec<(u32, u32)>,
@@ -125,6 +132,7 @@ impl Stats {
             min_clearance: f64::INFINITY,
             collisions: 0,
             avoid_episodes: 0,
+            longest_avoid: None,
             min_distance: None,
             touching_pairs: Vec::new(),
             new_pairs: Vec::new(),
@@ -149,6 +157,14 @@ impl Stats {
     }
 
     /// Once per sample, after every robot's statistics.
+    /// An AVOID episode of `long` s by robot `i` ended; the first of equal lengths is
+    /// kept.
+    pub fn longest_avoid(&mut self, long: f64, i: usize) {
+        if self.longest_avoid.is_none_or(|(l, _)| long > l) {
+            self.longest_avoid = Some((long, i));
+        }
+    }
+
     pub fn record(&mut self, step: u64, error: f64) {
         self.last_step = step;
         self.last_error = error;
@@ -277,6 +293,17 @@ impl super::Sim {
         let n = self.robot_count();
         let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
         let expected = |i: usize| frame.expected_offset(self.offsets[i]);
+        // Episodes still running at the end count up to now.
+        let now = self.time();
+        let mut longest = self.stats.longest_avoid;
+        for (i, r) in self.robots.iter().enumerate() {
+            if r.behaviour.mode() == Mode::Avoid {
+                let long = now - r.avoid_since;
+                if longest.is_none_or(|(l, _)| long > l) {
+                    longest = Some((long, i));
+                }
+            }
+        }
         let pairs = (1..n)
             .map(|j| {
                 let i = j - 1;
@@ -341,6 +368,8 @@ impl super::Sim {
                     .iter()
                     .filter(|r| r.behaviour.mode() == Mode::Avoid)
                     .count(),
+                longest_avoid_episode: longest.map_or(0.0, |l| l.0),
+                longest_avoid_robot: longest.map(|l| l.1 + 1),
             },
             robots_min_distance: st.min_distance,
             robot_collisions: st.robot_collisions,

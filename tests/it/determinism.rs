@@ -7,12 +7,16 @@ use formation_sim::sim::Sim;
 
 use crate::common::{load_with, repo, scenario_path};
 
-const SCENARIOS: [&str; 5] = [
+const SCENARIOS: [&str; 9] = [
     "line",
     "delta",
     "delta_obstacle",
     "line_obstacle_angle",
     "delta_consensus",
+    "polygon_obstacle",
+    "corridor",
+    "u_trap",
+    "field",
 ];
 
 #[test]

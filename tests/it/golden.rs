@@ -38,7 +38,7 @@ use crate::common::{repo, run, scenario_path, stderr, temp_dir};
 use crate::render::renderer;
 
 /// (scenario, t in seconds): forming, avoiding with lit sensors, re-formed.
-pub const GOLDENS: [(&str, f64); 17] = [
+pub const GOLDENS: [(&str, f64); 29] = [
     ("line", 0.5),
     ("line", 6.0),
     ("line", 40.0),
@@ -56,6 +56,18 @@ pub const GOLDENS: [(&str, f64); 17] = [
     ("delta_consensus", 0.5),
     ("delta_consensus", 6.0),
     ("delta_consensus", 30.0),
+    ("polygon_obstacle", 3.0),
+    ("polygon_obstacle", 18.0),
+    ("polygon_obstacle", 40.0),
+    ("corridor", 21.7),
+    ("corridor", 23.0),
+    ("corridor", 45.0),
+    ("u_trap", 19.0),
+    ("u_trap", 20.5),
+    ("u_trap", 45.0),
+    ("field", 5.0),
+    ("field", 40.0),
+    ("field", 85.0),
 ];
 
 pub const WIDTH: u32 = 320;

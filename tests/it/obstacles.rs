@@ -90,7 +90,11 @@ fn shipped_delta_obstacle_has_two_robots_avoiding() {
 fn angle_law_holds_its_equilibrium_clearance_on_a_large_disc() {
     let s = load_with("line_obstacle_angle", &[]);
     let c = &s.sim;
-    let (d_o, r_s, r_o) = (c.avoidance.standoff, c.sensor.range, c.obstacles[0].radius);
+    let (d_o, r_s, r_o) = (
+        c.avoidance.standoff,
+        c.sensor.range,
+        c.obstacles[0].as_disc().unwrap().radius,
+    );
     let predicted = d_o + (d_o * d_o - r_s * r_s + r_o * r_o).sqrt() - r_o;
     let mut sim = Sim::new(&s.sim);
     // Per robot, the clearance at every step of its (last) AVOID episode.
@@ -136,7 +140,7 @@ fn angle_law_collides_with_a_small_disc() {
     let s = disc_on_path(0.75, "angle");
     let warnings = formation_sim::scenario::warnings(&s);
     assert!(
-        warnings.iter().any(|w| w.contains("obstacles[0].radius")),
+        warnings.iter().any(|w| w.contains("obstacles.0.radius")),
         "check should warn: {warnings:?}"
     );
     let mut sim = Sim::new(&s.sim);

@@ -2,7 +2,7 @@
 //! Without an adapter these tests print one line saying so and are skipped, except
 //! under FORMATION_SIM_REQUIRE_TOOLS=1 (as CI runs them), where they fail.
 
-use formation_sim::frame::{Frame, Mode, ObstacleFrame, RobotFrame};
+use formation_sim::frame::{Frame, Mode, RobotFrame};
 use formation_sim::geometry::V2;
 use formation_sim::render::camera::{self, View};
 use formation_sim::render::scene::{self, HudInfo, Scene, Trails};
@@ -147,8 +147,8 @@ fn obstacle_fill_at_its_centre_and_layers_switch_off() {
         return;
     };
     let (f, v, trails) = shipped_frame(520, 320, 180); // t ≈ 17.3 s: robots around the disc
-    let o = &f.obstacles[0];
-    let [ox, oy] = v.to_px(o.x, o.y);
+    let o = f.obstacles[0].as_disc().expect("delta_obstacle has a disc");
+    let [ox, oy] = v.to_px(o.center.x, o.center.y);
     let fill = [57u8, 65, 84]; // Style::obstacle_fill, #394154
     let obstacles_only = LayerSet::only(Layer::Obstacles);
     let img = draw(&mut r, &f, &v, obstacles_only);
@@ -223,7 +223,7 @@ fn heading_arrows_point_the_way_theta_says() {
         step: 0,
         robots: vec![robot(-0.25, std::f64::consts::FRAC_PI_2), robot(0.25, 0.0)],
         edges: vec![],
-        obstacles: vec![] as Vec<ObstacleFrame>,
+        obstacles: Vec::new().into(),
         formation_error: 0.0,
         travel_heading: 0.0,
         sensor_range: 1.5,

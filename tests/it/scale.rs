@@ -37,9 +37,11 @@ fn one_two_and_four_threads_give_the_same_bits() {
         ],
     );
     s.sim.obstacles = (0..12)
-        .map(|k| formation_sim::sim::Disc {
-            center: formation_sim::geometry::V2::new(5.0 + 5.0 * k as f64, 31.0),
-            radius: 1.0,
+        .map(|k| {
+            formation_sim::sim::Shape::Disc(formation_sim::sim::Disc {
+                center: formation_sim::geometry::V2::new(5.0 + 5.0 * k as f64, 31.0),
+                radius: 1.0,
+            })
         })
         .collect();
     let (one, s1) = digests_per_step(&s.sim, 1);

@@ -57,7 +57,7 @@ fn each_bad_key_names_itself_and_exits_2() {
     expect_problem(
         "radius",
         &[("obstacles", "radius", (-1.0).into())],
-        "obstacles[0].radius: must be positive (got -1)",
+        "obstacles.0.radius: must be positive (got -1)",
     );
     expect_problem(
         "range",
@@ -132,7 +132,7 @@ fn explicit_poses_are_checked() {
         "{err}"
     );
     assert!(
-        err.contains("initial.poses[1]: robot 2 at (5, 0) starts inside obstacles[0]"),
+        err.contains("initial.poses[1]: robot 2 at (5, 0) starts inside obstacles.0"),
         "{err}"
     );
     let text = "[formation]\noffsets = [[0.0, 0.0]]\n[initial]\nposes = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0]]\n";

@@ -4,9 +4,9 @@
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::obstacle::Shape;
 use crate::render::style::ROBOT_HEX;
 use crate::render::text::FONT_BYTES;
-use crate::sim::Disc;
 
 /// Robot `i`'s colour (0-based), as in the rendered frames.
 fn colour(i: usize) -> RGBColor {
@@ -140,7 +140,7 @@ pub(super) struct TrajectoryPlot<'a> {
     /// One path per robot: its x and y samples.
     pub xs: &'a [Vec<f64>],
     pub ys: &'a [Vec<f64>],
-    pub obstacles: &'a [Disc],
+    pub obstacles: &'a [Shape],
     /// d_o: each obstacle gets a dashed ring this far outside it.
     pub standoff: f64,
 }
@@ -178,16 +178,9 @@ pub(super) fn trajectory_plot(p: &TrajectoryPlot, w: u32, h: u32) -> Result<Vec<
 fn equal_scale(p: &TrajectoryPlot, w: u32, h: u32) -> ([f64; 2], [f64; 2]) {
     let xs: Vec<&[f64]> = p.xs.iter().map(|v| v.as_slice()).collect();
     let ys: Vec<&[f64]> = p.ys.iter().map(|v| v.as_slice()).collect();
-    let ox: Vec<f64> = p
-        .obstacles
-        .iter()
-        .flat_map(|o| [o.center.x - o.radius, o.center.x + o.radius])
-        .collect();
-    let oy: Vec<f64> = p
-        .obstacles
-        .iter()
-        .flat_map(|o| [o.center.y - o.radius, o.center.y + o.radius])
-        .collect();
+    let boxes: Vec<_> = p.obstacles.iter().map(|o| o.bbox()).collect();
+    let ox: Vec<f64> = boxes.iter().flat_map(|b| [b.0.x, b.1.x]).collect();
+    let oy: Vec<f64> = boxes.iter().flat_map(|b| [b.0.y, b.1.y]).collect();
     let (mut x0, mut x1) = range(&xs, &ox);
     let (mut y0, mut y1) = range(&ys, &oy);
     // The plot area: the size less the margins (16), the label areas (72 left, 48
@@ -217,30 +210,66 @@ type Xy =
 type DrawResult<DB> =
     std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-/// A disc obstacle, filled, with its stand-off ring dashed around it.
+/// An obstacle, filled, with its clearance outline at d_o dashed around it.
 fn draw_obstacle<'a, DB: DrawingBackend + 'a>(
     chart: &mut ChartContext<'a, DB, Xy>,
-    o: &Disc,
+    o: &Shape,
     standoff: f64,
 ) -> DrawResult<DB> {
-    let circle = |r: f64| -> Vec<(f64, f64)> {
-        (0..=96)
-            .map(|k| {
-                let a = k as f64 / 96.0 * std::f64::consts::TAU;
-                (o.center.x + r * a.cos(), o.center.y + r * a.sin())
-            })
-            .collect()
-    };
-    chart.draw_series(std::iter::once(Polygon::new(
-        circle(o.radius),
-        RGBColor(120, 128, 145).filled(),
-    )))?;
-    chart.draw_series(DashedLineSeries::new(
-        circle(o.radius + standoff),
-        6,
-        5,
-        RGBColor(150, 120, 40).stroke_width(1),
-    ))?;
+    let fill = RGBColor(120, 128, 145).filled();
+    let xy = |v: &crate::geometry::V2| (v.x, v.y);
+    let (lo, hi) = o.bbox();
+    // Outline points about 1/200 of the obstacle's size apart.
+    let step = ((hi.x - lo.x).max(hi.y - lo.y) + standoff) / 200.0;
+    match o {
+        Shape::Polygon(p) => {
+            chart.draw_series(std::iter::once(Polygon::new(
+                p.vertices().iter().map(xy).collect::<Vec<_>>(),
+                fill,
+            )))?;
+        }
+        Shape::Wall(w) => {
+            // The union of the capsules: a filled rectangle per segment and a disc per
+            // vertex (all one colour, so overlaps do not show).
+            let h = 0.5 * w.thickness();
+            for s in w.vertices().windows(2) {
+                let n = (s[1] - s[0]).perp() * (h / (s[1] - s[0]).norm());
+                let quad = [s[0] + n, s[1] + n, s[1] - n, s[0] - n];
+                chart.draw_series(std::iter::once(Polygon::new(
+                    quad.iter().map(xy).collect::<Vec<_>>(),
+                    fill,
+                )))?;
+            }
+            for &v in w.vertices() {
+                let disc = Shape::Disc(crate::obstacle::Disc {
+                    center: v,
+                    radius: h,
+                });
+                for ring in disc.outline(0.0, step) {
+                    chart.draw_series(std::iter::once(Polygon::new(
+                        ring.iter().map(xy).collect::<Vec<_>>(),
+                        fill,
+                    )))?;
+                }
+            }
+        }
+        Shape::Disc(_) => {
+            for ring in o.outline(0.0, step) {
+                chart.draw_series(std::iter::once(Polygon::new(
+                    ring.iter().map(xy).collect::<Vec<_>>(),
+                    fill,
+                )))?;
+            }
+        }
+    }
+    for piece in o.outline(standoff, step) {
+        chart.draw_series(DashedLineSeries::new(
+            piece.iter().map(xy).collect::<Vec<_>>(),
+            6,
+            5,
+            RGBColor(150, 120, 40).stroke_width(1),
+        ))?;
+    }
     Ok(())
 }
 

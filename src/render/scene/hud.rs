@@ -132,17 +132,19 @@ enum LegendItem {
     Target,
     Sensor,
     Edge,
+    Obstacle,
     Clearance,
 }
 
 impl LegendItem {
-    const ALL: [LegendItem; 7] = [
+    const ALL: [LegendItem; 8] = [
         LegendItem::Robot,
         LegendItem::Avoid,
         LegendItem::Slot,
         LegendItem::Target,
         LegendItem::Sensor,
         LegendItem::Edge,
+        LegendItem::Obstacle,
         LegendItem::Clearance,
     ];
 
@@ -155,6 +157,12 @@ impl LegendItem {
             LegendItem::Target => c.layers.contains(Layer::Targets) && !c.lod,
             LegendItem::Sensor => c.layers.contains(Layer::Sensors),
             LegendItem::Edge => c.layers.contains(Layer::Edges),
+            // A grey disc explains itself; polygons and walls get an entry, which also
+            // tells a reader that the shapes are obstacles, not map features.
+            LegendItem::Obstacle => {
+                c.layers.contains(Layer::Obstacles)
+                    && c.frame.obstacles.iter().any(|o| o.as_disc().is_none())
+            }
             LegendItem::Clearance => c.layers.contains(Layer::Obstacles),
         }
     }
@@ -167,6 +175,7 @@ impl LegendItem {
             LegendItem::Target => "target g_i",
             LegendItem::Sensor => "sensor r_s",
             LegendItem::Edge => "comm. edge",
+            LegendItem::Obstacle => "obstacle",
             LegendItem::Clearance => "clearance d_o",
         }
     }
@@ -237,6 +246,26 @@ impl LegendItem {
                 style.edge_width * k,
                 style.edge,
             )),
+            LegendItem::Obstacle => {
+                // A small square, drawn as the obstacles layer draws a polygon.
+                let h = s * 0.9;
+                let q = [
+                    [c[0] - h, c[1] - h],
+                    [c[0] + h, c[1] - h],
+                    [c[0] + h, c[1] + h],
+                    [c[0] - h, c[1] + h],
+                ];
+                out.push(ShapeInstance::solid(q[0], q[1], q[2], style.obstacle_fill));
+                out.push(ShapeInstance::solid(q[0], q[2], q[3], style.obstacle_fill));
+                for i in 0..4 {
+                    out.push(ShapeInstance::capsule(
+                        q[i],
+                        q[(i + 1) % 4],
+                        (1.5 * k).max(1.5),
+                        style.obstacle_outline,
+                    ));
+                }
+            }
             LegendItem::Clearance => out.push(ShapeInstance::dashed_ring(
                 c,
                 s * 1.1,

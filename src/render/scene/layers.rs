@@ -3,7 +3,8 @@
 //! trails are in `trails.rs`).
 
 use super::{Ctx, EDGE_BUDGET};
-use crate::frame::Mode;
+use crate::frame::{Mode, Shape};
+use crate::geometry::V2;
 use crate::render::primitives::ShapeInstance;
 use crate::render::settings::SensorFill;
 
@@ -73,7 +74,11 @@ pub(super) fn sensors(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
 }
 
-/// Layer 4: obstacles: fill, outline, dashed ring at clearance d_o.
+/// Layer 4: obstacles: fill, outline, and the clearance outline at d_o dashed. Discs
+/// are SDF discs and rings; polygons are tessellated (lyon) into hard-edged triangles
+/// under an anti-aliased outline stroke; walls are capsules. The clearance outline of a
+/// polygon or wall is the exact offset curve (round at convex corners), dashed along its
+/// length.
 pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     let Ctx {
         frame,
@@ -82,21 +87,157 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
         k,
         ..
     } = *c;
-    for o in &frame.obstacles {
-        let c = view.to_px(o.x, o.y);
-        let r = (o.radius * view.scale) as f32;
-        out.push(ShapeInstance::disc(c, r, style.obstacle_fill));
-        out.push(ShapeInstance::ring(c, r, 1.5 * k, style.obstacle_outline));
-        let rc = ((o.radius + frame.standoff) * view.scale) as f32;
-        let dashes = (std::f32::consts::TAU * rc / (14.0 * k)).round().max(8.0);
-        out.push(ShapeInstance::dashed_ring(
-            c,
-            rc,
-            1.4 * k,
-            dashes,
-            0.55,
-            style.standoff_ring,
-        ));
+    // Outline points about 2 px apart (the chord error of an arc of radius r px is
+    // then 0.5 / r px).
+    let step = 2.0 / view.scale;
+    let px = |p: &V2| view.to_px(p.x, p.y);
+    let stroke = (1.5 * k).max(1.5);
+    let dash = Dash {
+        period: 14.0 * k,
+        duty: 0.55,
+        width: 1.4 * k,
+        color: style.standoff_ring,
+    };
+    for o in frame.obstacles.iter() {
+        match o {
+            Shape::Disc(d) => {
+                let c = view.to_px(d.center.x, d.center.y);
+                let r = (d.radius * view.scale) as f32;
+                out.push(ShapeInstance::disc(c, r, style.obstacle_fill));
+                out.push(ShapeInstance::ring(c, r, 1.5 * k, style.obstacle_outline));
+                let rc = ((d.radius + frame.standoff) * view.scale) as f32;
+                let dashes = (std::f32::consts::TAU * rc / (14.0 * k)).round().max(8.0);
+                out.push(ShapeInstance::dashed_ring(
+                    c,
+                    rc,
+                    1.4 * k,
+                    dashes,
+                    0.55,
+                    style.standoff_ring,
+                ));
+                continue;
+            }
+            Shape::Polygon(p) => {
+                let corners: Vec<[f32; 2]> = p.vertices().iter().map(px).collect();
+                for [a, b, c] in tessellate(&corners) {
+                    out.push(ShapeInstance::solid(a, b, c, style.obstacle_fill));
+                }
+                for (i, &a) in corners.iter().enumerate() {
+                    let b = corners[(i + 1) % corners.len()];
+                    out.push(ShapeInstance::capsule(a, b, stroke, style.obstacle_outline));
+                }
+            }
+            Shape::Wall(w) => {
+                let width = (w.thickness() * view.scale) as f32;
+                for s in w.vertices().windows(2) {
+                    out.push(ShapeInstance::capsule(
+                        px(&s[0]),
+                        px(&s[1]),
+                        width,
+                        style.obstacle_fill,
+                    ));
+                }
+                for piece in o.outline(0.0, step) {
+                    for s in piece.windows(2) {
+                        out.push(ShapeInstance::capsule(
+                            px(&s[0]),
+                            px(&s[1]),
+                            stroke,
+                            style.obstacle_outline,
+                        ));
+                    }
+                }
+            }
+        }
+        for piece in o.outline(frame.standoff, step) {
+            let points: Vec<[f32; 2]> = piece.iter().map(px).collect();
+            dash.along(&points, out);
+        }
+    }
+}
+
+/// The triangles of a simple polygon (pixel corners, either winding); none if the
+/// tessellator gives up (the outline is still drawn).
+fn tessellate(corners: &[[f32; 2]]) -> Vec<[[f32; 2]; 3]> {
+    use lyon_tessellation::math::point;
+    use lyon_tessellation::path::Path;
+    use lyon_tessellation::{BuffersBuilder, FillOptions, FillTessellator, FillVertex};
+    let mut b = Path::builder();
+    b.begin(point(corners[0][0], corners[0][1]));
+    for c in &corners[1..] {
+        b.line_to(point(c[0], c[1]));
+    }
+    b.end(true);
+    let path = b.build();
+    let mut geom: lyon_tessellation::VertexBuffers<[f32; 2], u32> =
+        lyon_tessellation::VertexBuffers::new();
+    let ok = FillTessellator::new().tessellate_path(
+        &path,
+        &FillOptions::default(),
+        &mut BuffersBuilder::new(&mut geom, |v: FillVertex| v.position().to_array()),
+    );
+    if ok.is_err() {
+        return Vec::new();
+    }
+    geom.indices
+        .chunks_exact(3)
+        .map(|t| {
+            [
+                geom.vertices[t[0] as usize],
+                geom.vertices[t[1] as usize],
+                geom.vertices[t[2] as usize],
+            ]
+        })
+        .collect()
+}
+
+/// A dash pattern for polylines: `period` px, the first `duty` of each period drawn,
+/// as flat-ended segments `width` px wide.
+struct Dash {
+    period: f32,
+    duty: f32,
+    width: f32,
+    color: [f32; 4],
+}
+
+impl Dash {
+    /// Dashes along the polyline `points`, the pattern starting at its first point.
+    fn along(&self, points: &[[f32; 2]], out: &mut Vec<ShapeInstance>) {
+        let on = self.period * self.duty;
+        let mut phase = 0.0f32;
+        for s in points.windows(2) {
+            let (a, b) = (s[0], s[1]);
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            if len <= 0.0 {
+                continue;
+            }
+            let at = |d: f32| {
+                [
+                    a[0] + (b[0] - a[0]) * d / len,
+                    a[1] + (b[1] - a[1]) * d / len,
+                ]
+            };
+            let mut d = 0.0;
+            while d < len {
+                let in_period = phase % self.period;
+                let (drawn, left) = if in_period < on {
+                    (true, on - in_period)
+                } else {
+                    (false, self.period - in_period)
+                };
+                let end = (d + left.max(1e-3)).min(len);
+                if drawn {
+                    out.push(ShapeInstance::segment(
+                        at(d),
+                        at(end),
+                        self.width,
+                        self.color,
+                    ));
+                }
+                phase += end - d;
+                d = end;
+            }
+        }
     }
 }
 

@@ -177,8 +177,9 @@ pub fn build(inp: &Inputs, out: &mut Scene) {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
-    use crate::frame::{Mode, ObstacleFrame, RobotFrame};
+    use crate::frame::{Mode, RobotFrame};
     use crate::geometry::V2;
+    use crate::obstacle::{Disc, Shape};
     use crate::render::primitives::Kind;
     use crate::render::settings::SensorFill;
 
@@ -211,11 +212,11 @@ pub(super) mod tests {
                 robot(-1.0, -0.5, 0.0, Mode::Form, false),
             ],
             edges: vec![(0, 1), (0, 2)],
-            obstacles: vec![ObstacleFrame {
-                x: 3.0,
-                y: 0.0,
+            obstacles: vec![Shape::Disc(Disc {
+                center: V2::new(3.0, 0.0),
                 radius: 1.0,
-            }],
+            })]
+            .into(),
             formation_error: 0.1,
             travel_heading: 0.0,
             sensor_range: 1.5,

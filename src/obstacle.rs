@@ -1,0 +1,1139 @@
+//! Obstacle shapes (docs/algorithm.md, "Obstacles of any shape"): discs, simple polygons
+//! and walls (polylines swept by a disc), each answering the same exact geometric
+//! queries, so the sensor, the mode switch and both avoidance laws never ask which shape
+//! they face:
+//!
+//! - [`Shape::nearest`]: the nearest boundary point and the signed distance (negative
+//!   inside);
+//! - [`Shape::ray_hit`]: where a ray first meets the boundary, and
+//!   [`Shape::ray_meets_enlarged`]: whether a ray comes within d_o of the obstacle;
+//! - [`Shape::circle_crossings`]: where a circle (the sensing circle) meets the boundary,
+//!   and [`Shape::meets_sector`]: whether any boundary point lies in a sector (the
+//!   sensor's view).
+//!
+//! Everything is closed form in f64 with `libm`, so it is bit-identical everywhere. The
+//! renderer and the plots draw the same shapes from [`Shape::outline`], the level set
+//! at a given distance (the boundary itself, or the clearance outline at d_o).
+//!
+//! This module is plain geometry: it knows nothing of robots or control laws.
+
+use crate::geometry::{circle_circle, ray_circle, signed_angle, CircleIntersection, V2};
+
+/// A disc obstacle: centre (m) and radius r_o (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    pub center: V2,
+    pub radius: f64,
+}
+
+impl Disc {
+    /// Distance from `z` to the boundary; negative inside.
+    pub fn clearance(&self, z: V2) -> f64 {
+        (self.center - z).norm() - self.radius
+    }
+}
+
+/// A closed simple polygon (convex or not, either winding), at least 3 vertices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    vertices: Vec<V2>,
+    /// Whether the vertices run counter-clockwise (positive signed area).
+    ccw: bool,
+}
+
+impl Polygon {
+    /// A polygon through `vertices` (validated by the scenario loader: at least 3
+    /// distinct vertices, no self-intersection).
+    pub fn new(vertices: Vec<V2>) -> Polygon {
+        let ccw = signed_area(&vertices) > 0.0;
+        Polygon { vertices, ccw }
+    }
+    pub fn vertices(&self) -> &[V2] {
+        &self.vertices
+    }
+    /// Edge k, from vertex k to vertex k + 1 (the last closes the polygon).
+    fn edge(&self, k: usize) -> (V2, V2) {
+        let n = self.vertices.len();
+        (self.vertices[k], self.vertices[(k + 1) % n])
+    }
+    fn edges(&self) -> impl Iterator<Item = (V2, V2)> + '_ {
+        (0..self.vertices.len()).map(|k| self.edge(k))
+    }
+    /// Whether `z` lies strictly inside (crossing number; points on the boundary may go
+    /// either way, which only decides the sign of a zero distance).
+    pub fn contains(&self, z: V2) -> bool {
+        let mut inside = false;
+        for (a, b) in self.edges() {
+            if (a.y > z.y) != (b.y > z.y) {
+                let x = a.x + (z.y - a.y) * (b.x - a.x) / (b.y - a.y);
+                if z.x < x {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+}
+
+/// A wall: the polyline through `vertices` swept by a disc of diameter `thickness` (a
+/// chain of capsules, round at the ends and at every joint).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Wall {
+    vertices: Vec<V2>,
+    thickness: f64,
+}
+
+impl Wall {
+    /// A wall along `vertices` (at least 2, no two consecutive equal) of `thickness` > 0.
+    pub fn new(vertices: Vec<V2>, thickness: f64) -> Wall {
+        Wall {
+            vertices,
+            thickness,
+        }
+    }
+    pub fn vertices(&self) -> &[V2] {
+        &self.vertices
+    }
+    pub fn thickness(&self) -> f64 {
+        self.thickness
+    }
+    fn half(&self) -> f64 {
+        0.5 * self.thickness
+    }
+    fn segments(&self) -> impl Iterator<Item = (V2, V2)> + '_ {
+        self.vertices.windows(2).map(|w| (w[0], w[1]))
+    }
+    /// The nearest point of the centre line to `z` and its squared distance (ties: the
+    /// first segment).
+    fn nearest_on_line(&self, z: V2) -> (V2, f64, usize) {
+        let mut best = (self.vertices[0], f64::INFINITY, 0);
+        for (k, (a, b)) in self.segments().enumerate() {
+            let (q, d2) = closest_on_segment(z, a, b);
+            if d2 < best.1 {
+                best = (q, d2, k);
+            }
+        }
+        best
+    }
+    /// Distance from `z` to the centre line.
+    fn line_distance(&self, z: V2) -> f64 {
+        libm::sqrt(self.nearest_on_line(z).1)
+    }
+    /// Whether a point lies on the boundary rather than strictly inside another capsule
+    /// of the chain (the test that trims the candidate pieces of the boundary).
+    fn on_boundary(&self, p: V2, radius: f64) -> bool {
+        self.line_distance(p) >= radius * (1.0 - 1e-9)
+    }
+}
+
+/// An obstacle of any shape.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Disc(Disc),
+    Polygon(Polygon),
+    Wall(Wall),
+}
+
+impl From<Disc> for Shape {
+    fn from(d: Disc) -> Shape {
+        Shape::Disc(d)
+    }
+}
+
+impl Shape {
+    /// The shape's name as scenario files spell it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Shape::Disc(_) => "disc",
+            Shape::Polygon(_) => "polygon",
+            Shape::Wall(_) => "wall",
+        }
+    }
+
+    /// The disc, if this is one.
+    pub fn as_disc(&self) -> Option<&Disc> {
+        match self {
+            Shape::Disc(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// Signed distance from `z` to the boundary: positive outside, negative inside.
+    pub fn clearance(&self, z: V2) -> f64 {
+        match self {
+            Shape::Disc(d) => d.clearance(z),
+            _ => self.nearest(z).1,
+        }
+    }
+
+    /// The nearest boundary point p(z) and the signed distance d(z) = ±|z − p|. Where
+    /// several boundary points are nearest, the one on the edge (segment) of smallest
+    /// index. Inside a wall the distance is −(w/2 − distance to the centre line), the
+    /// depth below the nearest capsule's surface.
+    pub fn nearest(&self, z: V2) -> (V2, f64) {
+        match self {
+            Shape::Disc(d) => {
+                let rel = z - d.center;
+                let len = rel.norm();
+                let p = if len > 0.0 {
+                    d.center + rel * (d.radius / len)
+                } else {
+                    d.center + V2::new(d.radius, 0.0)
+                };
+                (p, d.clearance(z))
+            }
+            Shape::Polygon(poly) => {
+                let mut best = (poly.vertices[0], f64::INFINITY);
+                for (a, b) in poly.edges() {
+                    let (q, d2) = closest_on_segment(z, a, b);
+                    if d2 < best.1 {
+                        best = (q, d2);
+                    }
+                }
+                let d = libm::sqrt(best.1);
+                (best.0, if poly.contains(z) { -d } else { d })
+            }
+            Shape::Wall(w) => {
+                let (q, d2, k) = w.nearest_on_line(z);
+                let dist = libm::sqrt(d2);
+                let h = w.half();
+                let p = if dist > 0.0 {
+                    q + (z - q) * (h / dist)
+                } else {
+                    let (a, b) = (w.vertices[k], w.vertices[k + 1]);
+                    let t = b - a;
+                    q + t.perp() * (h / t.norm())
+                };
+                (p, dist - h)
+            }
+        }
+    }
+
+    /// Where the ray z + t·u (t ≥ 0, `u` a unit vector) first meets the boundary.
+    pub fn ray_hit(&self, z: V2, u: V2) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        let mut keep = |t: f64| {
+            if best.is_none_or(|b| t < b) {
+                best = Some(t);
+            }
+        };
+        match self {
+            Shape::Disc(d) => {
+                let (ts, n) = ray_circle(z, u, d.center, d.radius);
+                ts[..n].iter().for_each(|&t| keep(t));
+            }
+            Shape::Polygon(poly) => {
+                for (a, b) in poly.edges() {
+                    if let Some(t) = ray_segment(z, u, a, b) {
+                        keep(t);
+                    }
+                }
+            }
+            Shape::Wall(w) => {
+                let h = w.half();
+                let mut try_point = |t: f64| {
+                    if w.on_boundary(z + u * t, h) {
+                        keep(t);
+                    }
+                };
+                for &v in &w.vertices {
+                    let (ts, n) = ray_circle(z, u, v, h);
+                    ts[..n].iter().for_each(|&t| try_point(t));
+                }
+                for (a, b) in w.segments() {
+                    for (p, q) in sides(a, b, h) {
+                        if let Some(t) = ray_segment(z, u, p, q) {
+                            try_point(t);
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether the ray from `z` along `dir` (any length > 0) meets the obstacle enlarged
+    /// by `d_o`: some point ahead on the ray is closer than d_o to the obstacle and closer
+    /// than `z` is. A robot near the boundary whose ray runs parallel to it or away from
+    /// it does not meet it; that is what lets a boundary follower leave AVOID. For a disc
+    /// this is exactly `geometry::ray_meets_disc` with radius r_o + d_o (outside the
+    /// disc); from inside a polygon or a wall (a robot that has collided) every ray meets
+    /// it, so the robot stays in AVOID until it is out again.
+    pub fn ray_meets_enlarged(&self, z: V2, dir: V2, d_o: f64) -> bool {
+        if let Shape::Disc(d) = self {
+            return crate::geometry::ray_meets_disc(z, dir, d.center, d.radius + d_o);
+        }
+        let len = dir.norm();
+        if len == 0.0 {
+            return false;
+        }
+        let u = dir * (1.0 / len);
+        match self {
+            Shape::Disc(_) => unreachable!("handled above"),
+            Shape::Polygon(poly) => {
+                let here = self.clearance(z);
+                if here < 0.0 {
+                    return true;
+                }
+                let bar = d_o.min(here);
+                poly.edges()
+                    .any(|(a, b)| ray_segment_distance(z, u, a, b) < bar)
+            }
+            Shape::Wall(w) => {
+                let here = w.line_distance(z);
+                if here < w.half() {
+                    return true;
+                }
+                let bar = (w.half() + d_o).min(here);
+                w.segments()
+                    .any(|(a, b)| ray_segment_distance(z, u, a, b) < bar)
+            }
+        }
+    }
+
+    /// Calls `f` with every point where the circle (c, r) meets the boundary.
+    pub fn circle_crossings(&self, c: V2, r: f64, mut f: impl FnMut(V2)) {
+        match self {
+            Shape::Disc(d) => match circle_circle(c, r, d.center, d.radius) {
+                CircleIntersection::Two(p, q) => {
+                    f(p);
+                    f(q);
+                }
+                CircleIntersection::Tangent(p) => f(p),
+                _ => {}
+            },
+            Shape::Polygon(poly) => {
+                for (a, b) in poly.edges() {
+                    segment_circle(a, b, c, r, &mut f);
+                }
+            }
+            Shape::Wall(w) => {
+                let h = w.half();
+                let mut g = |p: V2| {
+                    if w.on_boundary(p, h) {
+                        f(p)
+                    }
+                };
+                for &v in &w.vertices {
+                    match circle_circle(c, r, v, h) {
+                        CircleIntersection::Two(p, q) => {
+                            g(p);
+                            g(q);
+                        }
+                        CircleIntersection::Tangent(p) => g(p),
+                        _ => {}
+                    }
+                }
+                for (a, b) in w.segments() {
+                    for (p, q) in sides(a, b, h) {
+                        segment_circle(p, q, c, r, &mut g);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether some boundary point lies in the sector of radius `r` around `z`, within
+    /// `half_fov` of the unit heading `u` (for a robot outside the obstacle).
+    ///
+    /// From outside, the sector (star-shaped from `z`) meets the boundary iff it meets
+    /// the obstacle; a wall is a union of capsules, each bounded by two side segments and
+    /// two circles, so testing those pieces is exact without trimming them.
+    pub fn meets_sector(&self, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
+        match self {
+            Shape::Disc(d) => disc_meets_sector(d, z, u, r, half_fov),
+            Shape::Polygon(poly) => poly
+                .edges()
+                .any(|(a, b)| segment_meets_sector(a, b, z, u, r, half_fov)),
+            Shape::Wall(w) => {
+                let h = w.half();
+                w.vertices.iter().any(|&v| {
+                    disc_meets_sector(
+                        &Disc {
+                            center: v,
+                            radius: h,
+                        },
+                        z,
+                        u,
+                        r,
+                        half_fov,
+                    )
+                }) || w.segments().any(|(a, b)| {
+                    sides(a, b, h)
+                        .into_iter()
+                        .any(|(p, q)| segment_meets_sector(p, q, z, u, r, half_fov))
+                })
+            }
+        }
+    }
+
+    /// The axis-aligned bounding box (lower-left, upper-right).
+    pub fn bbox(&self) -> (V2, V2) {
+        let points = |vs: &[V2], pad: f64| {
+            let (mut lo, mut hi) = (V2::new(f64::MAX, f64::MAX), V2::new(f64::MIN, f64::MIN));
+            for v in vs {
+                lo = V2::new(lo.x.min(v.x), lo.y.min(v.y));
+                hi = V2::new(hi.x.max(v.x), hi.y.max(v.y));
+            }
+            (lo - V2::new(pad, pad), hi + V2::new(pad, pad))
+        };
+        match self {
+            Shape::Disc(d) => {
+                let r = V2::new(d.radius, d.radius);
+                (d.center - r, d.center + r)
+            }
+            Shape::Polygon(p) => points(&p.vertices, 0.0),
+            Shape::Wall(w) => points(&w.vertices, w.half()),
+        }
+    }
+
+    /// The outline at distance `offset` ≥ 0 outside the obstacle (0: the boundary; d_o:
+    /// the clearance outline, with round joins at convex corners), as polylines whose
+    /// points lie on it and are at most `step` apart. Closed loops repeat their first
+    /// point. Pieces of the candidate curves that lie nearer than `offset` to the shape
+    /// are trimmed, with their ends found by bisection, so the outline is exact to
+    /// rounding at the points and to the chord error step²/(8 r) between them.
+    pub fn outline(&self, offset: f64, step: f64) -> Vec<Vec<V2>> {
+        let step = step.max(1e-6);
+        match self {
+            Shape::Disc(d) => vec![arc_points(d.center, d.radius + offset, 0.0, step)],
+            Shape::Polygon(poly) if offset == 0.0 => {
+                let mut ring: Vec<V2> = Vec::new();
+                for (a, b) in poly.edges() {
+                    let n = ((b - a).norm() / step).ceil().max(1.0) as usize;
+                    for k in 0..n {
+                        ring.push(lerp(a, b, k as f64 / n as f64));
+                    }
+                }
+                ring.push(poly.vertices[0]);
+                vec![ring]
+            }
+            Shape::Polygon(poly) => {
+                let sign = if poly.ccw { -1.0 } else { 1.0 };
+                let mut pieces = Vec::new();
+                let keep = |p: V2| self.clearance(p) >= offset * (1.0 - 1e-9);
+                for (a, b) in poly.edges() {
+                    let t = b - a;
+                    let out = t.perp() * (sign * offset / t.norm());
+                    trimmed(
+                        &mut pieces,
+                        |s| lerp(a + out, b + out, s),
+                        t.norm(),
+                        step,
+                        &keep,
+                    );
+                }
+                for &v in &poly.vertices {
+                    trimmed_circle(&mut pieces, v, offset, step, &keep);
+                }
+                pieces
+            }
+            Shape::Wall(w) => {
+                let radius = w.half() + offset;
+                let mut pieces = Vec::new();
+                let keep = |p: V2| w.on_boundary(p, radius);
+                for (a, b) in w.segments() {
+                    for (p, q) in sides(a, b, radius) {
+                        trimmed(&mut pieces, |s| lerp(p, q, s), (q - p).norm(), step, &keep);
+                    }
+                }
+                for &v in &w.vertices {
+                    trimmed_circle(&mut pieces, v, radius, step, &keep);
+                }
+                pieces
+            }
+        }
+    }
+}
+
+/// Twice the signed area of a closed polygon, positive counter-clockwise (shoelace).
+pub fn signed_area(vs: &[V2]) -> f64 {
+    let n = vs.len();
+    (0..n).map(|k| vs[k].cross(vs[(k + 1) % n])).sum::<f64>() * 0.5
+}
+
+fn lerp(a: V2, b: V2, s: f64) -> V2 {
+    if s >= 1.0 {
+        b
+    } else {
+        a + (b - a) * s
+    }
+}
+
+/// The two side segments of the capsule around a → b with radius `h` (left, right).
+fn sides(a: V2, b: V2, h: f64) -> [(V2, V2); 2] {
+    let t = b - a;
+    let n = t.perp() * (h / t.norm());
+    [(a + n, b + n), (a - n, b - n)]
+}
+
+/// The point of segment a–b nearest to `z`, and its squared distance.
+pub fn closest_on_segment(z: V2, a: V2, b: V2) -> (V2, f64) {
+    let t = b - a;
+    let len2 = t.norm2();
+    let s = if len2 > 0.0 {
+        ((z - a).dot(t) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = if s <= 0.0 {
+        a
+    } else if s >= 1.0 {
+        b
+    } else {
+        a + t * s
+    };
+    (q, (z - q).norm2())
+}
+
+/// Whether the closed segments a–b and c–d have a point in common.
+pub fn segments_touch(a: V2, b: V2, c: V2, d: V2) -> bool {
+    let orient = |p: V2, q: V2, r: V2| {
+        let x = (q - p).cross(r - p);
+        if x > 0.0 {
+            1
+        } else if x < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    let on = |p: V2, q: V2, r: V2| {
+        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+    };
+    let (o1, o2, o3, o4) = (
+        orient(a, b, c),
+        orient(a, b, d),
+        orient(c, d, a),
+        orient(c, d, b),
+    );
+    if o1 != o2 && o3 != o4 {
+        return true;
+    }
+    (o1 == 0 && on(a, b, c))
+        || (o2 == 0 && on(a, b, d))
+        || (o3 == 0 && on(c, d, a))
+        || (o4 == 0 && on(c, d, b))
+}
+
+/// Where the ray z + t·u (t ≥ 0, `u` unit) first meets segment a–b. A segment lying
+/// along the ray is met at its nearest point ahead.
+pub fn ray_segment(z: V2, u: V2, a: V2, b: V2) -> Option<f64> {
+    let e = b - a;
+    let denom = u.cross(e);
+    let w = a - z;
+    if denom == 0.0 {
+        // Parallel: met only if collinear, then at the nearest endpoint ahead (or at z).
+        if w.cross(u) != 0.0 {
+            return None;
+        }
+        let (ta, tb) = (w.dot(u), (b - z).dot(u));
+        let (lo, hi) = (ta.min(tb), ta.max(tb));
+        return if hi < 0.0 { None } else { Some(lo.max(0.0)) };
+    }
+    let t = w.cross(e) / denom;
+    let s = w.cross(u) / denom;
+    if t >= 0.0 && (0.0..=1.0).contains(&s) {
+        Some(t)
+    } else {
+        None
+    }
+}
+
+/// Distance from `p` to the ray z + t·u (t ≥ 0, `u` unit).
+fn ray_point_distance(z: V2, u: V2, p: V2) -> f64 {
+    let w = p - z;
+    let t = w.dot(u);
+    if t <= 0.0 {
+        w.norm()
+    } else {
+        libm::fabs(u.cross(w))
+    }
+}
+
+/// Distance between the ray z + t·u (t ≥ 0, `u` unit) and segment a–b: zero if they
+/// meet, else attained at an end of one of them.
+pub fn ray_segment_distance(z: V2, u: V2, a: V2, b: V2) -> f64 {
+    if ray_segment(z, u, a, b).is_some() {
+        return 0.0;
+    }
+    let at_z = libm::sqrt(closest_on_segment(z, a, b).1);
+    at_z.min(ray_point_distance(z, u, a))
+        .min(ray_point_distance(z, u, b))
+}
+
+/// The parameter interval of segment a–b (a + s (b − a), s ∈ [0, 1]) inside the closed
+/// disc (c, r), if any.
+fn segment_in_disc(a: V2, b: V2, c: V2, r: f64) -> Option<(f64, f64)> {
+    let e = b - a;
+    let w = a - c;
+    let qa = e.norm2();
+    let qb = w.dot(e);
+    let qc = w.norm2() - r * r;
+    let disc = qb * qb - qa * qc;
+    if disc < 0.0 || qa == 0.0 {
+        return if qc <= 0.0 { Some((0.0, 1.0)) } else { None };
+    }
+    let sq = libm::sqrt(disc);
+    let (s0, s1) = ((-qb - sq) / qa, (-qb + sq) / qa);
+    let (lo, hi) = (s0.max(0.0), s1.min(1.0));
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Calls `f` with the points where segment a–b crosses the circle (c, r).
+fn segment_circle(a: V2, b: V2, c: V2, r: f64, f: &mut impl FnMut(V2)) {
+    let e = b - a;
+    let w = a - c;
+    let qa = e.norm2();
+    if qa == 0.0 {
+        return;
+    }
+    let qb = w.dot(e);
+    let qc = w.norm2() - r * r;
+    let disc = qb * qb - qa * qc;
+    if disc < 0.0 {
+        return;
+    }
+    let sq = libm::sqrt(disc);
+    let s0 = (-qb - sq) / qa;
+    let s1 = (-qb + sq) / qa;
+    if (0.0..=1.0).contains(&s0) {
+        f(a + e * s0);
+    }
+    if sq > 0.0 && (0.0..=1.0).contains(&s1) {
+        f(a + e * s1);
+    }
+}
+
+fn in_view(z: V2, u: V2, half_fov: f64, p: V2) -> bool {
+    let rel = p - z;
+    rel.norm2() == 0.0 || signed_angle(u, rel).abs() <= half_fov
+}
+
+/// Whether segment a–b has a point within `r` of `z` and within `half_fov` of `u`. The
+/// part within range is one sub-segment; it meets the cone iff an end lies in the cone
+/// or it crosses one of the cone's two edge rays.
+fn segment_meets_sector(a: V2, b: V2, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
+    let Some((s0, s1)) = segment_in_disc(a, b, z, r) else {
+        return false;
+    };
+    let (p0, p1) = (lerp(a, b, s0), lerp(a, b, s1));
+    if in_view(z, u, half_fov, p0) || in_view(z, u, half_fov, p1) {
+        return true;
+    }
+    let heading = u.angle();
+    [heading + half_fov, heading - half_fov]
+        .iter()
+        .any(|&edge| ray_segment(z, V2::from_angle(edge), p0, p1).is_some())
+}
+
+/// Whether the circle of disc `d` has a point within `r` of `z` and within `half_fov`
+/// of `u`: the boundary points within range form one arc; it meets the cone iff an end
+/// of the arc (or, for a whole circle in range, its nearest point) lies in the cone, or
+/// it crosses one of the cone's edge rays within range.
+fn disc_meets_sector(d: &Disc, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
+    let rel = d.center - z;
+    let dist = rel.norm();
+    if dist - d.radius > r || d.radius - dist > r {
+        return false;
+    }
+    let ok = |p: V2| (p - z).norm2() <= r * r && in_view(z, u, half_fov, p);
+    let nearest = if dist > 0.0 {
+        d.center - rel * (d.radius / dist)
+    } else {
+        d.center + u * d.radius
+    };
+    if ok(nearest) {
+        return true;
+    }
+    match circle_circle(z, r, d.center, d.radius) {
+        CircleIntersection::Two(p, q) if ok(p) || ok(q) => return true,
+        CircleIntersection::Tangent(p) if ok(p) => return true,
+        _ => {}
+    }
+    let a = u.angle();
+    for edge in [a + half_fov, a - half_fov] {
+        let dir = V2::from_angle(edge);
+        let (ts, k) = ray_circle(z, dir, d.center, d.radius);
+        if ts[..k].iter().any(|&t| t <= r) {
+            return true;
+        }
+    }
+    false
+}
+
+/// Points of the circle (c, r) from angle `a0` round, at most `step` apart, closed.
+fn arc_points(c: V2, r: f64, a0: f64, step: f64) -> Vec<V2> {
+    let n = ((std::f64::consts::TAU * r / step).ceil() as usize).clamp(12, 4096);
+    (0..=n)
+        .map(|k| {
+            let a = a0 + std::f64::consts::TAU * (k % n) as f64 / n as f64;
+            c + V2::from_angle(a) * r
+        })
+        .collect()
+}
+
+/// Appends to `out` the runs of the curve `at(s)`, s ∈ [0, 1], of length `len`, where
+/// `keep` holds; each run's ends are refined by bisection to where `keep` changes.
+fn trimmed(
+    out: &mut Vec<Vec<V2>>,
+    at: impl Fn(f64) -> V2,
+    len: f64,
+    step: f64,
+    keep: &impl Fn(V2) -> bool,
+) {
+    let n = ((len / step).ceil() as usize).clamp(1, 1 << 16);
+    let edge = |kept: f64, dropped: f64| {
+        let (mut k, mut d) = (kept, dropped);
+        for _ in 0..48 {
+            let m = 0.5 * (k + d);
+            if keep(at(m)) {
+                k = m;
+            } else {
+                d = m;
+            }
+        }
+        k
+    };
+    let mut run: Vec<V2> = Vec::new();
+    let mut prev: Option<(f64, bool)> = None;
+    for i in 0..=n {
+        let s = i as f64 / n as f64;
+        let k = keep(at(s));
+        match (prev, k) {
+            (Some((ps, false)), true) => run.push(at(edge(s, ps))),
+            (Some((ps, true)), false) => {
+                run.push(at(edge(ps, s)));
+                out.push(std::mem::take(&mut run));
+            }
+            _ => {}
+        }
+        if k {
+            run.push(at(s));
+        }
+        prev = Some((s, k));
+    }
+    if run.len() >= 2 {
+        out.push(run);
+    }
+}
+
+/// [`trimmed`] over the whole circle (c, r), starting where `keep` fails so that a kept
+/// arc is not cut in two at the start (a circle kept whole comes back closed).
+fn trimmed_circle(out: &mut Vec<Vec<V2>>, c: V2, r: f64, step: f64, keep: &impl Fn(V2) -> bool) {
+    if r <= 0.0 {
+        return;
+    }
+    let n = ((std::f64::consts::TAU * r / step).ceil() as usize).clamp(12, 4096);
+    let angle = |k: usize| std::f64::consts::TAU * k as f64 / n as f64;
+    let start = (0..n).find(|&k| !keep(c + V2::from_angle(angle(k)) * r));
+    match start {
+        None => out.push(arc_points(c, r, 0.0, step)),
+        Some(k0) => {
+            let a0 = angle(k0);
+            let at = |s: f64| c + V2::from_angle(a0 + std::f64::consts::TAU * s) * r;
+            trimmed(out, at, std::f64::consts::TAU * r, step, keep);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::rand_core::{RngCore, SeedableRng};
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    struct Rng(rand_chacha::ChaCha8Rng);
+    impl Rng {
+        fn new(seed: u64) -> Rng {
+            Rng(rand_chacha::ChaCha8Rng::seed_from_u64(seed))
+        }
+        fn unit(&mut self) -> f64 {
+            (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn in_box(&mut self, lo: f64, hi: f64) -> V2 {
+            V2::new(lo + (hi - lo) * self.unit(), lo + (hi - lo) * self.unit())
+        }
+    }
+
+    /// A square of side 2 rotated 30° about (0, 0) (counter-clockwise vertices).
+    fn rotated_square() -> Shape {
+        let (c, s) = (libm::cos(PI / 6.0), libm::sin(PI / 6.0));
+        let rot = |x: f64, y: f64| V2::new(c * x - s * y, s * x + c * y);
+        Shape::Polygon(Polygon::new(vec![
+            rot(-1.0, -1.0),
+            rot(1.0, -1.0),
+            rot(1.0, 1.0),
+            rot(-1.0, 1.0),
+        ]))
+    }
+
+    /// A U open towards −x (clockwise vertices, to test the other winding).
+    fn u_shape() -> Shape {
+        let ccw = vec![
+            V2::new(0.0, -2.0),
+            V2::new(2.0, -2.0),
+            V2::new(2.0, 2.0),
+            V2::new(0.0, 2.0),
+            V2::new(0.0, 1.4),
+            V2::new(1.4, 1.4),
+            V2::new(1.4, -1.4),
+            V2::new(0.0, -1.4),
+        ];
+        Shape::Polygon(Polygon::new(ccw.into_iter().rev().collect()))
+    }
+
+    fn zigzag_wall() -> Shape {
+        Shape::Wall(Wall::new(
+            vec![
+                V2::new(-2.0, 0.0),
+                V2::new(0.0, 1.0),
+                V2::new(1.0, -1.0),
+                V2::new(2.5, -0.5),
+            ],
+            0.4,
+        ))
+    }
+
+    fn disc() -> Shape {
+        Shape::Disc(Disc {
+            center: V2::new(0.3, -0.2),
+            radius: 1.1,
+        })
+    }
+
+    fn shapes() -> Vec<Shape> {
+        vec![disc(), rotated_square(), u_shape(), zigzag_wall()]
+    }
+
+    /// Dense samples of each shape's boundary, by brute force from its definition: the
+    /// polygon's edges, and for a wall the points of the capsules' surfaces that no other
+    /// capsule covers; with whether a point is inside (membership by definition).
+    fn boundary_samples(shape: &Shape, n: usize) -> Vec<V2> {
+        match shape {
+            Shape::Disc(d) => (0..n)
+                .map(|k| d.center + V2::from_angle(2.0 * PI * k as f64 / n as f64) * d.radius)
+                .collect(),
+            Shape::Polygon(p) => p
+                .edges()
+                .flat_map(|(a, b)| (0..n).map(move |k| a + (b - a) * (k as f64 / n as f64)))
+                .collect(),
+            Shape::Wall(w) => {
+                let h = w.half();
+                let mut out = Vec::new();
+                for (a, b) in w.segments() {
+                    for (p, q) in sides(a, b, h) {
+                        out.extend((0..n).map(|k| p + (q - p) * (k as f64 / n as f64)));
+                    }
+                }
+                for &v in &w.vertices {
+                    out.extend(
+                        (0..n).map(|k| v + V2::from_angle(2.0 * PI * k as f64 / n as f64) * h),
+                    );
+                }
+                out.retain(|&p| !inside_by_definition(shape, p, 1e-9));
+                out
+            }
+        }
+    }
+
+    /// Whether `p` lies inside the shape by more than `eps` (membership by definition:
+    /// the disc's radius, the polygon's winding number, the wall's capsules).
+    fn inside_by_definition(shape: &Shape, p: V2, eps: f64) -> bool {
+        match shape {
+            Shape::Disc(d) => (p - d.center).norm() < d.radius - eps,
+            Shape::Polygon(poly) => {
+                // Winding number by summed angles.
+                let wind: f64 = poly.edges().map(|(a, b)| signed_angle(a - p, b - p)).sum();
+                let near_edge = poly
+                    .edges()
+                    .any(|(a, b)| closest_on_segment(p, a, b).1 < eps * eps);
+                wind.abs() > PI && !near_edge
+            }
+            Shape::Wall(w) => w
+                .segments()
+                .any(|(a, b)| libm::sqrt(closest_on_segment(p, a, b).1) < w.half() - eps),
+        }
+    }
+
+    #[test]
+    fn signed_distance_matches_brute_force_sampling() {
+        let mut rng = Rng::new(11);
+        for shape in shapes() {
+            let samples = boundary_samples(&shape, 2000);
+            for _ in 0..400 {
+                let z = rng.in_box(-4.0, 4.0);
+                let (p, d) = shape.nearest(z);
+                let brute = samples
+                    .iter()
+                    .map(|&q| (q - z).norm())
+                    .fold(f64::INFINITY, f64::min);
+                // The sampled boundary is within a sample spacing of the true one.
+                assert!(
+                    (d.abs() - brute).abs() < 3e-3,
+                    "{}: |d| = {} but sampling gives {brute} at {z:?}",
+                    shape.kind(),
+                    d.abs()
+                );
+                assert!(((p - z).norm() - d.abs()).abs() < 1e-9);
+                let inside = inside_by_definition(&shape, z, 0.0);
+                assert_eq!(d < 0.0, inside, "{}: sign at {z:?}", shape.kind());
+                assert_eq!(shape.clearance(z), d);
+            }
+        }
+    }
+
+    #[test]
+    fn nearest_ties_pick_the_first_edge() {
+        // Inside a square, on the diagonal: two edges equally near; the first one wins.
+        let sq = Shape::Polygon(Polygon::new(vec![
+            V2::new(0.0, 0.0),
+            V2::new(2.0, 0.0),
+            V2::new(2.0, 2.0),
+            V2::new(0.0, 2.0),
+        ]));
+        let (p, d) = sq.nearest(V2::new(0.5, 0.5));
+        assert_eq!(p, V2::new(0.5, 0.0));
+        assert_eq!(d, -0.5);
+    }
+
+    #[test]
+    fn ray_hits_match_marching() {
+        let mut rng = Rng::new(12);
+        for shape in shapes() {
+            for _ in 0..300 {
+                let z = rng.in_box(-4.0, 4.0);
+                if shape.clearance(z) < 1e-3 {
+                    continue;
+                }
+                let u = V2::from_angle(2.0 * PI * rng.unit());
+                // March until inside by definition.
+                let step = 1e-3;
+                let march = (1..12000)
+                    .map(|k| k as f64 * step)
+                    .find(|&t| inside_by_definition(&shape, z + u * t, 0.0));
+                match (shape.ray_hit(z, u), march) {
+                    (Some(t), Some(m)) => assert!(
+                        t <= m + 1e-12 && t > m - step - 1e-9,
+                        "{}: hit at {t}, marching enters at {m}",
+                        shape.kind()
+                    ),
+                    (None, None) => {}
+                    // A ray grazing the boundary may touch it without entering.
+                    (Some(t), None) => {
+                        let p = z + u * t;
+                        assert!(shape.clearance(p).abs() < 1e-9, "{}", shape.kind());
+                    }
+                    (None, Some(m)) => panic!("{}: missed a hit at {m}", shape.kind()),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn enlarged_ray_test_matches_sampling_along_the_ray() {
+        let mut rng = Rng::new(13);
+        let d_o = 0.5f64;
+        let mut met = [0, 0];
+        for shape in shapes() {
+            for _ in 0..600 {
+                let z = rng.in_box(-4.0, 4.0);
+                let here = shape.clearance(z);
+                if here < 1e-3 {
+                    continue;
+                }
+                let u = V2::from_angle(2.0 * PI * rng.unit());
+                // Brute force: the least clearance along the ray, sampled.
+                let least = (1..6000)
+                    .map(|k| shape.clearance(z + u * (k as f64 * 2e-3)).max(0.0))
+                    .fold(f64::INFINITY, f64::min);
+                let bar = d_o.min(here);
+                let got = shape.ray_meets_enlarged(z, u * 3.0, d_o);
+                met[usize::from(got)] += 1;
+                if (least - bar).abs() > 2e-3 {
+                    assert_eq!(
+                        got,
+                        least < bar,
+                        "{} from {z:?} along {u:?}: least {least}, bar {bar}",
+                        shape.kind()
+                    );
+                }
+            }
+        }
+        assert!(met[0] > 100 && met[1] > 100, "{met:?}");
+    }
+
+    #[test]
+    fn disc_enlarged_rule_is_the_disc_ray_test() {
+        // The general rule (a point ahead closer than d_o and than z) is what
+        // ray_meets_disc decides for a disc seen from outside.
+        let d = Disc {
+            center: V2::new(2.0, 0.3),
+            radius: 0.75,
+        };
+        let poly_like = |z: V2, u: V2| {
+            let here = d.clearance(z);
+            let least = (1..20000)
+                .map(|k| d.clearance(z + u * (k as f64 * 1e-3)).max(0.0))
+                .fold(f64::INFINITY, f64::min);
+            least < 0.5f64.min(here)
+        };
+        let mut rng = Rng::new(14);
+        for _ in 0..500 {
+            let z = rng.in_box(-2.0, 5.0);
+            if d.clearance(z) < 1e-2 {
+                continue;
+            }
+            let u = V2::from_angle(2.0 * PI * rng.unit());
+            let exact = Shape::Disc(d).ray_meets_enlarged(z, u, 0.5);
+            let perp = libm::fabs(u.cross(d.center - z));
+            if (perp - 1.25).abs() > 1e-2 && (u.dot(d.center - z)).abs() > 1e-2 {
+                assert_eq!(exact, poly_like(z, u), "at {z:?} along {u:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn circle_crossings_lie_on_the_boundary_and_circle_and_are_all_found() {
+        let mut rng = Rng::new(15);
+        for shape in shapes() {
+            let samples = boundary_samples(&shape, 4000);
+            for _ in 0..200 {
+                let c = rng.in_box(-4.0, 4.0);
+                let r = 0.3 + 2.0 * rng.unit();
+                let mut got = Vec::new();
+                shape.circle_crossings(c, r, |p| got.push(p));
+                for &p in &got {
+                    assert!(((p - c).norm() - r).abs() < 1e-9);
+                    assert!(shape.clearance(p).abs() < 1e-9, "{}", shape.kind());
+                }
+                // Brute force: the boundary samples where |q − c| − r changes sign
+                // along the boundary lie next to a reported crossing.
+                let side: Vec<bool> = samples.iter().map(|&q| (q - c).norm() < r).collect();
+                for k in 1..samples.len() {
+                    let (a, b) = (samples[k - 1], samples[k]);
+                    if side[k] != side[k - 1] && (a - b).norm() < 0.01 {
+                        assert!(
+                            got.iter().any(|&p| (p - a).norm() < 0.011),
+                            "{}: a crossing near {a:?} missed (circle {c:?}, {r})",
+                            shape.kind()
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sector_test_matches_sampling_the_boundary() {
+        let mut rng = Rng::new(16);
+        let mut seen = [0, 0];
+        for shape in shapes() {
+            let samples = boundary_samples(&shape, 3000);
+            for _ in 0..400 {
+                let z = rng.in_box(-4.0, 4.0);
+                if shape.clearance(z) < 1e-3 {
+                    continue;
+                }
+                let u = V2::from_angle(2.0 * PI * rng.unit());
+                let (r, half) = (1.5, if rng.unit() < 0.5 { FRAC_PI_2 } else { 0.4 });
+                let got = shape.meets_sector(z, u, r, half);
+                seen[usize::from(got)] += 1;
+                let inside = |q: V2, slack: f64| {
+                    (q - z).norm() <= r + slack
+                        && signed_angle(u, q - z).abs() <= half + slack / (q - z).norm()
+                };
+                let strict = samples.iter().any(|&q| inside(q, -3e-3));
+                let loose = samples.iter().any(|&q| inside(q, 3e-3));
+                if strict {
+                    assert!(got, "{}: missed at {z:?} {u:?}", shape.kind());
+                }
+                if !loose {
+                    assert!(!got, "{}: false sighting at {z:?} {u:?}", shape.kind());
+                }
+            }
+        }
+        assert!(seen[0] > 100 && seen[1] > 100, "{seen:?}");
+    }
+
+    #[test]
+    fn outlines_lie_at_their_distance_and_cover_it() {
+        for shape in shapes() {
+            for offset in [0.0, 0.5] {
+                let pieces = shape.outline(offset, 0.01);
+                assert!(!pieces.is_empty());
+                for piece in &pieces {
+                    for &p in piece {
+                        assert!(
+                            (shape.clearance(p) - offset).abs() < 1e-6,
+                            "{} at {offset}: {p:?} is at {}",
+                            shape.kind(),
+                            shape.clearance(p)
+                        );
+                    }
+                }
+                // Coverage: points at that distance found by marching out from the
+                // boundary along rays from the centre are near some outline point.
+                let (lo, hi) = shape.bbox();
+                let mid = (lo + hi) * 0.5;
+                let points: Vec<V2> = pieces.iter().flatten().copied().collect();
+                for k in 0..90 {
+                    let u = V2::from_angle(2.0 * PI * k as f64 / 90.0);
+                    let far = mid + u * 10.0;
+                    // Walk in from far away to the first point at the distance, then
+                    // bisect.
+                    let out = |t: f64| shape.clearance(far - u * t) > offset;
+                    let coarse = (0..2000)
+                        .map(|i| i as f64 * 1e-2)
+                        .find(|&t| !out(t))
+                        .expect("reaches the outline");
+                    let (mut a, mut b) = (coarse - 1e-2, coarse);
+                    for _ in 0..40 {
+                        let m = 0.5 * (a + b);
+                        if out(m) {
+                            a = m;
+                        } else {
+                            b = m;
+                        }
+                    }
+                    let q = far - u * b;
+                    assert!(
+                        points.iter().any(|&p| (p - q).norm() < 0.011),
+                        "{} at {offset}: outline misses {q:?}",
+                        shape.kind()
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn winding_does_not_matter() {
+        let a = rotated_square();
+        let Shape::Polygon(p) = &a else {
+            unreachable!()
+        };
+        let b = Shape::Polygon(Polygon::new(p.vertices().iter().rev().copied().collect()));
+        let mut rng = Rng::new(17);
+        for _ in 0..200 {
+            let z = rng.in_box(-3.0, 3.0);
+            assert!((a.clearance(z) - b.clearance(z)).abs() < 1e-12);
+            let u = V2::from_angle(2.0 * PI * rng.unit());
+            assert_eq!(
+                a.ray_meets_enlarged(z, u, 0.5),
+                b.ray_meets_enlarged(z, u, 0.5)
+            );
+        }
+        let pa = a.outline(0.5, 0.01);
+        let pb = b.outline(0.5, 0.01);
+        let len = |ps: &[Vec<V2>]| -> f64 {
+            ps.iter()
+                .map(|p| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>())
+                .sum()
+        };
+        // Perimeter of the rounded square: 4·2 + 2π·0.5.
+        let want = 8.0 + PI;
+        assert!((len(&pa) - want).abs() < 1e-3, "{}", len(&pa));
+        assert!((len(&pb) - want).abs() < 1e-3, "{}", len(&pb));
+    }
+}
