@@ -13,12 +13,15 @@ use proptest::prelude::*;
 
 use crate::common::{repo, temp_dir};
 
-const SHIPPED: [&str; 5] = [
+const SHIPPED: [&str; 8] = [
     "line",
     "delta",
     "delta_obstacle",
     "line_obstacle_angle",
     "delta_consensus",
+    "polygon_obstacle",
+    "corridor",
+    "u_trap",
 ];
 
 /// Extreme values a number may be replaced with.
@@ -124,11 +127,12 @@ fn apply(text: &str, m: &Mutation) -> Vec<u8> {
 
 /// Every number in summary.json is finite; null only where the contract allows it.
 fn assert_finite(v: &serde_json::Value, key: &str) {
-    const NULLABLE: [&str; 4] = [
+    const NULLABLE: [&str; 5] = [
         "formation_converged_at",
         "first_disconnected_at",
         "min_clearance",
         "robots_min_distance",
+        "longest_avoid_robot",
     ];
     match v {
         serde_json::Value::Null => assert!(NULLABLE.contains(&key), "{key} is null"),

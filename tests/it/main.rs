@@ -2,6 +2,7 @@
 //!
 //! - `claims`      the paper's claims (review eq. 5, Table 5) over many seeds
 //! - `obstacles`   avoidance: clearance, AVOID episodes, re-forming; the angle law's limits
+//! - `shapes`      polygons and walls: clearance both ways, re-forming, the U trap reported, no contact in the demo, plots
 //! - `validation`  bad scenarios: each message names its key; exit code 2; nothing written
 //! - `determinism` bit-identical reruns and the committed per-scenario digests
 //! - `fuzz`        500 mutated scenarios: no panic, exit 0/1/2, exit 2 writes nothing
@@ -31,6 +32,7 @@ mod reliability;
 mod render;
 mod scale;
 mod shaders;
+mod shapes;
 mod sweep;
 mod validation;
 mod video;

@@ -23,6 +23,88 @@ fn expect_problem(name: &str, edits: &[(&str, &str, toml::Value)], needle: &str)
 }
 
 #[test]
+fn bad_obstacle_shapes_name_their_key_path_and_exit_2() {
+    let base = "[formation]\nshape = \"line\"\ncount = 2\nspacing = 0.5\n\
+                [initial]\nmode = \"explicit\"\nposes = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.5, 0.0, 1.0]]\n";
+    let cases: [(&str, &str); 10] = [
+        (
+            "polygon = [[5, 0], [6, 0]]",
+            "obstacles.0.polygon: needs at least 3 distinct vertices (got 2)",
+        ),
+        (
+            "polygon = [[5, 0], [6, 0], [6, 0], [5, 1]]",
+            "obstacles.0.polygon.2: repeats the vertex before it (6, 0)",
+        ),
+        (
+            "polygon = [[5, 0], [7, 2], [7, 0], [5, 2]]",
+            "obstacles.0.polygon.0: the edge from vertex 0 to 1 meets the edge from vertex 2 to 3",
+        ),
+        (
+            "polygon = [[5, 0], [7, 0], [6, 0]]",
+            "obstacles.0.polygon.1: the polygon doubles back on itself here",
+        ),
+        (
+            "polygon = [[5, 0], [7, 0, 1], [6, 1]]",
+            "obstacles.0.polygon.1: must be a pair [x, y] (got 3 numbers)",
+        ),
+        (
+            "polygon = [[5, 0], [7, nan], [6, 1]]",
+            "obstacles.0.polygon.1: must be finite numbers",
+        ),
+        (
+            "wall = [[5, -1], [5, 1]]",
+            "obstacles.0.thickness: is required for a wall (m)",
+        ),
+        (
+            "wall = [[5, -1], [5, 1]]\nthickness = -0.2",
+            "obstacles.0.thickness: must be positive (got -0.2)",
+        ),
+        (
+            "wall = [[5, -1], [5, 1]]\npolygon = [[5, 0], [6, 0], [6, 1]]\nthickness = 0.2",
+            "obstacles.0: takes one shape: a disc (center and radius), a polygon, or a wall (got polygon and wall)",
+        ),
+        (
+            "polygon = [[-1, -1], [1, -1], [1, 1], [-1, 1]]",
+            "initial.poses[0]: robot 1 at (0, 0) starts inside obstacles.0 (polygon of 4 vertices)",
+        ),
+    ];
+    for (k, (obstacle, needle)) in cases.iter().enumerate() {
+        let text = format!("{base}[[obstacles]]\n{obstacle}\n");
+        let (code, err) = check_text(&format!("shape{k}"), &text);
+        assert_eq!(code, 2, "{obstacle}: exit code (stderr: {err})");
+        assert!(
+            err.contains(needle),
+            "{obstacle}: expected {needle:?} in:\n{err}"
+        );
+    }
+    // A robot just outside a wall but within its body radius of it is refused too.
+    let text = format!("{base}[[obstacles]]\nwall = [[0.15, -1], [0.15, 1]]\nthickness = 0.2\n");
+    let (code, err) = check_text("shape-wall-body", &text);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("starts inside obstacles.0 (wall of 2 vertices, thickness 0.2)"),
+        "{err}"
+    );
+    // And nothing is written by simulate for such a file.
+    let dir = temp_dir("validation-shape-nothing");
+    let path = dir.join("bad.toml");
+    std::fs::write(
+        &path,
+        format!("{base}[[obstacles]]\npolygon = [[5, 0], [6, 0]]\n"),
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = run(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!out_dir.exists(), "a refused scenario wrote {out_dir:?}");
+}
+
+#[test]
 fn each_bad_key_names_itself_and_exits_2() {
     expect_problem(
         "vmin",

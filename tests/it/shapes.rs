@@ -1,0 +1,186 @@
+//! Obstacles of any shape (polygons, walls): the shipped shape scenarios keep their
+//! clearance (both bounds) and re-form, the U-shaped pocket is reported as what it is,
+//! the headline demo has no robot contact, and the plots draw the shapes.
+
+use formation_sim::sim::{Sim, Summary};
+
+use crate::common::{load_with, run, scenario_path, stderr, temp_dir};
+
+fn summary(name: &str, edits: &[(&str, &str, toml::Value)]) -> Summary {
+    let s = load_with(name, edits);
+    let mut sim = Sim::new(&s.sim);
+    sim.run_to_end();
+    sim.summary()
+}
+
+/// The sliding law's clearance on a shape scenario lies within [0.45 m, 0.6 m] (d_o =
+/// 0.5 m: near d_o, neither inside it by more than 5 cm nor kept far away), nothing is
+/// hit, nobody is left in AVOID, and the formation re-forms.
+fn holds_clearance_and_reforms(name: &str) -> Summary {
+    let s = summary(name, &[]);
+    let o = &s.obstacles;
+    let least = o.min_clearance.expect("the scenario has obstacles");
+    assert!(
+        (0.45..=0.6).contains(&least),
+        "{name}: least clearance {least} m, expected within [0.45, 0.6]"
+    );
+    assert_eq!(o.collisions, 0, "{name}");
+    assert!(o.avoid_episodes > 0, "{name}: nobody met an obstacle");
+    assert_eq!(o.in_avoid_at_end, 0, "{name}");
+    assert!(
+        s.formation_converged_at.is_some() && s.final_.formation_error < 0.05,
+        "{name}: did not re-form (error {} m at the end)",
+        s.final_.formation_error
+    );
+    s
+}
+
+#[test]
+fn the_rotated_square_is_passed_at_d_o_and_the_delta_reforms() {
+    holds_clearance_and_reforms("polygon_obstacle");
+}
+
+#[test]
+fn the_doorway_is_passed_without_touching_a_wall() {
+    let s = holds_clearance_and_reforms("corridor");
+    // The outer robot whose wall lies dead ahead follows it the long way round: its
+    // episode is the longest.
+    assert_eq!(s.obstacles.longest_avoid_robot, Some(5));
+}
+
+#[test]
+fn twenty_robots_cross_fifteen_mixed_obstacles() {
+    let s = holds_clearance_and_reforms("field");
+    assert!(
+        s.obstacles.avoid_episodes >= 20,
+        "{}",
+        s.obstacles.avoid_episodes
+    );
+}
+
+#[test]
+fn the_u_pocket_is_reported_not_hidden() {
+    // Cut while the robots are in the pocket: all five are still in AVOID, and the
+    // longest episode counts up to the end.
+    let cut = summary("u_trap", &[("sim", "duration", 20.5.into())]);
+    let o = &cut.obstacles;
+    assert_eq!(o.in_avoid_at_end, 5);
+    assert!(
+        o.longest_avoid_episode > 2.0 && o.longest_avoid_episode < 4.0,
+        "longest episode {} s",
+        o.longest_avoid_episode
+    );
+    assert!(o.longest_avoid_robot.is_some());
+    // The whole run: the nearest-point law cannot turn inside the pocket's 90° concave
+    // corners (turning radius 0.75 m > d_o) and hits its back; the summary says so.
+    let full = summary("u_trap", &[]);
+    assert!(full.obstacles.collisions > 0);
+    assert!(full.obstacles.min_clearance.unwrap() < 0.0);
+    assert!(full.obstacles.longest_avoid_episode > o.longest_avoid_episode);
+}
+
+#[test]
+fn the_angle_law_is_trapped_by_the_square_and_simulate_says_so() {
+    let dir = temp_dir("shapes-angle-trap");
+    let scn = dir.join("polygon_angle.toml");
+    let text = std::fs::read_to_string(scenario_path("polygon_obstacle"))
+        .unwrap()
+        .replace("law = \"sliding\"", "law = \"angle\"");
+    std::fs::write(&scn, text).unwrap();
+    let out = run(&[
+        "simulate",
+        scn.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--force",
+        "--telemetry-every",
+        "0",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("robots are still in AVOID at the end"),
+        "simulate should warn about robots stuck in AVOID:\n{err}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    let o = &summary["obstacles"];
+    assert!(o["in_avoid_at_end"].as_u64().unwrap() > 0);
+    assert!(o["longest_avoid_episode"].as_f64().unwrap() > 20.0, "{o}");
+}
+
+#[test]
+fn the_headline_demo_has_no_robot_contact() {
+    let s = load_with("delta_obstacle", &[]);
+    let body = s.sim.robots.body_radius;
+    let mut sim = Sim::new(&s.sim);
+    sim.run_to_end();
+    let sum = sim.summary();
+    assert_eq!(sum.robot_collisions, 0);
+    let least = sum.robots_min_distance.unwrap();
+    assert!(
+        least >= 2.0 * body,
+        "two robots came {least} m apart, under two body radii ({} m)",
+        2.0 * body
+    );
+}
+
+#[test]
+fn the_trajectory_plot_draws_polygons_and_walls() {
+    // The same run plotted with and without its obstacles: the obstacle fill colour
+    // (120, 128, 145) appears only with them.
+    let fill_pixels = |name: &str, text: &str| -> usize {
+        let dir = temp_dir(&format!("shapes-plot-{name}"));
+        let scn = dir.join(format!("{name}.toml"));
+        std::fs::write(&scn, text).unwrap();
+        let out = run(&[
+            "plot",
+            scn.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--width",
+            "800",
+            "--height",
+            "450",
+            "--force",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let img = image_rgb(&dir.join("plots/trajectories.png"));
+        img.chunks_exact(3)
+            .filter(|p| p[0] == 120 && p[1] == 128 && p[2] == 145)
+            .count()
+    };
+    let short = |name: &str| {
+        std::fs::read_to_string(scenario_path(name))
+            .unwrap()
+            .replace("duration = 60.0", "duration = 25.0")
+            .replace("duration = 50.0", "duration = 25.0")
+    };
+    let corridor = short("corridor");
+    let without = corridor
+        .split("\n[[obstacles]]")
+        .next()
+        .unwrap()
+        .to_string();
+    let with_walls = fill_pixels("walls", &corridor);
+    assert!(with_walls > 500, "walls: {with_walls} fill pixels");
+    assert_eq!(fill_pixels("none", &without), 0);
+    let square = fill_pixels("square", &short("polygon_obstacle"));
+    assert!(square > 500, "square: {square} fill pixels");
+}
+
+fn image_rgb(path: &std::path::Path) -> Vec<u8> {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    match info.color_type {
+        png::ColorType::Rgb => buf,
+        png::ColorType::Rgba => buf
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect(),
+        other => panic!("unexpected PNG colour type {other:?}"),
+    }
+}
