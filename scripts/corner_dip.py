@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """How deep the clearance dips at a convex corner, against the corner's angle.
 
-One robot travels +x along y = 2 and meets the vertical front face (x = 6) of a
+One robot travels +x along y = -1.5 and meets the vertical front face (x = 6) of a
 quadrilateral whose top vertex V = (6, 3) has interior angle alpha. It enters AVOID,
 follows the face up at d_o, rounds V and goes on along the next edge. For each alpha
 and each avoidance law this runs `formation-sim simulate` (telemetry at every step)
-and reports the least clearance while the robot's nearest boundary point is V (the
-corner dip is d_o minus that), the least clearance overall, and when it left AVOID.
+and reports the least and the greatest clearance while the robot's nearest boundary
+point is V (the corner dip is d_o minus the least; the greatest is how wide the robot
+swings round the corner), the least clearance overall, and when it left AVOID.
 
     python3 scripts/corner_dip.py            # builds nothing; needs target/release
     python3 scripts/corner_dip.py --markdown # the table README quotes
@@ -39,13 +40,13 @@ def scenario(alpha, law):
     pts = ", ".join(f"[{x:.6f}, {y:.6f}]" for x, y in polygon(alpha))
     return f"""name = "corner_{alpha}_{law}"
 [sim]
-duration = 14.0
+duration = 16.0
 dt = 0.01
 [formation]
 offsets = [[0.0, 0.0]]
 [initial]
 mode = "explicit"
-poses = [[0.0, 2.0, 0.0, 1.0]]
+poses = [[0.0, -1.5, 0.0, 1.0]]
 [avoidance]
 law = "{law}"
 clearance = {D_O}
@@ -83,7 +84,7 @@ def measure(alpha, law, work):
     subprocess.run([BIN, "simulate", path, "--out", out, "--force"], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     poly = polygon(alpha)
-    at_v, left = float("inf"), None
+    at_v, wide, left = float("inf"), float("-inf"), None
     was_avoid = False
     with open(os.path.join(out, "telemetry.csv")) as f:
         for row in csv.DictReader(f):
@@ -95,9 +96,10 @@ def measure(alpha, law, work):
                 p = (float(row["x"]), float(row["y"]))
                 if nearest_is_vertex(p, poly):
                     at_v = min(at_v, float(row["clearance"]))
+                    wide = max(wide, float(row["clearance"]))
     with open(os.path.join(out, "summary.json")) as f:
         s = json.load(f)["obstacles"]
-    return at_v, s["min_clearance"], s["collisions"], left
+    return at_v, wide, s["min_clearance"], s["collisions"], left
 
 
 def main():
@@ -110,13 +112,13 @@ def main():
             for alpha in ANGLES:
                 rows.append((law, alpha) + measure(alpha, law, work))
     if markdown:
-        print("| law | corner angle | least clearance at the corner | dip below d_o | least clearance | collisions | left AVOID at |")
+        print("| law | corner angle | clearance rounding the corner (least – greatest) | dip below d_o | least clearance of the run | collisions | left AVOID at |")
         print("|---|---|---|---|---|---|---|")
-    for law, alpha, at_v, least, coll, left in rows:
+    for law, alpha, at_v, wide, least, coll, left in rows:
         dip = D_O - at_v if math.isfinite(at_v) else float("nan")
         left_s = f"{left:.2f} s" if left is not None else "never"
-        at_s = f"{at_v:.3f} m" if math.isfinite(at_v) else "not reached"
-        dip_s = f"{dip * 100:.1f} cm" if math.isfinite(dip) else "-"
+        at_s = f"{at_v:.3f} – {wide:.3f} m" if math.isfinite(at_v) else "never nearest"
+        dip_s = (f"{dip * 100:.1f} cm" if dip > 0 else "none") if math.isfinite(dip) else "-"
         if markdown:
             print(f"| {law} | {alpha}° | {at_s} | {dip_s} | {least:.3f} m | {coll} | {left_s} |")
         else:

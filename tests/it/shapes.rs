@@ -184,3 +184,101 @@ fn image_rgb(path: &std::path::Path) -> Vec<u8> {
         other => panic!("unexpected PNG colour type {other:?}"),
     }
 }
+
+/// One robot on y = −1.5 meets the 6 m front face (x = 6) of a quadrilateral whose top
+/// vertex (6, 3) has interior angle `alpha`, as scripts/corner_dip.py sets it up.
+fn corner_run(alpha_deg: f64, law: &str) -> Summary {
+    let a = alpha_deg.to_radians();
+    let b = (6.0 + 3.0 * a.sin(), 3.0 - 3.0 * a.cos());
+    let text = format!(
+        "[sim]\nduration = 16.0\n[formation]\noffsets = [[0.0, 0.0]]\n\
+         [initial]\nmode = \"explicit\"\nposes = [[0.0, -1.5, 0.0, 1.0]]\n\
+         [avoidance]\nlaw = \"{law}\"\n\
+         [[obstacles]]\npolygon = [[6.0, -3.0], [6.0, 3.0], [{}, {}], [{}, -3.0]]\n",
+        b.0, b.1, b.0
+    );
+    let s = formation_sim::scenario::from_toml_str(&text, std::path::Path::new("corner.toml"))
+        .expect("valid corner scenario");
+    let mut sim = Sim::new(&s.sim);
+    sim.run_to_end();
+    sim.summary()
+}
+
+#[test]
+fn the_sliding_law_rounds_convex_corners_without_dipping_below_d_o() {
+    for alpha in [30.0, 60.0, 90.0, 120.0, 150.0] {
+        let o = corner_run(alpha, "sliding").obstacles;
+        let least = o.min_clearance.unwrap();
+        assert!(
+            (0.5..0.53).contains(&least),
+            "corner of {alpha}°: least clearance {least} m"
+        );
+        assert_eq!(o.collisions, 0);
+        assert_eq!(o.in_avoid_at_end, 0);
+    }
+    // The angle law, on the same flat face, cuts in and hits it.
+    assert!(corner_run(90.0, "angle").obstacles.collisions > 0);
+}
+
+#[test]
+fn a_fine_polygon_and_a_one_point_wall_behave_as_the_disc_they_approximate() {
+    // delta_obstacle's disc (centre (16, 1.9), r = 1) as a circumscribed 256-gon and as
+    // a wall of thickness 2 along a 1 µm segment: the same clearance within 2 mm and
+    // the same re-forming time within 0.1 s (the bits differ).
+    let n = 256;
+    let r = 1.0 / (std::f64::consts::PI / n as f64).cos();
+    let ring: Vec<toml::Value> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            toml::Value::Array(vec![
+                (16.0 + r * a.cos()).into(),
+                (1.9 + r * a.sin()).into(),
+            ])
+        })
+        .collect();
+    let disc = summary("delta_obstacle", &[]);
+    let as_shape = |key: &str, value: toml::Value, extra: Option<(&str, toml::Value)>| {
+        let mut text = crate::common::toml_with("delta_obstacle", &[]);
+        let mut doc: toml::Table = text.parse().unwrap();
+        let obstacle = doc["obstacles"].as_array_mut().unwrap()[0]
+            .as_table_mut()
+            .unwrap();
+        obstacle.clear();
+        obstacle.insert(key.into(), value);
+        if let Some((k, v)) = extra {
+            obstacle.insert(k.into(), v);
+        }
+        text = toml::to_string(&doc).unwrap();
+        let s =
+            formation_sim::scenario::from_toml_str(&text, std::path::Path::new("d.toml")).unwrap();
+        let mut sim = Sim::new(&s.sim);
+        sim.run_to_end();
+        sim.summary()
+    };
+    let poly = as_shape("polygon", toml::Value::Array(ring), None);
+    let point = |x: f64| toml::Value::Array(vec![x.into(), 1.9.into()]);
+    let wall = as_shape(
+        "wall",
+        toml::Value::Array(vec![point(16.0), point(16.000001)]),
+        Some(("thickness", 2.0.into())),
+    );
+    for (name, s) in [("polygon", &poly), ("wall", &wall)] {
+        let (a, b) = (
+            disc.obstacles.min_clearance.unwrap(),
+            s.obstacles.min_clearance.unwrap(),
+        );
+        assert!(
+            (a - b).abs() < 2e-3,
+            "{name}: least clearance {b} m, disc {a} m"
+        );
+        let (ca, cb) = (
+            disc.formation_converged_at.unwrap(),
+            s.formation_converged_at.unwrap(),
+        );
+        assert!(
+            (ca - cb).abs() < 0.1,
+            "{name}: re-formed at {cb} s, disc {ca} s"
+        );
+        assert_eq!(s.obstacles.collisions, 0, "{name}");
+    }
+}
