@@ -39,6 +39,7 @@ pub struct Polygon {
     vertices: Vec<V2>,
     /// Whether the vertices run counter-clockwise (positive signed area).
     ccw: bool,
+    outlines: OutlineCache,
 }
 
 impl Polygon {
@@ -46,7 +47,11 @@ impl Polygon {
     /// distinct vertices, no self-intersection).
     pub fn new(vertices: Vec<V2>) -> Polygon {
         let ccw = signed_area(&vertices) > 0.0;
-        Polygon { vertices, ccw }
+        Polygon {
+            vertices,
+            ccw,
+            outlines: OutlineCache::default(),
+        }
     }
     pub fn vertices(&self) -> &[V2] {
         &self.vertices
@@ -81,6 +86,7 @@ impl Polygon {
 pub struct Wall {
     vertices: Vec<V2>,
     thickness: f64,
+    outlines: OutlineCache,
 }
 
 impl Wall {
@@ -89,6 +95,7 @@ impl Wall {
         Wall {
             vertices,
             thickness,
+            outlines: OutlineCache::default(),
         }
     }
     pub fn vertices(&self) -> &[V2] {
@@ -125,6 +132,55 @@ impl Wall {
         self.line_distance(p) >= radius * (1.0 - 1e-9)
     }
 }
+
+/// The outlines already computed for a shape, by (offset, step): a renderer asks for
+/// the same two (the boundary and the clearance outline, at one scale) every frame, and
+/// a shape of thousands of vertices takes milliseconds to trim. Invisible to equality
+/// and cloning (a clone starts empty).
+#[derive(Default)]
+struct OutlineCache(std::sync::Mutex<Vec<(u64, u64, std::sync::Arc<Vec<Vec<V2>>>)>>);
+
+impl OutlineCache {
+    /// The entry for (offset, step), made by `make` the first time.
+    fn get(&self, offset: f64, step: f64, make: impl FnOnce() -> Vec<Vec<V2>>) -> Outline {
+        let key = (offset.to_bits(), step.to_bits());
+        let mut held = match self.0.lock() {
+            Ok(g) => g,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        if let Some(e) = held.iter().find(|e| (e.0, e.1) == key) {
+            return e.2.clone();
+        }
+        let made = std::sync::Arc::new(make());
+        // A handful of (offset, step) pairs per run; keep the last few.
+        if held.len() >= 4 {
+            held.remove(0);
+        }
+        held.push((key.0, key.1, made.clone()));
+        made
+    }
+}
+
+impl Clone for OutlineCache {
+    fn clone(&self) -> Self {
+        OutlineCache::default()
+    }
+}
+
+impl PartialEq for OutlineCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for OutlineCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("OutlineCache")
+    }
+}
+
+/// An outline: polylines (see [`Shape::outline`]), shared.
+pub type Outline = std::sync::Arc<Vec<Vec<V2>>>;
 
 /// An obstacle of any shape.
 #[derive(Clone, Debug, PartialEq)]
@@ -393,8 +449,20 @@ impl Shape {
     /// point. Pieces of the candidate curves that lie nearer than `offset` to the shape
     /// are trimmed, with their ends found by bisection, so the outline is exact to
     /// rounding at the points and to the chord error step²/(8 r) between them.
-    pub fn outline(&self, offset: f64, step: f64) -> Vec<Vec<V2>> {
+    pub fn outline(&self, offset: f64, step: f64) -> Outline {
         let step = step.max(1e-6);
+        match self {
+            Shape::Disc(_) => std::sync::Arc::new(self.compute_outline(offset, step)),
+            Shape::Polygon(p) => p
+                .outlines
+                .get(offset, step, || self.compute_outline(offset, step)),
+            Shape::Wall(w) => w
+                .outlines
+                .get(offset, step, || self.compute_outline(offset, step)),
+        }
+    }
+
+    fn compute_outline(&self, offset: f64, step: f64) -> Vec<Vec<V2>> {
         match self {
             Shape::Disc(d) => vec![arc_points(d.center, d.radius + offset, 0.0, step)],
             Shape::Polygon(poly) if offset == 0.0 => {
@@ -410,43 +478,172 @@ impl Shape {
             }
             Shape::Polygon(poly) => {
                 let sign = if poly.ccw { -1.0 } else { 1.0 };
+                let edges: Vec<(V2, V2)> = poly.edges().collect();
                 let mut pieces = Vec::new();
-                let keep = |p: V2| self.clearance(p) >= offset * (1.0 - 1e-9);
-                for (a, b) in poly.edges() {
+                for &(a, b) in &edges {
                     let t = b - a;
                     let out = t.perp() * (sign * offset / t.norm());
+                    let (p, q) = (a + out, b + out);
+                    let near = Near::of(&edges, box_of(&[p, q], 0.0), offset);
                     trimmed(
                         &mut pieces,
-                        |s| lerp(a + out, b + out, s),
-                        t.norm(),
-                        step,
-                        &keep,
+                        |s| lerp(p, q, s),
+                        samples(t.norm(), step),
+                        &|x| near.clear_of(x, offset),
                     );
                 }
-                for &v in &poly.vertices {
-                    trimmed_circle(&mut pieces, v, offset, step, &keep);
+                let n = poly.vertices.len();
+                for k in 0..n {
+                    let (a, v, c) = (
+                        poly.vertices[(k + n - 1) % n],
+                        poly.vertices[k],
+                        poly.vertices[(k + 1) % n],
+                    );
+                    // Traversed counter-clockwise, the outside of a convex turn is the
+                    // outward side; clockwise, the reverse.
+                    let hint = if poly.ccw {
+                        outside_of_turn(a, v, c)
+                    } else {
+                        outside_of_turn(c, v, a)
+                    };
+                    let near = Near::of(&edges, box_of(&[v], offset), offset);
+                    trimmed_circle(&mut pieces, (v, offset), hint, step, &|x| {
+                        near.clear_of(x, offset)
+                    });
                 }
-                pieces
+                chain(pieces, offset.max(step) * 1e-5)
             }
             Shape::Wall(w) => {
                 let radius = w.half() + offset;
+                let segments: Vec<(V2, V2)> = w.segments().collect();
                 let mut pieces = Vec::new();
-                let keep = |p: V2| w.on_boundary(p, radius);
-                for (a, b) in w.segments() {
+                for &(a, b) in &segments {
                     for (p, q) in sides(a, b, radius) {
-                        trimmed(&mut pieces, |s| lerp(p, q, s), (q - p).norm(), step, &keep);
+                        let near = Near::of(&segments, box_of(&[p, q], 0.0), radius);
+                        trimmed(
+                            &mut pieces,
+                            |s| lerp(p, q, s),
+                            samples((q - p).norm(), step),
+                            &|x| near.clear_of(x, radius),
+                        );
                     }
                 }
-                for &v in &w.vertices {
-                    trimmed_circle(&mut pieces, v, radius, step, &keep);
+                let vs = &w.vertices;
+                for (k, &v) in vs.iter().enumerate() {
+                    // Ends: the cap's middle points away from the wall; joints: the
+                    // outside of the turn.
+                    let hint = if k == 0 {
+                        (vs[0] - vs[1]).angle()
+                    } else if k == vs.len() - 1 {
+                        (vs[k] - vs[k - 1]).angle()
+                    } else {
+                        outside_of_turn(vs[k - 1], v, vs[k + 1])
+                    };
+                    let near = Near::of(&segments, box_of(&[v], radius), radius);
+                    trimmed_circle(&mut pieces, (v, radius), hint, step, &|x| {
+                        near.clear_of(x, radius)
+                    });
                 }
-                pieces
+                chain(pieces, radius.max(step) * 1e-5)
             }
         }
     }
 }
 
-/// Twice the signed area of a closed polygon, positive counter-clockwise (shoelace).
+/// The segments (polygon edges or a wall's centre line) that may come within `reach` of
+/// a candidate piece of an outline, found by bounding boxes: a point of the piece is on
+/// the outline iff none of them is nearer than `reach` (for an outward offset, a point
+/// that fell inside the shape has some edge nearer than the offset too), so testing
+/// these alone is exact and keeps a shape of thousands of vertices cheap to draw.
+struct Near(Vec<(V2, V2)>);
+
+impl Near {
+    fn of(segments: &[(V2, V2)], (lo, hi): (V2, V2), reach: f64) -> Near {
+        let pad = reach * (1.0 + 1e-6) + 1e-9;
+        Near(
+            segments
+                .iter()
+                .filter(|(a, b)| {
+                    a.x.min(b.x) <= hi.x + pad
+                        && a.x.max(b.x) >= lo.x - pad
+                        && a.y.min(b.y) <= hi.y + pad
+                        && a.y.max(b.y) >= lo.y - pad
+                })
+                .copied()
+                .collect(),
+        )
+    }
+    /// Whether `p` is at least `reach` (less rounding) from every segment.
+    fn clear_of(&self, p: V2, reach: f64) -> bool {
+        let bar = reach * (1.0 - 1e-12);
+        self.0
+            .iter()
+            .all(|&(a, b)| libm::sqrt(closest_on_segment(p, a, b).1) >= bar)
+    }
+}
+
+/// Joins pieces whose ends meet (within `tol`) into as few polylines as possible, so a
+/// dash pattern runs on across the joins (pieces may be joined either way round).
+/// Ends are bucketed on a grid of cell `tol` and looked up with their neighbours, so
+/// this is linear in the number of pieces.
+fn chain(pieces: Vec<Vec<V2>>, tol: f64) -> Vec<Vec<V2>> {
+    use std::collections::BTreeMap;
+    let cell = |p: V2| ((p.x / tol).floor() as i64, (p.y / tol).floor() as i64);
+    // Each piece's two ends: (piece, whether it is the last point).
+    let mut ends: BTreeMap<(i64, i64), Vec<(usize, bool)>> = BTreeMap::new();
+    for (k, p) in pieces.iter().enumerate() {
+        for (at_end, q) in [(false, p[0]), (true, p[p.len() - 1])] {
+            ends.entry(cell(q)).or_default().push((k, at_end));
+        }
+    }
+    let mut used = vec![false; pieces.len()];
+    let find = |used: &[bool], q: V2| -> Option<(usize, bool)> {
+        let (cx, cy) = cell(q);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for &(k, at_end) in ends.get(&(cx + dx, cy + dy)).into_iter().flatten() {
+                    let p = &pieces[k];
+                    let e = if at_end { p[p.len() - 1] } else { p[0] };
+                    if !used[k] && (e - q).norm() <= tol {
+                        return Some((k, at_end));
+                    }
+                }
+            }
+        }
+        None
+    };
+    let mut out = Vec::new();
+    for start in 0..pieces.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let mut line = pieces[start].clone();
+        while let Some((k, at_end)) = find(&used, line[line.len() - 1]) {
+            used[k] = true;
+            let next = &pieces[k];
+            if at_end {
+                line.extend(next.iter().rev().skip(1));
+            } else {
+                line.extend(next.iter().skip(1));
+            }
+        }
+        out.push(line);
+    }
+    out
+}
+
+/// The bounding box of `points` grown by `pad`.
+fn box_of(points: &[V2], pad: f64) -> (V2, V2) {
+    let (mut lo, mut hi) = (points[0], points[0]);
+    for p in points {
+        lo = V2::new(lo.x.min(p.x), lo.y.min(p.y));
+        hi = V2::new(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    (lo - V2::new(pad, pad), hi + V2::new(pad, pad))
+}
+
+/// The signed area of a closed polygon, positive counter-clockwise (shoelace).
 pub fn signed_area(vs: &[V2]) -> f64 {
     let n = vs.len();
     (0..n).map(|k| vs[k].cross(vs[(k + 1) % n])).sum::<f64>() * 0.5
@@ -673,16 +870,15 @@ fn arc_points(c: V2, r: f64, a0: f64, step: f64) -> Vec<V2> {
         .collect()
 }
 
-/// Appends to `out` the runs of the curve `at(s)`, s ∈ [0, 1], of length `len`, where
-/// `keep` holds; each run's ends are refined by bisection to where `keep` changes.
-fn trimmed(
-    out: &mut Vec<Vec<V2>>,
-    at: impl Fn(f64) -> V2,
-    len: f64,
-    step: f64,
-    keep: &impl Fn(V2) -> bool,
-) {
-    let n = ((len / step).ceil() as usize).clamp(1, 1 << 16);
+/// Samples of a segment of length `len` at most `step` apart.
+fn samples(len: f64, step: f64) -> usize {
+    ((len / step).ceil() as usize).clamp(1, 1 << 16)
+}
+
+/// Appends to `out` the runs of the curve `at(s)`, s ∈ [0, 1], sampled at `n` + 1
+/// evenly spaced points, where `keep` holds; each run's ends are refined by bisection to
+/// where `keep` changes.
+fn trimmed(out: &mut Vec<Vec<V2>>, at: impl Fn(f64) -> V2, n: usize, keep: &impl Fn(V2) -> bool) {
     let edge = |kept: f64, dropped: f64| {
         let (mut k, mut d) = (kept, dropped);
         for _ in 0..48 {
@@ -718,22 +914,46 @@ fn trimmed(
     }
 }
 
-/// [`trimmed`] over the whole circle (c, r), starting where `keep` fails so that a kept
+/// [`trimmed`] over the whole circle (c, r), sampled on a grid of angles through `hint`
+/// (a direction known to lie in the kept arc, if there is one, so that an arc narrower
+/// than the sample spacing is not missed), starting where `keep` fails so that a kept
 /// arc is not cut in two at the start (a circle kept whole comes back closed).
-fn trimmed_circle(out: &mut Vec<Vec<V2>>, c: V2, r: f64, step: f64, keep: &impl Fn(V2) -> bool) {
+fn trimmed_circle(
+    out: &mut Vec<Vec<V2>>,
+    (c, r): (V2, f64),
+    hint: f64,
+    step: f64,
+    keep: &impl Fn(V2) -> bool,
+) {
     if r <= 0.0 {
         return;
     }
     let n = ((std::f64::consts::TAU * r / step).ceil() as usize).clamp(12, 4096);
-    let angle = |k: usize| std::f64::consts::TAU * k as f64 / n as f64;
+    let angle = |k: usize| hint + std::f64::consts::TAU * k as f64 / n as f64;
     let start = (0..n).find(|&k| !keep(c + V2::from_angle(angle(k)) * r));
     match start {
-        None => out.push(arc_points(c, r, 0.0, step)),
+        None => out.push(arc_points(c, r, hint, step)),
         Some(k0) => {
             let a0 = angle(k0);
             let at = |s: f64| c + V2::from_angle(a0 + std::f64::consts::TAU * s) * r;
-            trimmed(out, at, std::f64::consts::TAU * r, step, keep);
+            trimmed(out, at, n, keep);
         }
+    }
+}
+
+/// The direction, from the joint b of a → b → c, of the middle of the arc that rounds the
+/// joint on the outside of its turn (for a polygon traversed counter-clockwise, its
+/// convex side).
+fn outside_of_turn(a: V2, b: V2, c: V2) -> f64 {
+    let (d1, d2) = (b - a, c - b);
+    let (n1, n2) = (d1.perp() * (1.0 / d1.norm()), d2.perp() * (1.0 / d2.norm()));
+    let mid = n1 + n2;
+    let mid = if mid.norm2() > 0.0 { mid } else { d1 };
+    // Turning left, the outside is on the right.
+    if d1.cross(d2) > 0.0 {
+        (-mid).angle()
+    } else {
+        mid.angle()
     }
 }
 
@@ -1062,7 +1282,7 @@ mod tests {
             for offset in [0.0, 0.5] {
                 let pieces = shape.outline(offset, 0.01);
                 assert!(!pieces.is_empty());
-                for piece in &pieces {
+                for piece in pieces.iter() {
                     for &p in piece {
                         assert!(
                             (shape.clearance(p) - offset).abs() < 1e-6,
@@ -1135,5 +1355,35 @@ mod tests {
         let want = 8.0 + PI;
         assert!((len(&pa) - want).abs() < 1e-3, "{}", len(&pa));
         assert!((len(&pb) - want).abs() < 1e-3, "{}", len(&pb));
+    }
+
+    #[test]
+    fn clearance_outlines_come_back_as_closed_loops() {
+        // A convex polygon's, a straight wall's and the U's (its mouth, 2.8 m, is wider
+        // than 2 d_o, so the outline runs into the pocket and out again) clearance
+        // outline is one closed loop, whatever the winding.
+        let count_loops = |shape: &Shape| {
+            let pieces = shape.outline(0.5, 0.01);
+            for p in pieces.iter() {
+                assert!(
+                    (p[0] - p[p.len() - 1]).norm() < 1e-6,
+                    "{}: an open piece",
+                    shape.kind()
+                );
+            }
+            pieces.len()
+        };
+        assert_eq!(count_loops(&rotated_square()), 1);
+        assert_eq!(count_loops(&u_shape()), 1);
+        assert_eq!(count_loops(&zigzag_wall()), 1);
+        let line = Shape::Wall(Wall::new(vec![V2::new(0.0, 0.0), V2::new(3.0, 0.0)], 0.4));
+        assert_eq!(count_loops(&line), 1);
+        // A polygon of many sides: still one loop (the dash pattern runs on round it).
+        let many = Shape::Polygon(Polygon::new(
+            (0..512)
+                .map(|k| V2::from_angle(2.0 * PI * k as f64 / 512.0) * 3.0)
+                .collect(),
+        ));
+        assert_eq!(count_loops(&many), 1);
     }
 }

@@ -17,8 +17,22 @@ pub(super) fn run(req: CheckRequest) -> Result<()> {
         match scenario::load(p) {
             Ok(s) => {
                 let obstacles = s.sim.obstacles.len();
+                // "3 obstacles" when all are discs; "3 obstacles: 1 disc, 2 polygons"
+                // when shapes are mixed in.
+                let kinds: Vec<String> = ["disc", "polygon", "wall"]
+                    .iter()
+                    .filter_map(|kind| {
+                        let n = s.sim.obstacles.iter().filter(|o| o.kind() == *kind).count();
+                        (n > 0).then(|| format!("{n} {kind}{}", if n == 1 { "" } else { "s" }))
+                    })
+                    .collect();
+                let detail = if s.sim.obstacles.iter().all(|o| o.as_disc().is_some()) {
+                    String::new()
+                } else {
+                    format!(": {}", kinds.join(", "))
+                };
                 println!(
-                    "ok: {} ({}: {} robots, {} s, {} obstacle{})",
+                    "ok: {} ({}: {} robots, {} s, {} obstacle{}{detail})",
                     p.display(),
                     s.name,
                     s.robot_count(),

@@ -245,7 +245,7 @@ fn draw_obstacle<'a, DB: DrawingBackend + 'a>(
                     center: v,
                     radius: h,
                 });
-                for ring in disc.outline(0.0, step) {
+                for ring in disc.outline(0.0, step).iter() {
                     chart.draw_series(std::iter::once(Polygon::new(
                         ring.iter().map(xy).collect::<Vec<_>>(),
                         fill,
@@ -254,7 +254,7 @@ fn draw_obstacle<'a, DB: DrawingBackend + 'a>(
             }
         }
         Shape::Disc(_) => {
-            for ring in o.outline(0.0, step) {
+            for ring in o.outline(0.0, step).iter() {
                 chart.draw_series(std::iter::once(Polygon::new(
                     ring.iter().map(xy).collect::<Vec<_>>(),
                     fill,
@@ -262,7 +262,7 @@ fn draw_obstacle<'a, DB: DrawingBackend + 'a>(
             }
         }
     }
-    for piece in o.outline(standoff, step) {
+    for piece in o.outline(standoff, step).iter() {
         chart.draw_series(DashedLineSeries::new(
             piece.iter().map(xy).collect::<Vec<_>>(),
             6,

@@ -92,11 +92,18 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     let step = 2.0 / view.scale;
     let px = |p: &V2| view.to_px(p.x, p.y);
     let stroke = (1.5 * k).max(1.5);
+    let margin = 8.0 * k;
     let dash = Dash {
         period: 14.0 * k,
         duty: 0.55,
         width: 1.4 * k,
         color: style.standoff_ring,
+        clip: [
+            -margin,
+            -margin,
+            view.width as f32 + margin,
+            view.height as f32 + margin,
+        ],
     };
     for o in frame.obstacles.iter() {
         match o {
@@ -137,19 +144,17 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
                         style.obstacle_fill,
                     ));
                 }
-                for piece in o.outline(0.0, step) {
+                for piece in o.outline(0.0, step).iter() {
                     for s in piece.windows(2) {
-                        out.push(ShapeInstance::capsule(
-                            px(&s[0]),
-                            px(&s[1]),
-                            stroke,
-                            style.obstacle_outline,
-                        ));
+                        let (a, b) = (px(&s[0]), px(&s[1]));
+                        if clip_segment(a, b, dash.clip).is_some() {
+                            out.push(ShapeInstance::capsule(a, b, stroke, style.obstacle_outline));
+                        }
                     }
                 }
             }
         }
-        for piece in o.outline(frame.standoff, step) {
+        for piece in o.outline(frame.standoff, step).iter() {
             let points: Vec<[f32; 2]> = piece.iter().map(px).collect();
             dash.along(&points, out);
         }
@@ -192,12 +197,14 @@ fn tessellate(corners: &[[f32; 2]]) -> Vec<[[f32; 2]; 3]> {
 }
 
 /// A dash pattern for polylines: `period` px, the first `duty` of each period drawn,
-/// as flat-ended segments `width` px wide.
+/// as flat-ended segments `width` px wide; nothing outside `clip` (x0, y0, x1, y1 px) is
+/// emitted, so a wall kilometres long costs only what is on screen.
 struct Dash {
     period: f32,
     duty: f32,
     width: f32,
     color: [f32; 4],
+    clip: [f32; 4],
 }
 
 impl Dash {
@@ -208,24 +215,29 @@ impl Dash {
         for s in points.windows(2) {
             let (a, b) = (s[0], s[1]);
             let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-            if len <= 0.0 {
+            if len <= 0.0 || !len.is_finite() {
                 continue;
             }
+            let Some((t0, t1)) = clip_segment(a, b, self.clip) else {
+                phase = (phase + len) % self.period;
+                continue;
+            };
             let at = |d: f32| {
                 [
                     a[0] + (b[0] - a[0]) * d / len,
                     a[1] + (b[1] - a[1]) * d / len,
                 ]
             };
-            let mut d = 0.0;
-            while d < len {
+            let (mut d, stop) = (t0 * len, t1 * len);
+            phase = (phase + d) % self.period;
+            while d < stop {
                 let in_period = phase % self.period;
                 let (drawn, left) = if in_period < on {
                     (true, on - in_period)
                 } else {
                     (false, self.period - in_period)
                 };
-                let end = (d + left.max(1e-3)).min(len);
+                let end = (d + left.max(1e-3)).min(stop);
                 if drawn {
                     out.push(ShapeInstance::segment(
                         at(d),
@@ -234,11 +246,39 @@ impl Dash {
                         self.color,
                     ));
                 }
-                phase += end - d;
+                phase = (phase + end - d) % self.period;
                 d = end;
+            }
+            phase = (phase + (len - stop)) % self.period;
+        }
+    }
+}
+
+/// The part t ∈ [t0, t1] ⊆ [0, 1] of segment a → b inside the rectangle `r` (x0, y0,
+/// x1, y1), if any (Liang–Barsky).
+fn clip_segment(a: [f32; 2], b: [f32; 2], r: [f32; 4]) -> Option<(f32, f32)> {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for (p, q) in [
+        (-dx, a[0] - r[0]),
+        (dx, r[2] - a[0]),
+        (-dy, a[1] - r[1]),
+        (dy, r[3] - a[1]),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
             }
         }
     }
+    (t0 <= t1).then_some((t0, t1))
 }
 
 /// Layer 5: formation slots, hollow rings (not in level-of-detail mode).

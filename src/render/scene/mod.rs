@@ -268,6 +268,50 @@ pub(super) mod tests {
     }
 
     #[test]
+    fn huge_and_many_sided_obstacles_draw_only_what_is_on_screen() {
+        // A wall 10^7 m long through the view and a 1024-gon of radius 3 m in it: the
+        // obstacles layer stays a few thousand shapes (the wall's outline and dashes are
+        // clipped to the view; the polygon is one chained outline).
+        let mut f = frame();
+        let ring: Vec<V2> = (0..1024)
+            .map(|k| V2::from_angle(std::f64::consts::TAU * k as f64 / 1024.0) * 3.0)
+            .collect();
+        f.obstacles = vec![
+            Shape::Wall(crate::obstacle::Wall::new(
+                vec![V2::new(-5e6, 2.0), V2::new(5e6, 2.0)],
+                0.4,
+            )),
+            Shape::Polygon(crate::obstacle::Polygon::new(ring)),
+        ]
+        .into();
+        let atlas = Atlas::new(&font_sizes(360)).unwrap();
+        let trails = Trails::new(1.0, 10.0);
+        let mut s = Scene::default();
+        let hud = HudInfo {
+            scenario: "test",
+            frame: 0,
+            last_frame: 0,
+        };
+        build(
+            &Inputs {
+                frame: &f,
+                view: &view(),
+                trails: &trails,
+                layers: LayerSet::only(Layer::Obstacles),
+                style: &Style::default(),
+                atlas: &atlas,
+                hud: &hud,
+            },
+            &mut s,
+        );
+        let n = s.count(Layer::Obstacles);
+        // 1022 fill triangles + 1024 outline strokes + the dashes (one per outline
+        // segment they cover) + the wall's few; not the 10^5 a wall this long would
+        // cost unclipped.
+        assert!(n > 2046 && n < 6000, "{n} obstacle shapes");
+    }
+
+    #[test]
     fn instance_counts_per_layer() {
         let s = built(LayerSet::ALL);
         assert_eq!(
