@@ -138,7 +138,10 @@ impl Wall {
 /// a shape of thousands of vertices takes milliseconds to trim. Invisible to equality
 /// and cloning (a clone starts empty).
 #[derive(Default)]
-struct OutlineCache(std::sync::Mutex<Vec<(u64, u64, std::sync::Arc<Vec<Vec<V2>>>)>>);
+struct OutlineCache(std::sync::Mutex<Vec<CachedOutline>>);
+
+/// One entry of an [`OutlineCache`]: the bits of offset and step, and the outline.
+type CachedOutline = (u64, u64, Outline);
 
 impl OutlineCache {
     /// The entry for (offset, step), made by `make` the first time.
