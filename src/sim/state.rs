@@ -12,8 +12,10 @@ pub(super) struct Robot {
     pub v: f64,
     pub w: f64,
     pub behaviour: Behaviour,
-    /// When the current AVOID episode began, s (meaningless in FORM).
-    pub avoid_since: f64,
+    /// The step at which the current AVOID episode began (meaningless in FORM). A step
+    /// number, not a time, so it fits the record's padding (runs are far shorter than
+    /// 2^32 steps; longer ones saturate).
+    pub avoid_since: u32,
     pub slot: V2,
     pub target: V2,
     pub sensing: bool,
@@ -33,7 +35,7 @@ impl Default for Robot {
             v: 0.0,
             w: 0.0,
             behaviour: Behaviour::Form,
-            avoid_since: 0.0,
+            avoid_since: 0,
             slot: V2::default(),
             target: V2::default(),
             sensing: false,
@@ -171,5 +173,22 @@ impl std::fmt::Display for NonFinite {
             self.quantity,
             self.value
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_robot_record_stays_small() {
+        // 10^6 robots must simulate in under 500 MiB (README, "Performance"); each byte
+        // here is a megabyte there. 104 bytes: the statistics and the AVOID bookkeeping
+        // fit the padding of the controls, the behaviour and the two flags.
+        assert!(
+            std::mem::size_of::<Robot>() <= 104,
+            "Robot is {} bytes",
+            std::mem::size_of::<Robot>()
+        );
     }
 }

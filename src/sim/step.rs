@@ -24,6 +24,7 @@ struct Shared<'a> {
     /// The heading of the frame of travel of the formation error (mean θ̃).
     mean_theta_c: f64,
     t: f64,
+    step: u64,
     /// Whether this sample counts towards the last-5-s means.
     in_window: bool,
 }
@@ -41,6 +42,7 @@ impl Sim {
             offsets: &self.offsets,
             mean_theta_c: self.mean_theta_c,
             t: self.time(),
+            step: self.step,
             in_window: self.stats.in_window(self.step),
         };
         let chunks = self.robots.len().div_ceil(CHUNK);
@@ -240,9 +242,9 @@ fn decide_chunk(
                 &p.obstacles,
             );
             if entered {
-                r.avoid_since = s.t;
+                r.avoid_since = u32::try_from(s.step).unwrap_or(u32::MAX);
             } else if behaviour == Behaviour::Form && r.behaviour != Behaviour::Form {
-                let long = s.t - r.avoid_since;
+                let long = s.step.saturating_sub(u64::from(r.avoid_since)) as f64 * p.dt;
                 if out.longest_avoid.is_none_or(|(l, _)| long > l) {
                     out.longest_avoid = Some((long, i));
                 }

@@ -294,11 +294,10 @@ impl super::Sim {
         let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
         let expected = |i: usize| frame.expected_offset(self.offsets[i]);
         // Episodes still running at the end count up to now.
-        let now = self.time();
         let mut longest = self.stats.longest_avoid;
         for (i, r) in self.robots.iter().enumerate() {
             if r.behaviour.mode() == Mode::Avoid {
-                let long = now - r.avoid_since;
+                let long = self.step.saturating_sub(u64::from(r.avoid_since)) as f64 * self.p.dt;
                 if longest.is_none_or(|(l, _)| long > l) {
                     longest = Some((long, i));
                 }
