@@ -186,9 +186,9 @@ mod tests {
         // here is a megabyte there. 104 bytes: the statistics and the AVOID bookkeeping
         // fit the padding of the controls, the behaviour and the two flags.
         assert!(
-            std::mem::size_of::<Robot>() <= 104,
+            size_of::<Robot>() <= 104,
             "Robot is {} bytes",
-            std::mem::size_of::<Robot>()
+            size_of::<Robot>()
         );
     }
 }
