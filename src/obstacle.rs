@@ -805,7 +805,9 @@ fn segment_circle(a: V2, b: V2, c: V2, r: f64, f: &mut impl FnMut(V2)) {
     }
 }
 
-fn in_view(z: V2, u: V2, half_fov: f64, p: V2) -> bool {
+/// Whether `p` is within `half_fov` of the unit heading `u` seen from `z` (the point
+/// `z` itself counts as in view).
+pub fn in_view(z: V2, u: V2, half_fov: f64, p: V2) -> bool {
     let rel = p - z;
     rel.norm2() == 0.0 || signed_angle(u, rel).abs() <= half_fov
 }

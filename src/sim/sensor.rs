@@ -2,7 +2,7 @@
 //! range r_s, against obstacles of any shape, through the exact queries of
 //! [`crate::obstacle::Shape`].
 
-use crate::geometry::{signed_angle, V2};
+use crate::geometry::V2;
 pub use crate::obstacle::{Disc, Shape};
 
 /// The sensor's geometry: range r_s (m) and half the field of view (rad).
@@ -15,11 +15,7 @@ pub struct SensorSpec {
 impl SensorSpec {
     /// Whether the point `p` is within the field of view of a robot at `z` heading `u`.
     pub fn in_view(&self, z: V2, u: V2, p: V2) -> bool {
-        let rel = p - z;
-        if rel.norm2() == 0.0 {
-            return true;
-        }
-        signed_angle(u, rel).abs() <= self.half_fov
+        crate::obstacle::in_view(z, u, self.half_fov, p)
     }
 
     /// Whether any boundary point of the obstacle lies within range and field of view.

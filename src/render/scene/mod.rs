@@ -240,11 +240,15 @@ pub(super) mod tests {
     }
 
     fn built_with(layers: LayerSet, style: &Style) -> Scene {
+        built_from(&frame(), layers, style)
+    }
+
+    /// `f` drawn with four samples of trail, as frame 3 of 10.
+    fn built_from(f: &Frame, layers: LayerSet, style: &Style) -> Scene {
         let atlas = Atlas::new(&font_sizes(360)).unwrap();
         let mut trails = Trails::new(1.0, 10.0);
-        let f = frame();
         for _ in 0..4 {
-            trails.push(&f);
+            trails.push(f);
         }
         let mut s = Scene::default();
         let hud = HudInfo {
@@ -254,7 +258,7 @@ pub(super) mod tests {
         };
         build(
             &Inputs {
-                frame: &f,
+                frame: f,
                 view: &view(),
                 trails: &trails,
                 layers,
@@ -284,26 +288,7 @@ pub(super) mod tests {
             Shape::Polygon(crate::obstacle::Polygon::new(ring)),
         ]
         .into();
-        let atlas = Atlas::new(&font_sizes(360)).unwrap();
-        let trails = Trails::new(1.0, 10.0);
-        let mut s = Scene::default();
-        let hud = HudInfo {
-            scenario: "test",
-            frame: 0,
-            last_frame: 0,
-        };
-        build(
-            &Inputs {
-                frame: &f,
-                view: &view(),
-                trails: &trails,
-                layers: LayerSet::only(Layer::Obstacles),
-                style: &Style::default(),
-                atlas: &atlas,
-                hud: &hud,
-            },
-            &mut s,
-        );
+        let s = built_from(&f, LayerSet::only(Layer::Obstacles), &Style::default());
         let n = s.count(Layer::Obstacles);
         // 1022 fill triangles + 1024 outline strokes + the dashes (one per outline
         // segment they cover) + the wall's few; not the 10^5 a wall this long would
