@@ -13,8 +13,14 @@ columns, r_c = 2 m, talks every 0.02 s, as in scenarios/swarm_10k.toml):
     disagreement by |lambda_2| per talk, so 1/(1 - |lambda_2|) talks, times T_c, is the
     time it takes to shrink by e.
 
-It also gives both for n = 10^5, where no run was made, and a fit of converged_at
-against the relaxation time, to predict it. Needs numpy, scipy and matplotlib.
+  * the along-track catch-up: the reference point the robots agree on is the mean of
+    their starting positions, and a grid's offsets start at robot 1 (the front corner),
+    so every slot ends |mean X| behind where its robot started. In x_axis mode a robot
+    falls back only by running at V_m while its slot moves at the agreed speed, about
+    (V_M + V_m)/2, so the whole swarm needs |mean X| / ((V_M - V_m)/2) seconds.
+
+It also gives all three for n = 10^5, which is not in the sweep (README, "Studies").
+Needs numpy, scipy and matplotlib.
 """
 
 import csv
@@ -28,6 +34,7 @@ from scipy.sparse.linalg import eigs
 from scipy.spatial import cKDTree
 
 SPACING, COMM_RANGE, COMM_PERIOD = 0.5, 2.0, 0.02
+V_MAX, V_MIN = 1.5, 0.2
 
 
 def slots(n):
@@ -63,6 +70,13 @@ def diameter(adj):
     return best
 
 
+def catch_up(n):
+    """Seconds the grid needs to fall back by |mean X| at V_m behind its slots."""
+    cols = math.ceil(math.sqrt(n))
+    rows = math.ceil(n / cols)
+    return (rows - 1) * SPACING / 2 / ((V_MAX - V_MIN) / 2)
+
+
 def relaxation_talks(adj):
     n = adj.shape[0]
     if n < 3:
@@ -87,19 +101,14 @@ def main():
         adj = graph(n)
         tau = relaxation_talks(adj) * COMM_PERIOD
         t = times.get(n)
-        table.append((n, diameter(adj), tau, np.median(t) if t else None, t))
-    measured = [(tau, t) for (n, _, tau, t, _) in table if t is not None and n >= 1000]
-    a, b = np.polyfit([m[0] for m in measured], [m[1] for m in measured], 1)
-    print("| n | diameter (hops) | relaxation time 1/(1-|λ2|)·T_c | converged_at, median (runs) |")
-    print("|---|---|---|---|")
-    for n, d, tau, med, t in table:
-        shown = (
-            f"{med:.1f} s ({', '.join(f'{x:.1f}' for x in t)})"
-            if t
-            else f"not run; the fit below predicts {a * tau + b:.0f} s"
-        )
-        print(f"| {n} | {d} | {tau:.2f} s | {shown} |")
-    print(f"\nfit over n >= 1000: converged_at = {a:.2f} x relaxation time + {b:.1f} s")
+        table.append((n, diameter(adj), tau, catch_up(n), np.median(t) if t else None, t))
+    print("| n | diameter (hops) | relaxation time 1/(1-|λ2|)·T_c | along-track catch-up |"
+          " converged_at, median (runs) | converged_at − catch-up |")
+    print("|---|---|---|---|---|---|")
+    for n, d, tau, up, med, t in table:
+        shown = f"{med:.1f} s ({', '.join(f'{x:.1f}' for x in t)})" if t else "not in the sweep"
+        extra = f"{med - up:.1f} s" if t else "–"
+        print(f"| {n} | {d} | {tau:.2f} s | {up:.1f} s | {shown} | {extra} |")
 
     import matplotlib
 
@@ -107,18 +116,18 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 5), dpi=100)
-    for n, _, _, _, t in table:
+    for n, _, _, _, _, t in table:
         if t:
             ax.scatter([n] * len(t), t, color="tab:blue", s=18, zorder=3)
     ax.plot(sizes, [np.median(times[n]) for n in sizes], color="tab:blue",
             label="time to build the formation (error < 0.05 m), 3 runs each")
     ns = [row[0] for row in table]
+    ax.plot(ns, [row[3] for row in table], "-.", color="tab:purple",
+            label="along-track catch-up |mean X| / ((V_M − V_m)/2)")
     ax.plot(ns, [row[2] for row in table], "--", color="tab:orange",
             label="consensus relaxation time over the slot graph, 1/(1-|λ2|)·T_c")
     ax.plot(ns, [row[1] * COMM_PERIOD * 10 for row in table], ":", color="tab:green",
             label="graph diameter in hops × 0.2 s")
-    ax.scatter([100000], [a * table[-1][2] + b], marker="x", color="tab:red", zorder=3,
-               label=f"predicted for 10^5: {a * table[-1][2] + b:.0f} s")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("robots n (square grid, 0.5 m spacing, r_c = 2 m, T_c = 0.02 s)")
