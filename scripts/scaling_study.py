@@ -72,9 +72,7 @@ def diameter(adj):
 
 def catch_up(n):
     """Seconds the grid needs to fall back by |mean X| at V_m behind its slots."""
-    cols = math.ceil(math.sqrt(n))
-    rows = math.ceil(n / cols)
-    return (rows - 1) * SPACING / 2 / ((V_MAX - V_MIN) / 2)
+    return abs(slots(n)[:, 0].mean()) / ((V_MAX - V_MIN) / 2)
 
 
 def relaxation_talks(adj):
