@@ -1,6 +1,6 @@
 //! PNG encoders on real frames: `cargo run --release --example png_cost -- FRAME.png...`
-//! prints ms/frame and KiB/frame for the png crate's presets (from packed RGB) and for
-//! FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
+//! prints ms/frame and KiB/frame for the png crate's presets and the image crate's PNG
+//! encoder (both from packed RGB) and for FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
 //! picks encoders.
 
 #![allow(
@@ -16,17 +16,14 @@ fn main() {
     let frames: Vec<(u32, u32, Vec<u8>)> = std::env::args()
         .skip(1)
         .map(|p| {
-            let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&p).unwrap()));
-            let mut r = dec.read_info().unwrap();
-            let mut buf = vec![0; r.output_buffer_size().unwrap()];
-            let info = r.next_frame(&mut buf).unwrap();
-            buf.truncate(info.buffer_size());
+            let img = formation_sim::output::png_file::read_png(std::path::Path::new(&p)).unwrap();
             // to RGBA like the readback
-            let rgba: Vec<u8> = buf
+            let rgba: Vec<u8> = img
+                .data
                 .chunks_exact(3)
                 .flat_map(|p| [p[0], p[1], p[2], 255])
                 .collect();
-            (info.width, info.height, rgba)
+            (img.width, img.height, rgba)
         })
         .collect();
     let reps = 20;
@@ -38,6 +35,8 @@ fn main() {
             "png Fast (adaptive)".into(),
             "png Fastest (Up)".into(),
             "png Fast+Sub".into(),
+            "image Fast (adaptive)".into(),
+            "image Fast+Sub".into(),
             "FrameEncoder (rgba in)".into(),
         ]);
     // The png crate takes packed RGB; pack it outside the timing (FrameEncoder packs
@@ -55,7 +54,19 @@ fn main() {
         let mut bytes = 0;
         for _ in 0..reps {
             for ((w, h, rgba), rgb) in frames.iter().zip(&rgbs) {
-                if name.starts_with("FrameEncoder") {
+                if let Some(filter) = name.strip_prefix("image ") {
+                    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+                    use image::ImageEncoder;
+                    out.clear();
+                    let filter = if filter.contains("Sub") {
+                        FilterType::Sub
+                    } else {
+                        FilterType::Adaptive
+                    };
+                    PngEncoder::new_with_quality(&mut out, CompressionType::Fast, filter)
+                        .write_image(rgb, *w, *h, image::ExtendedColorType::Rgb8)
+                        .unwrap();
+                } else if name.starts_with("FrameEncoder") {
                     enc.encode_rgba(*w, *h, rgba, *w as usize * 4, &mut out)
                         .unwrap();
                 } else {

@@ -1,10 +1,9 @@
-//! Golden-image comparison: decode two PNGs, count pixels whose largest channel
+//! Golden-image comparison: count pixels whose largest channel
 //! difference exceeds a threshold, and draw a diff image (differences in red over a
 //! faded copy of the expected frame).
 
-use std::path::Path;
-
 use crate::error::{Error, Result};
+use crate::output::png_file::Rgb;
 
 /// Per-pixel threshold and allowed count; see tests/it/golden.rs for the measurements
 /// that chose the defaults.
@@ -25,21 +24,6 @@ impl Default for Tolerance {
     }
 }
 
-/// An 8-bit RGB image.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Rgb {
-    pub width: u32,
-    pub height: u32,
-    pub data: Vec<u8>,
-}
-
-impl Rgb {
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
-        let o = ((y * self.width + x) * 3) as usize;
-        [self.data[o], self.data[o + 1], self.data[o + 2]]
-    }
-}
-
 /// What a comparison found.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Comparison {
@@ -52,54 +36,6 @@ impl Comparison {
     pub fn within(&self, tol: &Tolerance) -> bool {
         self.differing <= tol.max_pixels
     }
-}
-
-/// Decodes a PNG (any 8-bit colour type) to RGB.
-pub fn read_png(path: &Path) -> Result<Rgb> {
-    let bad = |e: String| Error::Usage(format!("{}: cannot read the PNG: {e}", path.display()));
-    let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-    let mut dec = png::Decoder::new(std::io::BufReader::new(file));
-    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = dec.read_info().map_err(|e| bad(e.to_string()))?;
-    let size = reader
-        .output_buffer_size()
-        .ok_or_else(|| bad("image too large".into()))?;
-    let mut buf = vec![0; size];
-    let info = reader
-        .next_frame(&mut buf)
-        .map_err(|e| bad(e.to_string()))?;
-    buf.truncate(info.buffer_size());
-    let data = match info.color_type {
-        png::ColorType::Rgb => buf,
-        png::ColorType::Rgba => buf
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect(),
-        png::ColorType::Grayscale => buf.iter().flat_map(|&g| [g, g, g]).collect(),
-        png::ColorType::GrayscaleAlpha => buf
-            .chunks_exact(2)
-            .flat_map(|p| [p[0], p[0], p[0]])
-            .collect(),
-        png::ColorType::Indexed => return Err(bad("unexpanded palette".into())),
-    };
-    Ok(Rgb {
-        width: info.width,
-        height: info.height,
-        data,
-    })
-}
-
-/// Encodes RGB as a small PNG (strong compression: for references, not frame streams).
-pub fn encode_png(img: &Rgb) -> Result<Vec<u8>> {
-    let mut out = Vec::new();
-    let mut enc = png::Encoder::new(&mut out, img.width, img.height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::High);
-    enc.write_header()
-        .and_then(|mut w| w.write_image_data(&img.data))
-        .map_err(|e| Error::Runtime(format!("PNG encoding failed: {e}")))?;
-    Ok(out)
 }
 
 /// Compares `actual` against `expected`; sizes must match.

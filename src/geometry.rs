@@ -1,70 +1,19 @@
-//! Plane geometry in f64: a small vector type, angles, circle and ray intersections.
+//! Plane geometry in f64 over `glam::DVec2`: angles, circle and ray intersections.
 //!
 //! Everything here is closed form and uses `libm` for transcendental functions so that
 //! results are bit-identical on every platform (see docs/algorithm.md, "Initial conditions and determinism").
 
-use std::ops::{Add, Mul, Neg, Sub};
+use glam::DVec2;
 
-/// A point or vector in the plane, in metres.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct V2 {
-    pub x: f64,
-    pub y: f64,
-}
-
-impl V2 {
-    pub const fn new(x: f64, y: f64) -> Self {
-        Self { x, y }
-    }
-    /// Unit vector at angle `a` (radians, counter-clockwise from +x).
-    pub fn from_angle(a: f64) -> Self {
-        Self::new(libm::cos(a), libm::sin(a))
-    }
-    pub fn dot(self, o: V2) -> f64 {
-        self.x * o.x + self.y * o.y
-    }
-    /// z component of the 3-D cross product: > 0 when `o` is counter-clockwise of `self`.
-    pub fn cross(self, o: V2) -> f64 {
-        self.x * o.y - self.y * o.x
-    }
-    pub fn norm2(self) -> f64 {
-        self.dot(self)
-    }
-    pub fn norm(self) -> f64 {
-        libm::sqrt(self.norm2())
-    }
-    /// Perpendicular, rotated +90°.
-    pub fn perp(self) -> V2 {
-        V2::new(-self.y, self.x)
-    }
-    pub fn angle(self) -> f64 {
-        libm::atan2(self.y, self.x)
-    }
-}
-
-impl Add for V2 {
-    type Output = V2;
-    fn add(self, o: V2) -> V2 {
-        V2::new(self.x + o.x, self.y + o.y)
-    }
-}
-impl Sub for V2 {
-    type Output = V2;
-    fn sub(self, o: V2) -> V2 {
-        V2::new(self.x - o.x, self.y - o.y)
-    }
-}
-impl Mul<f64> for V2 {
-    type Output = V2;
-    fn mul(self, k: f64) -> V2 {
-        V2::new(self.x * k, self.y * k)
-    }
-}
-impl Neg for V2 {
-    type Output = V2;
-    fn neg(self) -> V2 {
-        V2::new(-self.x, -self.y)
-    }
+/// Unit vector at angle `a` (radians, counter-clockwise from +x), as `(cos a, sin a)`
+/// with `libm::cos` and `libm::sin` called separately.
+///
+/// Kept instead of `DVec2::from_angle`: with glam's `libm` feature that one calls
+/// `libm::sincos`, a different routine whose last bit is not promised to match, and the
+/// committed digests (tests/digests.txt) were made with separate `cos` and `sin`.
+#[inline]
+pub fn unit(a: f64) -> DVec2 {
+    DVec2::new(libm::cos(a), libm::sin(a))
 }
 
 /// Wraps an angle to (-π, π].
@@ -87,8 +36,8 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 /// Signed angle from direction `a` to direction `b`, in (-π, π], positive counter-clockwise.
-pub fn signed_angle(a: V2, b: V2) -> f64 {
-    libm::atan2(a.cross(b), a.dot(b))
+pub fn signed_angle(a: DVec2, b: DVec2) -> f64 {
+    libm::atan2(a.perp_dot(b), a.dot(b))
 }
 
 /// How two circles meet.
@@ -101,16 +50,16 @@ pub enum CircleIntersection {
     /// Same centre and radius: every point is shared.
     Coincident,
     /// Touching at one point (externally or internally).
-    Tangent(V2),
+    Tangent(DVec2),
     /// Two crossing points; the first is on the left of the line from `c0` to `c1`.
-    Two(V2, V2),
+    Two(DVec2, DVec2),
 }
 
 /// Closed-form intersection of circle (c0, r0) with circle (c1, r1): the review's
 /// eqs. 13–17 for the sensing circle against a disc obstacle.
-pub fn circle_circle(c0: V2, r0: f64, c1: V2, r1: f64) -> CircleIntersection {
+pub fn circle_circle(c0: DVec2, r0: f64, c1: DVec2, r1: f64) -> CircleIntersection {
     let d_vec = c1 - c0;
-    let d2 = d_vec.norm2();
+    let d2 = d_vec.length_squared();
     let d = libm::sqrt(d2);
     if d == 0.0 {
         return if r0 == r1 {
@@ -140,10 +89,10 @@ pub fn circle_circle(c0: V2, r0: f64, c1: V2, r1: f64) -> CircleIntersection {
 
 /// Points where the ray z + t·dir (t ≥ 0, `dir` a unit vector) crosses the circle
 /// (o, r), nearest first. At most two.
-pub fn ray_circle(z: V2, dir: V2, o: V2, r: f64) -> ([f64; 2], usize) {
+pub fn ray_circle(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> ([f64; 2], usize) {
     let rel = z - o;
     let b = rel.dot(dir);
-    let c = rel.norm2() - r * r;
+    let c = rel.length_squared() - r * r;
     let disc = b * b - c;
     if disc < 0.0 {
         return ([0.0; 2], 0);
@@ -165,8 +114,8 @@ pub fn ray_circle(z: V2, dir: V2, o: V2, r: f64) -> ([f64; 2], usize) {
 /// (o, r) ahead of the robot: the closest approach lies ahead (t* > 0) and is closer than
 /// r. A robot on or inside the disc whose ray points away from the centre does not meet
 /// it; that is what lets a boundary follower at clearance ≈ d_o leave AVOID.
-pub fn ray_meets_disc(z: V2, dir: V2, o: V2, r: f64) -> bool {
-    let len = dir.norm();
+pub fn ray_meets_disc(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> bool {
+    let len = dir.length();
     if len == 0.0 {
         return false;
     }
@@ -176,8 +125,185 @@ pub fn ray_meets_disc(z: V2, dir: V2, o: V2, r: f64) -> bool {
     if t_star <= 0.0 {
         return false;
     }
-    let perp2 = rel.norm2() - t_star * t_star;
+    let perp2 = rel.length_squared() - t_star * t_star;
     perp2 < r * r
+}
+
+/// The point a fraction `s` of the way from `a` to `b` (exactly `b` at s ≥ 1).
+pub fn lerp(a: DVec2, b: DVec2, s: f64) -> DVec2 {
+    if s >= 1.0 {
+        b
+    } else {
+        a + (b - a) * s
+    }
+}
+
+/// The signed area of a closed polygon, positive counter-clockwise (shoelace).
+pub fn signed_area(vs: &[DVec2]) -> f64 {
+    let n = vs.len();
+    (0..n).map(|k| vs[k].perp_dot(vs[(k + 1) % n])).sum::<f64>() * 0.5
+}
+
+/// The point of segment a–b nearest to `z`, and its squared distance.
+pub fn closest_on_segment(z: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
+    let t = b - a;
+    let len2 = t.length_squared();
+    let s = if len2 > 0.0 {
+        ((z - a).dot(t) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = if s <= 0.0 {
+        a
+    } else if s >= 1.0 {
+        b
+    } else {
+        a + t * s
+    };
+    (q, (z - q).length_squared())
+}
+
+/// Whether the closed segments a–b and c–d have a point in common.
+pub fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let orient = |p: DVec2, q: DVec2, r: DVec2| {
+        let x = (q - p).perp_dot(r - p);
+        if x > 0.0 {
+            1
+        } else if x < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    let on = |p: DVec2, q: DVec2, r: DVec2| {
+        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+    };
+    let (o1, o2, o3, o4) = (
+        orient(a, b, c),
+        orient(a, b, d),
+        orient(c, d, a),
+        orient(c, d, b),
+    );
+    if o1 != o2 && o3 != o4 {
+        return true;
+    }
+    (o1 == 0 && on(a, b, c))
+        || (o2 == 0 && on(a, b, d))
+        || (o3 == 0 && on(c, d, a))
+        || (o4 == 0 && on(c, d, b))
+}
+
+/// Where the ray z + t·u (t ≥ 0, `u` unit) first meets segment a–b. A segment lying
+/// along the ray is met at its nearest point ahead.
+pub fn ray_segment(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> Option<f64> {
+    let e = b - a;
+    let denom = u.perp_dot(e);
+    let w = a - z;
+    if denom == 0.0 {
+        // Parallel: met only if collinear, then at the nearest endpoint ahead (or at z).
+        if w.perp_dot(u) != 0.0 {
+            return None;
+        }
+        let (ta, tb) = (w.dot(u), (b - z).dot(u));
+        let (lo, hi) = (ta.min(tb), ta.max(tb));
+        return if hi < 0.0 { None } else { Some(lo.max(0.0)) };
+    }
+    let t = w.perp_dot(e) / denom;
+    let s = w.perp_dot(u) / denom;
+    if t >= 0.0 && (0.0..=1.0).contains(&s) {
+        Some(t)
+    } else {
+        None
+    }
+}
+
+/// Distance from `p` to the ray z + t·u (t ≥ 0, `u` unit).
+fn ray_point_distance(z: DVec2, u: DVec2, p: DVec2) -> f64 {
+    let w = p - z;
+    let t = w.dot(u);
+    if t <= 0.0 {
+        w.length()
+    } else {
+        libm::fabs(u.perp_dot(w))
+    }
+}
+
+/// Distance between the ray z + t·u (t ≥ 0, `u` unit) and segment a–b: zero if they
+/// meet, else attained at an end of one of them.
+pub fn ray_segment_distance(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> f64 {
+    if ray_segment(z, u, a, b).is_some() {
+        return 0.0;
+    }
+    let at_z = libm::sqrt(closest_on_segment(z, a, b).1);
+    at_z.min(ray_point_distance(z, u, a))
+        .min(ray_point_distance(z, u, b))
+}
+
+/// The parameter interval of segment a–b (a + s (b − a), s ∈ [0, 1]) inside the closed
+/// disc (c, r), if any.
+pub fn segment_in_disc(a: DVec2, b: DVec2, c: DVec2, r: f64) -> Option<(f64, f64)> {
+    let e = b - a;
+    let w = a - c;
+    let qa = e.length_squared();
+    let qb = w.dot(e);
+    let qc = w.length_squared() - r * r;
+    let disc = qb * qb - qa * qc;
+    if disc < 0.0 || qa == 0.0 {
+        return if qc <= 0.0 { Some((0.0, 1.0)) } else { None };
+    }
+    let sq = libm::sqrt(disc);
+    let (s0, s1) = ((-qb - sq) / qa, (-qb + sq) / qa);
+    let (lo, hi) = (s0.max(0.0), s1.min(1.0));
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Calls `f` with the points where segment a–b crosses the circle (c, r).
+pub fn segment_circle(a: DVec2, b: DVec2, c: DVec2, r: f64, f: &mut impl FnMut(DVec2)) {
+    let e = b - a;
+    let w = a - c;
+    let qa = e.length_squared();
+    if qa == 0.0 {
+        return;
+    }
+    let qb = w.dot(e);
+    let qc = w.length_squared() - r * r;
+    let disc = qb * qb - qa * qc;
+    if disc < 0.0 {
+        return;
+    }
+    let sq = libm::sqrt(disc);
+    let s0 = (-qb - sq) / qa;
+    let s1 = (-qb + sq) / qa;
+    if (0.0..=1.0).contains(&s0) {
+        f(a + e * s0);
+    }
+    if sq > 0.0 && (0.0..=1.0).contains(&s1) {
+        f(a + e * s1);
+    }
+}
+
+/// Whether `p` is within `half_fov` of the unit heading `u` seen from `z` (the point
+/// `z` itself counts as in view).
+pub fn in_view(z: DVec2, u: DVec2, half_fov: f64, p: DVec2) -> bool {
+    let rel = p - z;
+    rel.length_squared() == 0.0 || signed_angle(u, rel).abs() <= half_fov
+}
+
+/// Whether segment a–b has a point within `r` of `z` and within `half_fov` of `u`. The
+/// part within range is one sub-segment; it meets the cone iff an end lies in the cone
+/// or it crosses one of the cone's two edge rays.
+pub fn segment_meets_sector(a: DVec2, b: DVec2, z: DVec2, u: DVec2, r: f64, half_fov: f64) -> bool {
+    let Some((s0, s1)) = segment_in_disc(a, b, z, r) else {
+        return false;
+    };
+    let (p0, p1) = (lerp(a, b, s0), lerp(a, b, s1));
+    if in_view(z, u, half_fov, p0) || in_view(z, u, half_fov, p1) {
+        return true;
+    }
+    let heading = u.to_angle();
+    [heading + half_fov, heading - half_fov]
+        .iter()
+        .any(|&edge| ray_segment(z, unit(edge), p0, p1).is_some())
 }
 
 #[cfg(test)]
@@ -185,22 +311,22 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    fn close(a: V2, b: V2) -> bool {
-        (a - b).norm() < 1e-12
+    fn close(a: DVec2, b: DVec2) -> bool {
+        (a - b).length() < 1e-12
     }
 
     #[test]
     fn two_point_intersection_is_on_both_circles() {
-        let (c0, r0, c1, r1) = (V2::new(0.0, 0.0), 1.5, V2::new(2.0, 0.5), 1.0);
+        let (c0, r0, c1, r1) = (DVec2::new(0.0, 0.0), 1.5, DVec2::new(2.0, 0.5), 1.0);
         match circle_circle(c0, r0, c1, r1) {
             CircleIntersection::Two(p, q) => {
                 for pt in [p, q] {
-                    assert!(((pt - c0).norm() - r0).abs() < 1e-12);
-                    assert!(((pt - c1).norm() - r1).abs() < 1e-12);
+                    assert!(((pt - c0).length() - r0).abs() < 1e-12);
+                    assert!(((pt - c1).length() - r1).abs() < 1e-12);
                 }
                 // First point is left of c0→c1.
-                assert!((c1 - c0).cross(p - c0) > 0.0);
-                assert!((c1 - c0).cross(q - c0) < 0.0);
+                assert!((c1 - c0).perp_dot(p - c0) > 0.0);
+                assert!((c1 - c0).perp_dot(q - c0) < 0.0);
             }
             other => panic!("expected two points, got {other:?}"),
         }
@@ -209,22 +335,22 @@ mod tests {
     #[test]
     fn symmetric_intersection_has_known_coordinates() {
         // Circles of radius 1 centred at (0,0) and (1,0) meet at (1/2, ±√3/2).
-        let r = circle_circle(V2::new(0.0, 0.0), 1.0, V2::new(1.0, 0.0), 1.0);
+        let r = circle_circle(DVec2::new(0.0, 0.0), 1.0, DVec2::new(1.0, 0.0), 1.0);
         let h = libm::sqrt(3.0) / 2.0;
         assert_eq!(
             r,
-            CircleIntersection::Two(V2::new(0.5, h), V2::new(0.5, -h))
+            CircleIntersection::Two(DVec2::new(0.5, h), DVec2::new(0.5, -h))
         );
     }
 
     #[test]
     fn tangent_external_and_internal() {
-        match circle_circle(V2::new(0.0, 0.0), 1.0, V2::new(3.0, 0.0), 2.0) {
-            CircleIntersection::Tangent(p) => assert!(close(p, V2::new(1.0, 0.0))),
+        match circle_circle(DVec2::new(0.0, 0.0), 1.0, DVec2::new(3.0, 0.0), 2.0) {
+            CircleIntersection::Tangent(p) => assert!(close(p, DVec2::new(1.0, 0.0))),
             other => panic!("external tangent, got {other:?}"),
         }
-        match circle_circle(V2::new(0.0, 0.0), 3.0, V2::new(1.0, 0.0), 2.0) {
-            CircleIntersection::Tangent(p) => assert!(close(p, V2::new(3.0, 0.0))),
+        match circle_circle(DVec2::new(0.0, 0.0), 3.0, DVec2::new(1.0, 0.0), 2.0) {
+            CircleIntersection::Tangent(p) => assert!(close(p, DVec2::new(3.0, 0.0))),
             other => panic!("internal tangent, got {other:?}"),
         }
     }
@@ -232,43 +358,48 @@ mod tests {
     #[test]
     fn contained_disjoint_coincident() {
         assert_eq!(
-            circle_circle(V2::new(0.0, 0.0), 3.0, V2::new(0.5, 0.0), 1.0),
+            circle_circle(DVec2::new(0.0, 0.0), 3.0, DVec2::new(0.5, 0.0), 1.0),
             CircleIntersection::Contained
         );
         assert_eq!(
-            circle_circle(V2::new(0.0, 0.0), 0.5, V2::new(0.2, 0.0), 2.0),
+            circle_circle(DVec2::new(0.0, 0.0), 0.5, DVec2::new(0.2, 0.0), 2.0),
             CircleIntersection::Contained
         );
         assert_eq!(
-            circle_circle(V2::new(0.0, 0.0), 1.0, V2::new(5.0, 0.0), 1.0),
+            circle_circle(DVec2::new(0.0, 0.0), 1.0, DVec2::new(5.0, 0.0), 1.0),
             CircleIntersection::Disjoint
         );
         assert_eq!(
-            circle_circle(V2::new(1.0, 1.0), 1.0, V2::new(1.0, 1.0), 1.0),
+            circle_circle(DVec2::new(1.0, 1.0), 1.0, DVec2::new(1.0, 1.0), 1.0),
             CircleIntersection::Coincident
         );
     }
 
     #[test]
     fn ray_meets_disc_ahead_only() {
-        let o = V2::new(3.0, 0.4);
-        assert!(ray_meets_disc(V2::new(0.0, 0.0), V2::new(1.0, 0.0), o, 0.5));
-        assert!(!ray_meets_disc(
-            V2::new(0.0, 0.0),
-            V2::new(-1.0, 0.0),
+        let o = DVec2::new(3.0, 0.4);
+        assert!(ray_meets_disc(
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
             o,
             0.5
         ));
         assert!(!ray_meets_disc(
-            V2::new(0.0, 0.0),
-            V2::new(1.0, 0.0),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(-1.0, 0.0),
+            o,
+            0.5
+        ));
+        assert!(!ray_meets_disc(
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
             o,
             0.3
         ));
         // On the boundary, pointing tangentially: does not meet.
         assert!(!ray_meets_disc(
-            V2::new(3.0, -0.1),
-            V2::new(1.0, 0.0),
+            DVec2::new(3.0, -0.1),
+            DVec2::new(1.0, 0.0),
             o,
             0.5
         ));
@@ -276,10 +407,20 @@ mod tests {
 
     #[test]
     fn ray_circle_distances() {
-        let (t, n) = ray_circle(V2::new(0.0, 0.0), V2::new(1.0, 0.0), V2::new(3.0, 0.0), 1.0);
+        let (t, n) = ray_circle(
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(3.0, 0.0),
+            1.0,
+        );
         assert_eq!(n, 2);
         assert!((t[0] - 2.0).abs() < 1e-12 && (t[1] - 4.0).abs() < 1e-12);
-        let (_, n) = ray_circle(V2::new(0.0, 0.0), V2::new(0.0, 1.0), V2::new(3.0, 0.0), 1.0);
+        let (_, n) = ray_circle(
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.0, 1.0),
+            DVec2::new(3.0, 0.0),
+            1.0,
+        );
         assert_eq!(n, 0);
     }
 
@@ -290,6 +431,8 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(PI + 0.1) - (-PI + 0.1)).abs() < 1e-12);
         assert_eq!(wrap_angle(0.3), 0.3);
-        assert!((signed_angle(V2::new(1.0, 0.0), V2::new(0.0, 1.0)) - PI / 2.0).abs() < 1e-15);
+        assert!(
+            (signed_angle(DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)) - PI / 2.0).abs() < 1e-15
+        );
     }
 }

@@ -6,15 +6,15 @@
 
 use crate::error::Result;
 use crate::frame::Frame;
-use crate::geometry::V2;
 use crate::render::camera::{self, CameraPlan, View};
-use crate::render::scene::{self, HudInfo, Scene, Trails};
+use crate::render::scene::{self, HudInfo, Outlines, Scene, Trails};
 use crate::render::settings::LayerSet;
 use crate::render::style::Style;
 pub use crate::render::FrameSink;
 use crate::render::{FramePixels, Renderer};
 use crate::scenario::Scenario;
 use crate::stream::{FrameStream, Observer};
+use glam::DVec2;
 
 /// Frames `start..end` (end exclusive) of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,6 +51,7 @@ pub struct FramePainter<'a> {
     renderer: &'a mut Renderer,
     spec: PaintSpec<'a>,
     trails: Trails,
+    outlines: Outlines,
     scene: Scene,
     sinks: Vec<&'a mut dyn FrameSink>,
     drawn: usize,
@@ -64,6 +65,7 @@ impl<'a> FramePainter<'a> {
     ) -> FramePainter<'a> {
         FramePainter {
             trails: Trails::new(spec.trail, spec.fps),
+            outlines: Outlines::default(),
             renderer,
             spec,
             scene: Scene::default(),
@@ -115,6 +117,7 @@ impl FramePainter<'_> {
                 frame,
                 view,
                 trails: &self.trails,
+                outlines: &self.outlines,
                 layers: self.spec.layers,
                 style: &self.spec.style,
                 atlas: &self.renderer.atlas,
@@ -154,7 +157,7 @@ impl<'a> PaintSpec<'a> {
         let camera = camera::plan(&r.camera, &scn.extent(), r.width, r.height, || {
             run_bounds(scn).unwrap_or_else(|e| {
                 bounds_err = Some(e);
-                (V2::default(), V2::default())
+                (DVec2::ZERO, DVec2::ZERO)
             })
         });
         if let Some(e) = bounds_err {
@@ -177,15 +180,15 @@ impl<'a> PaintSpec<'a> {
 }
 
 /// The whole run's bounding box of robot positions (at frame times) and obstacles.
-pub fn run_bounds(scn: &Scenario) -> Result<(V2, V2)> {
+pub fn run_bounds(scn: &Scenario) -> Result<(DVec2, DVec2)> {
     struct Bounds {
-        lo: V2,
-        hi: V2,
+        lo: DVec2,
+        hi: DVec2,
     }
     impl Bounds {
         fn add(&mut self, x: f64, y: f64, r: f64) {
-            self.lo = V2::new(self.lo.x.min(x - r), self.lo.y.min(y - r));
-            self.hi = V2::new(self.hi.x.max(x + r), self.hi.y.max(y + r));
+            self.lo = DVec2::new(self.lo.x.min(x - r), self.lo.y.min(y - r));
+            self.hi = DVec2::new(self.hi.x.max(x + r), self.hi.y.max(y + r));
         }
     }
     impl Observer for Bounds {
@@ -197,8 +200,8 @@ pub fn run_bounds(scn: &Scenario) -> Result<(V2, V2)> {
         }
     }
     let mut b = Bounds {
-        lo: V2::new(f64::MAX, f64::MAX),
-        hi: V2::new(f64::MIN, f64::MIN),
+        lo: DVec2::new(f64::MAX, f64::MAX),
+        hi: DVec2::new(f64::MIN, f64::MIN),
     };
     for o in &scn.sim.obstacles {
         let (lo, hi) = o.bbox();

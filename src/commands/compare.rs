@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use crate::compare::{self, Tolerance};
 use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
+use crate::output::png_file::{encode_png, read_png};
 
 #[derive(Debug, Clone)]
 pub struct CompareRequest {
@@ -17,7 +18,7 @@ pub struct CompareRequest {
 
 pub(super) fn run(req: CompareRequest) -> Result<()> {
     let (expected, actual, threshold) = (&req.expected, &req.actual, req.threshold);
-    let (a, b) = (compare::read_png(expected)?, compare::read_png(actual)?);
+    let (a, b) = (read_png(expected)?, read_png(actual)?);
     // Different sizes are a difference, not unreadable input: exit 1.
     let c = compare::compare(&a, &b, threshold).map_err(|e| {
         Error::Mismatch(format!(
@@ -28,7 +29,7 @@ pub(super) fn run(req: CompareRequest) -> Result<()> {
     })?;
     if let Some(path) = &req.diff {
         let img = compare::diff_image(&a, &b, threshold);
-        write_atomic(path, &compare::encode_png(&img)?)?;
+        write_atomic(path, &encode_png(&img)?)?;
     }
     let tol = Tolerance {
         threshold,

@@ -148,6 +148,58 @@ fn check_telemetry_volume(scn: &Scenario) -> Result<()> {
     Ok(())
 }
 
+/// Refuses a run whose estimated memory ([`crate::sim::SimConfig::memory_estimate`])
+/// exceeds what this process can get (the memory available, or what the address-space
+/// limit, `ulimit -v`, leaves), before anything big is allocated: a failed allocation
+/// would abort the process instead.
+fn check_memory(scn: &Scenario) -> Result<()> {
+    let need = scn.sim.memory_estimate();
+    let Some((have, what)) = memory_available() else {
+        return Ok(());
+    };
+    if need > have {
+        return Err(Error::Usage(format!(
+            "a run of {} robots needs about {} of memory, more than the {} {what}; \
+             use fewer robots (formation.count)",
+            scn.robot_count(),
+            bytes_text(need as f64),
+            bytes_text(have as f64)
+        )));
+    }
+    Ok(())
+}
+
+/// The bytes this process can still allocate and what bounds them: the smaller of the
+/// system's available memory and the room the address-space limit leaves. `None` where
+/// neither can be read (not Linux).
+fn memory_available() -> Option<(u64, &'static str)> {
+    let field = |text: &str, name: &str| -> Option<u64> {
+        let line = text.lines().find(|l| l.starts_with(name))?;
+        line[name.len()..].split_whitespace().next()?.parse().ok()
+    };
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
+    let avail = meminfo
+        .as_deref()
+        .and_then(|t| field(t, "MemAvailable:"))
+        .map(|kib| (kib * 1024, "available on this machine"));
+    let limits = std::fs::read_to_string("/proc/self/limits").ok();
+    let status = std::fs::read_to_string("/proc/self/status").ok();
+    let address = limits
+        .as_deref()
+        .and_then(|t| field(t, "Max address space"))
+        .and_then(|limit| {
+            let used = status.as_deref().and_then(|t| field(t, "VmSize:"))? * 1024;
+            Some((
+                limit.saturating_sub(used),
+                "left under the address-space limit (ulimit -v)",
+            ))
+        });
+    match (avail, address) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
+}
+
 /// The scenario's warnings, once, at the start of a run (as `check` prints them).
 fn print_warnings(path: &Path, scn: &Scenario) {
     for w in crate::scenario::warnings(scn) {

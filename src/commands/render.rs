@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::plot::PlotsDir;
-use super::{check_telemetry_volume, out_dir, write_summary};
+use super::{check_memory, check_telemetry_volume, out_dir, write_summary};
 use crate::error::{Error, Result};
 use crate::output::plots::{self, Series};
 use crate::output::png_seq::PngSequence;
@@ -232,6 +232,7 @@ struct Job {
 fn prepare(req: RenderRequest) -> Result<Job> {
     let mut scn = scenario::load(&req.scenario)?;
     apply_overrides(&mut scn, &req)?;
+    check_memory(&scn)?;
     check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
     let count = scn.schedule().len();

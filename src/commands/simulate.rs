@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::{check_telemetry_volume, out_dir, print_claims, write_summary};
+use super::{check_memory, check_telemetry_volume, out_dir, print_claims, write_summary};
 use crate::error::{Error, Result};
 use crate::output::telemetry::{Telemetry, TelemetrySettings};
 use crate::output::OutputDir;
@@ -33,6 +33,7 @@ pub(super) fn run(req: SimulateRequest) -> Result<()> {
     if let Some(format) = req.telemetry_format {
         scn.telemetry.format = format;
     }
+    check_memory(&scn)?;
     check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
     let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;

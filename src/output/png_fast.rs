@@ -177,14 +177,10 @@ mod tests {
     use super::*;
 
     fn decode(png_bytes: &[u8]) -> (u32, u32, Vec<u8>) {
-        let dec = png::Decoder::new(std::io::Cursor::new(png_bytes));
-        let mut r = dec.read_info().expect("a valid PNG header");
-        let mut buf = vec![0; r.output_buffer_size().expect("size")];
-        let info = r.next_frame(&mut buf).expect("valid image data");
-        assert_eq!(info.color_type, png::ColorType::Rgb);
-        assert_eq!(info.bit_depth, png::BitDepth::Eight);
-        buf.truncate(info.buffer_size());
-        (info.width, info.height, buf)
+        // The header says 8-bit RGB (IHDR's depth and colour type bytes).
+        assert_eq!(&png_bytes[24..26], &[8, 2], "bit depth 8, colour type RGB");
+        let img = crate::output::png_file::decode_png(png_bytes).expect("a valid PNG");
+        (img.width, img.height, img.data)
     }
 
     /// A frame-like test image: flat background, grid lines, a gradient disc and noise.

@@ -3,12 +3,12 @@
 
 use super::settings::Camera;
 use crate::frame::Frame;
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// A view: world point at the frame centre and pixels per metre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
-    pub center: V2,
+    pub center: DVec2,
     /// Pixels per metre (same on both axes).
     pub scale: f64,
     pub width: u32,
@@ -18,7 +18,7 @@ pub struct View {
 impl View {
     /// The view that shows the world rectangle `[lo, hi]` whole, centred, with the frame's
     /// aspect ratio (the rectangle grows along one axis).
-    pub fn fitting(lo: V2, hi: V2, width: u32, height: u32) -> View {
+    pub fn fitting(lo: DVec2, hi: DVec2, width: u32, height: u32) -> View {
         let (w, h) = ((hi.x - lo.x).max(1e-6), (hi.y - lo.y).max(1e-6));
         let scale = (width as f64 / w).min(height as f64 / h);
         View {
@@ -43,20 +43,20 @@ impl View {
     }
 
     /// Pixel → world, the inverse of [`View::to_px`].
-    pub fn to_world(&self, px: f32, py: f32) -> V2 {
-        V2::new(
+    pub fn to_world(&self, px: f32, py: f32) -> DVec2 {
+        DVec2::new(
             self.center.x + (px as f64 - self.width as f64 / 2.0) / self.scale,
             self.center.y - (py as f64 - self.height as f64 / 2.0) / self.scale,
         )
     }
 
     /// The world rectangle shown: (lower-left, upper-right).
-    pub fn world_rect(&self) -> (V2, V2) {
+    pub fn world_rect(&self) -> (DVec2, DVec2) {
         let hw = self.width as f64 / 2.0 / self.scale;
         let hh = self.height as f64 / 2.0 / self.scale;
         (
-            V2::new(self.center.x - hw, self.center.y - hh),
-            V2::new(self.center.x + hw, self.center.y + hh),
+            DVec2::new(self.center.x - hw, self.center.y - hh),
+            DVec2::new(self.center.x + hw, self.center.y + hh),
         )
     }
 }
@@ -79,7 +79,7 @@ impl CameraPlan {
                 let c = frame
                     .robots
                     .iter()
-                    .fold(V2::default(), |acc, r| acc + V2::new(r.x, r.y))
+                    .fold(DVec2::ZERO, |acc, r| acc + DVec2::new(r.x, r.y))
                     * (1.0 / n);
                 View {
                     center: c,
@@ -97,27 +97,30 @@ impl CameraPlan {
 #[derive(Clone, Copy, Debug)]
 pub struct Extent {
     /// Width and height of the configuration vector's bounding box, m.
-    pub formation: V2,
+    pub formation: DVec2,
     /// Width and height of the initial positions' bounding box, m.
-    pub initial: V2,
+    pub initial: DVec2,
     /// r_s, m.
     pub sensor_range: f64,
 }
 
 impl Extent {
     pub fn new(
-        offsets: impl Iterator<Item = V2>,
-        initial: impl Iterator<Item = V2>,
+        offsets: impl Iterator<Item = DVec2>,
+        initial: impl Iterator<Item = DVec2>,
         sensor_range: f64,
     ) -> Extent {
-        let span = |pts: &mut dyn Iterator<Item = V2>| {
-            let (mut lo, mut hi) = (V2::new(f64::MAX, f64::MAX), V2::new(f64::MIN, f64::MIN));
+        let span = |pts: &mut dyn Iterator<Item = DVec2>| {
+            let (mut lo, mut hi) = (
+                DVec2::new(f64::MAX, f64::MAX),
+                DVec2::new(f64::MIN, f64::MIN),
+            );
             for p in pts {
-                lo = V2::new(lo.x.min(p.x), lo.y.min(p.y));
-                hi = V2::new(hi.x.max(p.x), hi.y.max(p.y));
+                lo = DVec2::new(lo.x.min(p.x), lo.y.min(p.y));
+                hi = DVec2::new(hi.x.max(p.x), hi.y.max(p.y));
             }
             if lo.x > hi.x {
-                V2::default()
+                DVec2::ZERO
             } else {
                 hi - lo
             }
@@ -147,7 +150,7 @@ pub fn plan(
     extent: &Extent,
     width: u32,
     height: u32,
-    bounds: impl FnOnce() -> (V2, V2),
+    bounds: impl FnOnce() -> (DVec2, DVec2),
 ) -> CameraPlan {
     let still = |v: View| {
         CameraPlan::Still(View {
@@ -162,7 +165,7 @@ pub fn plan(
         Camera::Fixed([lo, hi]) => still(View::fitting(*lo, *hi, width, height)),
         Camera::Fit => {
             let (lo, hi) = bounds();
-            let m = V2::new(extent.sensor_range + 0.5, extent.sensor_range + 0.5);
+            let m = DVec2::new(extent.sensor_range + 0.5, extent.sensor_range + 0.5);
             still(View::fitting(lo - m, hi + m, width, height))
         }
     }
@@ -187,7 +190,7 @@ mod tests {
 
     #[test]
     fn world_y_points_up_and_x_right() {
-        let v = View::fitting(V2::new(0.0, 0.0), V2::new(16.0, 9.0), 320, 180);
+        let v = View::fitting(DVec2::new(0.0, 0.0), DVec2::new(16.0, 9.0), 320, 180);
         assert_eq!(v.scale, 20.0);
         assert_eq!(v.to_px(0.0, 0.0), [0.0, 180.0]); // lower-left world → bottom-left pixel
         assert_eq!(v.to_px(16.0, 9.0), [320.0, 0.0]);
@@ -209,7 +212,7 @@ mod tests {
     #[test]
     fn fitting_preserves_aspect_and_shows_the_whole_rectangle() {
         // A tall rectangle in a wide frame: height decides the scale, width grows.
-        let v = View::fitting(V2::new(-1.0, -5.0), V2::new(1.0, 5.0), 1280, 720);
+        let v = View::fitting(DVec2::new(-1.0, -5.0), DVec2::new(1.0, 5.0), 1280, 720);
         assert_eq!(v.scale, 72.0);
         let (lo, hi) = v.world_rect();
         assert!(

@@ -235,9 +235,9 @@ fn tile_texture(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::V2;
     use crate::render::camera::View;
     use crate::render::style::Style;
+    use glam::DVec2;
 
     /// A grid with lines every `step` m, majors every `major` m, at `scale` px/m, whose
     /// world (0, 0) lies a quarter pixel into pixel `origin`.
@@ -246,7 +246,7 @@ mod tests {
         let at = |o: i64, half: u32| (o as f64 + 0.25 - half as f64 / 2.0) / scale;
         Grid {
             view: View {
-                center: V2::new(-at(origin[0], w), at(origin[1], h)),
+                center: DVec2::new(-at(origin[0], w), at(origin[1], h)),
                 scale,
                 width: w,
                 height: h,

@@ -1,7 +1,7 @@
 //! What a run's frames look like: size, rate, camera, layers, sensor fill. The
 //! renderer owns these settings; the scenario layer fills them from `[render]`.
 
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// The drawable layers, back to front.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -91,7 +91,7 @@ pub enum Camera {
     /// Frame the whole run's bounding box.
     Fit,
     /// A fixed world rectangle [[x0, y0], [x1, y1]].
-    Fixed([V2; 2]),
+    Fixed([DVec2; 2]),
 }
 
 /// When a sensor's sector is filled; otherwise only its arc at range r_s is drawn.

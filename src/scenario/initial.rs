@@ -10,9 +10,10 @@ use rand_chacha::ChaCha8Rng;
 
 use super::file::InitialSection;
 use super::problems::Problems;
-use crate::geometry::{wrap_angle, V2};
+use crate::geometry::wrap_angle;
 use crate::sim::graph::components_of;
 use crate::sim::{Pose, Shape};
+use glam::DVec2;
 
 /// Tries of the random initial draw before giving up on `require_connected`.
 pub const MAX_DRAWS: u32 = 1000;
@@ -31,12 +32,12 @@ pub(super) struct Context<'a> {
     pub body_radius: f64,
     pub obstacles: &'a [Shape],
     /// C_i, one per robot (for `around_slots`).
-    pub offsets: &'a [V2],
+    pub offsets: &'a [DVec2],
 }
 
 impl Context<'_> {
     /// Whether a robot's body at `z` is clear of every obstacle.
-    fn clear_at(&self, z: V2) -> bool {
+    fn clear_at(&self, z: DVec2) -> bool {
         self.obstacles
             .iter()
             .all(|o| o.clearance(z) >= self.body_radius)
@@ -132,7 +133,7 @@ fn explicit_pose(p: &mut Problems, i: usize, q: &[f64], s: &Context) -> Option<P
             ),
         );
     }
-    let z = V2::new(q[0], q[1]);
+    let z = DVec2::new(q[0], q[1]);
     for (k, o) in s.obstacles.iter().enumerate() {
         if o.clearance(z) < s.body_radius {
             p.add(
@@ -156,10 +157,10 @@ fn explicit_pose(p: &mut Problems, i: usize, q: &[f64], s: &Context) -> Option<P
 #[derive(Clone, Copy, Debug)]
 enum Place {
     /// Uniform in the rectangle (`random`).
-    Region([V2; 2]),
+    Region([DVec2; 2]),
     /// Robot i uniform in the disc of radius `jitter` around `center + C_i`
     /// (`around_slots`, the review's "random initial conditions around C").
-    AroundSlots { center: V2, jitter: f64 },
+    AroundSlots { center: DVec2, jitter: f64 },
 }
 
 /// Where and how a random start draws.
@@ -193,12 +194,12 @@ fn place(p: &mut Problems, init: &InitialSection, around: bool) -> Option<Place>
     }
     if !around {
         return Some(Place::Region(match &init.region {
-            None => [V2::new(0.0, 0.0), V2::new(4.0, 4.0)],
+            None => [DVec2::new(0.0, 0.0), DVec2::new(4.0, 4.0)],
             Some(r) => p.rect("initial.region", r)?,
         }));
     }
     let center = match &init.center {
-        None => V2::default(),
+        None => DVec2::ZERO,
         Some(c) => p.pair("initial.center", c)?,
     };
     let jitter = match init.jitter {
@@ -251,7 +252,7 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
     if let (Place::AroundSlots { center, jitter }, true) = (d.place, d.require_connected) {
         // No draw can connect slots that are apart by more than r_c + 2·jitter: say so
         // at once instead of drawing in vain; with no jitter every draw is the same.
-        let slots: Vec<V2> = s.offsets.iter().map(|&c| center + c).collect();
+        let slots: Vec<DVec2> = s.offsets.iter().map(|&c| center + c).collect();
         let comps = components_of(&slots, s.comm_range + 2.0 * jitter);
         if comps > 1 {
             p.add(
@@ -294,7 +295,7 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
                 v,
             });
         }
-        let pts: Vec<V2> = poses.iter().map(|q| V2::new(q.x, q.y)).collect();
+        let pts: Vec<DVec2> = poses.iter().map(|q| DVec2::new(q.x, q.y)).collect();
         if !d.require_connected || components_of(&pts, s.comm_range) == 1 {
             return Some(poses);
         }
@@ -338,12 +339,12 @@ fn describe(o: &Shape) -> String {
 
 /// A uniform position for robot `i` clear of the obstacles: the first draw and up to
 /// [`MAX_REDRAWS`] more, or `None`.
-fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> Option<V2> {
+fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> Option<DVec2> {
     let mut tries = 0;
     loop {
         let z = match place {
             Place::Region([a, b]) => {
-                V2::new(a.x + (b.x - a.x) * unit(rng), a.y + (b.y - a.y) * unit(rng))
+                DVec2::new(a.x + (b.x - a.x) * unit(rng), a.y + (b.y - a.y) * unit(rng))
             }
             Place::AroundSlots { center, jitter } => {
                 center + s.offsets[i] + in_unit_disc(rng) * jitter
@@ -361,10 +362,10 @@ fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> O
 
 /// A point uniform in the unit disc, by rejection from the square (no trigonometry, so
 /// the same bits everywhere).
-fn in_unit_disc(rng: &mut ChaCha8Rng) -> V2 {
+fn in_unit_disc(rng: &mut ChaCha8Rng) -> DVec2 {
     loop {
-        let q = V2::new(2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0);
-        if q.norm2() <= 1.0 {
+        let q = DVec2::new(2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0);
+        if q.length_squared() <= 1.0 {
             return q;
         }
     }
@@ -392,11 +393,11 @@ mod tests {
         }
     }
 
-    const OFFSETS: [V2; 4] = [
-        V2 { x: 0.0, y: 0.0 },
-        V2 { x: 0.0, y: 0.5 },
-        V2 { x: -0.5, y: 0.0 },
-        V2 { x: -0.5, y: 0.5 },
+    const OFFSETS: [DVec2; 4] = [
+        DVec2 { x: 0.0, y: 0.0 },
+        DVec2 { x: 0.0, y: 0.5 },
+        DVec2 { x: -0.5, y: 0.0 },
+        DVec2 { x: -0.5, y: 0.5 },
     ];
 
     #[test]
@@ -413,8 +414,8 @@ mod tests {
         assert!(p.is_empty(), "{:?}", p.into_messages());
         for (i, (q, r)) in a.iter().zip(&b).enumerate() {
             assert_eq!((q.x, q.y, q.theta, q.v), (r.x, r.y, r.theta, r.v));
-            let slot = V2::new(10.0, -3.0) + OFFSETS[i];
-            let off = (V2::new(q.x, q.y) - slot).norm();
+            let slot = DVec2::new(10.0, -3.0) + OFFSETS[i];
+            let off = (DVec2::new(q.x, q.y) - slot).length();
             assert!(off <= 0.2, "robot {i} is {off} m from its slot");
             assert!((0.0..PI).contains(&q.theta) && (0.2..1.5).contains(&q.v));
         }
@@ -469,14 +470,14 @@ mod tests {
             assert!((0.0..4.0).contains(&q.x) && (0.0..4.0).contains(&q.y));
             assert!((0.0..PI).contains(&q.theta) && (0.2..1.5).contains(&q.v));
         }
-        let pts: Vec<V2> = a.iter().map(|q| V2::new(q.x, q.y)).collect();
+        let pts: Vec<DVec2> = a.iter().map(|q| DVec2::new(q.x, q.y)).collect();
         assert_eq!(components_of(&pts, 2.0), 1);
     }
 
     #[test]
     fn a_covered_region_is_reported_not_looped_on() {
         let big = [Shape::Disc(crate::sim::Disc {
-            center: V2::new(2.0, 2.0),
+            center: DVec2::new(2.0, 2.0),
             radius: 10.0,
         })];
         let mut p = Problems::new();

@@ -22,11 +22,11 @@ pub use warnings::warnings;
 
 use crate::error::{Error, Result};
 use crate::frame::FrameSchedule;
-use crate::geometry::V2;
 use crate::output::telemetry::TelemetrySettings;
 use crate::render::camera::Extent;
 use crate::render::settings::RenderSettings;
 use crate::sim::SimConfig;
+use glam::DVec2;
 
 /// A validated scenario: every value in range, initial poses resolved.
 #[derive(Clone, Debug)]
@@ -57,7 +57,7 @@ impl Scenario {
     pub fn extent(&self) -> Extent {
         Extent::new(
             self.sim.offsets.iter().copied(),
-            self.sim.initial.iter().map(|p| V2::new(p.x, p.y)),
+            self.sim.initial.iter().map(|p| DVec2::new(p.x, p.y)),
             self.sim.sensor.range,
         )
     }

@@ -1,7 +1,7 @@
 //! The [`Problems`] collector: every problem of a scenario file as "key: message", in
 //! the order the keys are read, with helpers that check a value and name its key path.
 
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// Largest magnitude any number of a scenario may have (m, s, m/s, rad/s, …). Far
 /// beyond any robot, and small enough that no product or sum the simulation forms from
@@ -81,7 +81,7 @@ impl Problems {
     }
 
     /// A point `[x, y]` of finite numbers.
-    pub(super) fn pair(&mut self, key: &str, v: &[f64]) -> Option<V2> {
+    pub(super) fn pair(&mut self, key: &str, v: &[f64]) -> Option<DVec2> {
         if v.len() != 2 {
             self.add(
                 key,
@@ -104,11 +104,11 @@ impl Problems {
             );
             return None;
         }
-        Some(V2::new(v[0], v[1]))
+        Some(DVec2::new(v[0], v[1]))
     }
 
     /// A rectangle `[[x0, y0], [x1, y1]]`, lower-left corner first.
-    pub(super) fn rect(&mut self, key: &str, v: &[Vec<f64>]) -> Option<[V2; 2]> {
+    pub(super) fn rect(&mut self, key: &str, v: &[Vec<f64>]) -> Option<[DVec2; 2]> {
         if v.len() != 2 {
             self.add(
                 key,

@@ -6,32 +6,37 @@ use std::f64::consts::PI;
 use super::file::{FormationSection, InitialSection};
 use super::problems::Problems;
 use super::validate::MAX_ROBOTS;
-use crate::geometry::V2;
 use crate::sim::TravelMode;
+use glam::DVec2;
 
 /// The seed paper's Table 2 configuration vectors, as reconstructed here: `line` puts
 /// robots abreast, Y_i = (i − 1)·spacing (so y_1 − y_2 = −0.5 at the default spacing, as
 /// in Table 5); `delta` is a wedge led by robot 1 with the others in pairs behind it.
 /// docs/algorithm.md, "Formation control law", gives every shape's formula.
-pub fn shape_offsets(shape: &str, count: usize, spacing: f64, columns: usize) -> Option<Vec<V2>> {
+pub fn shape_offsets(
+    shape: &str,
+    count: usize,
+    spacing: f64,
+    columns: usize,
+) -> Option<Vec<DVec2>> {
     let s = spacing;
     let out = match shape {
-        "line" => (0..count).map(|i| V2::new(0.0, i as f64 * s)).collect(),
+        "line" => (0..count).map(|i| DVec2::new(0.0, i as f64 * s)).collect(),
         "delta" => (0..count)
             .map(|i| {
                 if i == 0 {
-                    V2::new(0.0, 0.0)
+                    DVec2::new(0.0, 0.0)
                 } else {
                     let row = i.div_ceil(2) as f64;
                     let side = if i % 2 == 1 { 1.0 } else { -1.0 };
-                    V2::new(-row * s, side * row * s)
+                    DVec2::new(-row * s, side * row * s)
                 }
             })
             .collect(),
         "grid" => {
             let cols = columns.max(1);
             (0..count)
-                .map(|i| V2::new(-((i / cols) as f64) * s, (i % cols) as f64 * s))
+                .map(|i| DVec2::new(-((i / cols) as f64) * s, (i % cols) as f64 * s))
                 .collect()
         }
         "circle" => {
@@ -40,7 +45,7 @@ pub fn shape_offsets(shape: &str, count: usize, spacing: f64, columns: usize) ->
             (0..count)
                 .map(|i| {
                     let a = 2.0 * PI * i as f64 / count as f64;
-                    V2::new(radius * libm::cos(a), radius * libm::sin(a))
+                    DVec2::new(radius * libm::cos(a), radius * libm::sin(a))
                 })
                 .collect()
         }
@@ -55,7 +60,7 @@ pub(super) fn formation(
     p: &mut Problems,
     f: Option<&FormationSection>,
     initial: &InitialSection,
-) -> (Vec<V2>, TravelMode) {
+) -> (Vec<DVec2>, TravelMode) {
     let Some(f) = f else {
         p.add(
             "formation",
@@ -93,7 +98,7 @@ pub(super) fn formation(
 }
 
 /// `formation.offsets = [[x, y], ...]`.
-fn listed(p: &mut Problems, f: &FormationSection, list: &[Vec<f64>]) -> Vec<V2> {
+fn listed(p: &mut Problems, f: &FormationSection, list: &[Vec<f64>]) -> Vec<DVec2> {
     if f.count.is_some() || f.spacing.is_some() || f.columns.is_some() {
         p.add(
             "formation",
@@ -125,7 +130,7 @@ fn generated(
     f: &FormationSection,
     shape: &str,
     initial: &InitialSection,
-) -> Vec<V2> {
+) -> Vec<DVec2> {
     let default_count = initial.poses.as_ref().map(|v| v.len() as i64).unwrap_or(5);
     let count = f.count.unwrap_or(default_count);
     if count < 1 || count as usize > MAX_ROBOTS {
@@ -164,7 +169,7 @@ fn generated(
 mod tests {
     use super::*;
 
-    fn xy(v: &[V2]) -> Vec<(f64, f64)> {
+    fn xy(v: &[DVec2]) -> Vec<(f64, f64)> {
         v.iter().map(|o| (o.x, o.y)).collect()
     }
 

@@ -14,13 +14,14 @@ use super::schema;
 use super::shapes::formation;
 use super::Scenario;
 use crate::error::{Error, Result};
-use crate::geometry::V2;
-use crate::obstacle::{segments_touch, Polygon, Wall};
+use crate::geometry::segments_touch;
+use crate::obstacle::{Polygon, Wall};
 use crate::output::telemetry::{TelemetryFormat, TelemetrySettings};
 use crate::render::settings::{
     frame_too_big, Camera, Layer, LayerSet, RenderSettings, SensorFill, MAX_FRAME_BYTES,
 };
 use crate::sim::{AvoidConfig, AvoidLaw, Disc, RobotParams, SensorSpec, Shape, SimConfig};
+use glam::DVec2;
 
 /// Most robots a scenario may have (checked before anything is allocated).
 pub const MAX_ROBOTS: usize = 10_000_000;
@@ -28,6 +29,36 @@ pub const MAX_ROBOTS: usize = 10_000_000;
 pub const MAX_SIDE: i64 = 16384;
 /// Most integration steps in one run.
 pub const MAX_STEPS: f64 = 1e9;
+
+/// A TOML syntax error as a problem line: where, what, and for a duplicate key (whose
+/// message names neither) the key as written and the table it is in.
+fn syntax_problem(text: &str, e: &toml::de::Error) -> String {
+    let span = e.span().unwrap_or(0..0);
+    let (line, col) = schema::line_col(text, span.start);
+    let msg = e.message().lines().next().unwrap_or("").trim();
+    let key = text.get(span.clone()).map(str::trim).unwrap_or("");
+    if msg == "duplicate key" && !key.is_empty() {
+        // The nearest table header above the key, if any (a line such as `[sim]` or
+        // `[[obstacles]]`; an array row such as `[1.0, 2.0],` is not one).
+        let header = text
+            .get(..span.start)
+            .unwrap_or("")
+            .lines()
+            .rev()
+            .map(str::trim)
+            .find(|l| {
+                let name = l.trim_start_matches('[');
+                l.starts_with('[')
+                    && name.starts_with(|c: char| c.is_alphabetic() || "_\"'".contains(c))
+            });
+        let table = match header {
+            Some(h) => format!("in {}", h.split('#').next().unwrap_or(h).trim()),
+            None => "at the top level".to_string(),
+        };
+        return format!("line {line}, column {col}: duplicate key `{key}` {table}");
+    }
+    format!("line {line}, column {col}: {msg}")
+}
 
 /// Parses TOML text and validates it; `path` is used in messages and for the default name.
 ///
@@ -40,14 +71,7 @@ pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
         problems,
     };
     let (doc, syntax) = toml::de::DeTable::parse_recoverable(text);
-    let mut problems: Vec<String> = syntax
-        .iter()
-        .map(|e| {
-            let (line, col) = schema::line_col(text, e.span().map_or(0, |s| s.start));
-            let msg = e.message().lines().next().unwrap_or("").trim().to_string();
-            format!("line {line}, column {col}: {msg}")
-        })
-        .collect();
+    let mut problems: Vec<String> = syntax.iter().map(|e| syntax_problem(text, e)).collect();
     let shape = schema::check(text, doc.get_ref());
     problems.extend(shape.problems);
     if !syntax.is_empty() {
@@ -440,7 +464,7 @@ fn obstacles(p: &mut Problems, list: &[ObstacleSection]) -> Vec<Shape> {
 
 /// A list of at least `min` points, finite, no two consecutive equal, at most
 /// [`MAX_VERTICES`].
-fn polyline(p: &mut Problems, key: &str, vs: &[Vec<f64>], min: usize) -> Option<Vec<V2>> {
+fn polyline(p: &mut Problems, key: &str, vs: &[Vec<f64>], min: usize) -> Option<Vec<DVec2>> {
     if vs.len() > MAX_VERTICES {
         p.add(
             key,
@@ -479,7 +503,7 @@ fn polyline(p: &mut Problems, key: &str, vs: &[Vec<f64>], min: usize) -> Option<
 /// A simple polygon: at least 3 distinct vertices (a last vertex equal to the first is
 /// dropped), no edge crossing or touching another except at their shared vertex, and no
 /// edge doubling back on the one before.
-fn polygon(p: &mut Problems, key: &str, vs: &[Vec<f64>]) -> Option<Vec<V2>> {
+fn polygon(p: &mut Problems, key: &str, vs: &[Vec<f64>]) -> Option<Vec<DVec2>> {
     let mut v = polyline(p, key, vs, 3)?;
     if v.len() > 3 && v.first() == v.last() {
         v.pop();
@@ -497,7 +521,7 @@ fn polygon(p: &mut Problems, key: &str, vs: &[Vec<f64>]) -> Option<Vec<V2>> {
         let (a, b) = edge(i);
         let (_, c) = edge((i + 1) % n);
         let (e, f) = (b - a, c - b);
-        if e.cross(f) == 0.0 && e.dot(f) < 0.0 {
+        if e.perp_dot(f) == 0.0 && e.dot(f) < 0.0 {
             p.add(
                 &format!("{key}.{}", (i + 1) % n),
                 "the polygon doubles back on itself here (its edges overlap); a polygon must be simple",

@@ -1,9 +1,9 @@
 //! The non-fatal findings of `check` on a valid scenario.
 
 use super::Scenario;
-use crate::geometry::V2;
 use crate::sim::graph::components_of;
 use crate::sim::AvoidLaw;
+use glam::DVec2;
 
 /// Non-fatal findings of `check`: each a sentence naming the key.
 pub fn warnings(s: &Scenario) -> Vec<String> {
@@ -37,7 +37,7 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
             c.offsets[i].y
         ));
     }
-    let pts: Vec<V2> = c.initial.iter().map(|q| V2::new(q.x, q.y)).collect();
+    let pts: Vec<DVec2> = c.initial.iter().map(|q| DVec2::new(q.x, q.y)).collect();
     let comps = components_of(&pts, c.robots.comm_range);
     if comps > 1 {
         w.push(format!(
@@ -49,7 +49,7 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
 }
 
 /// The first two robots (by index) given the same slot C_i, if any: O(n log n).
-fn shared_slot(offsets: &[V2]) -> Option<(usize, usize)> {
+fn shared_slot(offsets: &[DVec2]) -> Option<(usize, usize)> {
     let mut order: Vec<usize> = (0..offsets.len()).collect();
     let key = |i: usize| (offsets[i].x.to_bits(), offsets[i].y.to_bits());
     order.sort_unstable_by_key(|&i| (key(i), i));

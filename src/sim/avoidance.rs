@@ -3,7 +3,8 @@
 
 use super::sensor::{SensorSpec, Shape};
 use crate::frame::Mode;
-use crate::geometry::{signed_angle, V2};
+use crate::geometry::signed_angle;
+use glam::DVec2;
 
 /// Which avoidance law drives a robot in AVOID.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -78,7 +79,7 @@ pub fn switch(
     p: &AvoidParams,
     current: Behaviour,
     sensed: bool,
-    (z, u, target): (V2, V2, V2),
+    (z, u, target): (DVec2, DVec2, DVec2),
     near: &[u32],
     obstacles: &[Shape],
 ) -> (Behaviour, bool) {
@@ -114,7 +115,7 @@ pub fn switch(
 /// Entry rule: the obstacle is seen and both the heading ray and the ray towards the
 /// target meet the obstacle enlarged by d_o. Returns the side s ([`Side::Left`] when the
 /// nearest boundary point, for a disc the centre, is left of the heading).
-pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, o: &Shape) -> Option<Side> {
+pub fn should_enter(p: &AvoidParams, z: DVec2, u: DVec2, target: DVec2, o: &Shape) -> Option<Side> {
     if p.sensor.sees(z, u, o)
         && o.ray_meets_enlarged(z, u, p.standoff)
         && o.ray_meets_enlarged(z, target - z, p.standoff)
@@ -123,7 +124,7 @@ pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, o: &Shape) -> Opt
             Shape::Disc(d) => d.center - z,
             _ => o.nearest(z).0 - z,
         };
-        Some(if u.cross(towards) > 0.0 {
+        Some(if u.perp_dot(towards) > 0.0 {
             Side::Left
         } else {
             Side::Right
@@ -134,18 +135,18 @@ pub fn should_enter(p: &AvoidParams, z: V2, u: V2, target: V2, o: &Shape) -> Opt
 }
 
 /// Exit rule: the ray towards the target no longer meets the enlarged obstacle.
-pub fn should_leave(p: &AvoidParams, z: V2, target: V2, o: &Shape) -> bool {
+pub fn should_leave(p: &AvoidParams, z: DVec2, target: DVec2, o: &Shape) -> bool {
     !o.ray_meets_enlarged(z, target - z, p.standoff)
 }
 
 /// The clearance d and its rate ḋ = v u·∇d for a robot at `z` moving at `v` along `u`.
 /// Outside, ∇d = −n̂ with n̂ the unit vector from `z` to the nearest boundary point p, so
 /// ḋ = −v u·n̂ as for a disc; inside (d < 0, a collision) ∇d = +n̂.
-fn clearance_and_rate(o: &Shape, z: V2, u: V2, v: f64) -> (f64, f64) {
+fn clearance_and_rate(o: &Shape, z: DVec2, u: DVec2, v: f64) -> (f64, f64) {
     match o {
         Shape::Disc(disc) => {
             let rel = disc.center - z;
-            let dist = rel.norm();
+            let dist = rel.length();
             let d = dist - disc.radius;
             let d_dot = if dist > 0.0 {
                 -v * u.dot(rel) / dist
@@ -168,7 +169,7 @@ fn clearance_and_rate(o: &Shape, z: V2, u: V2, v: f64) -> (f64, f64) {
 }
 
 /// ψ ∈ {−1, 0, +1} for a robot at `z` heading `u` in AVOID on side `side`.
-pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, o: &Shape) -> f64 {
+pub fn psi(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> f64 {
     match p.law {
         AvoidLaw::Sliding => {
             let (d, d_dot) = clearance_and_rate(o, z, u, p.v_max);
@@ -198,13 +199,14 @@ pub fn psi(p: &AvoidParams, z: V2, u: V2, side: Side, o: &Shape) -> f64 {
 }
 
 /// The controls in AVOID: v = V_M, w = s·w_max·ψ.
-pub fn avoid_controls(p: &AvoidParams, z: V2, u: V2, side: Side, o: &Shape) -> (f64, f64) {
+pub fn avoid_controls(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> (f64, f64) {
     (p.v_max, side.sign() * p.w_max * psi(p, z, u, side, o))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::unit;
     use crate::obstacle::{Disc, Polygon};
     use std::f64::consts::FRAC_PI_2;
 
@@ -226,27 +228,27 @@ mod tests {
     #[test]
     fn enters_on_the_side_of_the_centre() {
         let p = params(AvoidLaw::Sliding);
-        let z = V2::new(0.0, 0.0);
-        let u = V2::new(1.0, 0.0);
+        let z = DVec2::new(0.0, 0.0);
+        let u = DVec2::new(1.0, 0.0);
         let above = Disc {
-            center: V2::new(1.8, 0.3),
+            center: DVec2::new(1.8, 0.3),
             radius: 0.75,
         };
         assert_eq!(
-            should_enter(&p, z, u, V2::new(5.0, 0.0), &Shape::Disc(above)),
+            should_enter(&p, z, u, DVec2::new(5.0, 0.0), &Shape::Disc(above)),
             Some(Side::Left)
         );
         let below = Disc {
-            center: V2::new(1.8, -0.3),
+            center: DVec2::new(1.8, -0.3),
             radius: 0.75,
         };
         assert_eq!(
-            should_enter(&p, z, u, V2::new(5.0, 0.0), &Shape::Disc(below)),
+            should_enter(&p, z, u, DVec2::new(5.0, 0.0), &Shape::Disc(below)),
             Some(Side::Right)
         );
         // The target ray clears the enlarged disc: no need to avoid.
         assert_eq!(
-            should_enter(&p, z, u, V2::new(1.0, -3.0), &Shape::Disc(above)),
+            should_enter(&p, z, u, DVec2::new(1.0, -3.0), &Shape::Disc(above)),
             None
         );
     }
@@ -255,17 +257,17 @@ mod tests {
     fn sliding_turns_away_when_closing_fast() {
         let p = params(AvoidLaw::Sliding);
         let disc = Disc {
-            center: V2::new(1.5, 0.5),
+            center: DVec2::new(1.5, 0.5),
             radius: 0.75,
         };
         // Heading straight at it: ḋ ≈ −1.5, χ = +0.25·… saturated at most 0.5 → ψ = −1.
-        let z = V2::new(0.0, 0.0);
-        let u = (disc.center - z) * (1.0 / (disc.center - z).norm());
+        let z = DVec2::new(0.0, 0.0);
+        let u = (disc.center - z) * (1.0 / (disc.center - z).length());
         assert_eq!(psi(&p, z, u, Side::Left, &Shape::Disc(disc)), -1.0);
         // Moving tangentially too far out: ḋ = 0, χ > 0 → turn towards it.
-        let z = V2::new(1.5, 0.5 - 0.75 - 1.0);
+        let z = DVec2::new(1.5, 0.5 - 0.75 - 1.0);
         assert_eq!(
-            psi(&p, z, V2::new(1.0, 0.0), Side::Left, &Shape::Disc(disc)),
+            psi(&p, z, DVec2::new(1.0, 0.0), Side::Left, &Shape::Disc(disc)),
             1.0
         );
     }
@@ -274,14 +276,14 @@ mod tests {
     fn angle_law_without_crossings_turns_towards() {
         let p = params(AvoidLaw::Angle);
         let disc = Disc {
-            center: V2::new(0.0, 5.0),
+            center: DVec2::new(0.0, 5.0),
             radius: 0.5,
         };
         assert_eq!(
             psi(
                 &p,
-                V2::new(0.0, 0.0),
-                V2::new(1.0, 0.0),
+                DVec2::new(0.0, 0.0),
+                DVec2::new(1.0, 0.0),
                 Side::Left,
                 &Shape::Disc(disc)
             ),
@@ -292,40 +294,43 @@ mod tests {
     /// The square [2, 4] × [−1, 1].
     fn square() -> Shape {
         Shape::Polygon(Polygon::new(vec![
-            V2::new(2.0, -1.0),
-            V2::new(4.0, -1.0),
-            V2::new(4.0, 1.0),
-            V2::new(2.0, 1.0),
+            DVec2::new(2.0, -1.0),
+            DVec2::new(4.0, -1.0),
+            DVec2::new(4.0, 1.0),
+            DVec2::new(2.0, 1.0),
         ]))
     }
 
     #[test]
     fn enters_a_polygon_on_the_side_of_its_nearest_point() {
         let p = params(AvoidLaw::Sliding);
-        let u = V2::new(1.0, 0.0);
-        let goal = V2::new(8.0, 0.0);
+        let u = DVec2::new(1.0, 0.0);
+        let goal = DVec2::new(8.0, 0.0);
         // Seen at 1.2 m, heading and target rays both through the square.
-        let z = V2::new(0.8, 0.2);
+        let z = DVec2::new(0.8, 0.2);
         // Nearest point (2, 0.2) is straight ahead, on the heading: s = −1 (right).
         assert_eq!(should_enter(&p, z, u, goal, &square()), Some(Side::Right));
         // Heading a little up: the nearest point is right of the heading → s = −1;
         // heading a little down → s = +1.
-        let up = V2::from_angle(0.2);
-        let down = V2::from_angle(-0.2);
+        let up = unit(0.2);
+        let down = unit(-0.2);
         assert_eq!(should_enter(&p, z, up, goal, &square()), Some(Side::Right));
         assert_eq!(should_enter(&p, z, down, goal, &square()), Some(Side::Left));
         // Out of sensor range (1.7 m), nothing happens.
         assert_eq!(
-            should_enter(&p, V2::new(0.3, 0.2), u, goal, &square()),
+            should_enter(&p, DVec2::new(0.3, 0.2), u, goal, &square()),
             None
         );
         // The heading ray passes 0.6 m above the corner (more than d_o): no entry.
-        let z = V2::new(0.8, 1.6);
-        assert_eq!(should_enter(&p, z, u, V2::new(8.0, 1.6), &square()), None);
-        // ... and 0.4 m above it (within d_o) with the target beyond: entry, s = −1.
-        let z = V2::new(0.8, 1.4);
+        let z = DVec2::new(0.8, 1.6);
         assert_eq!(
-            should_enter(&p, z, u, V2::new(8.0, 1.4), &square()),
+            should_enter(&p, z, u, DVec2::new(8.0, 1.6), &square()),
+            None
+        );
+        // ... and 0.4 m above it (within d_o) with the target beyond: entry, s = −1.
+        let z = DVec2::new(0.8, 1.4);
+        assert_eq!(
+            should_enter(&p, z, u, DVec2::new(8.0, 1.4), &square()),
             Some(Side::Right)
         );
     }
@@ -334,19 +339,19 @@ mod tests {
     fn leaves_a_polygon_once_the_target_ray_clears_it() {
         let p = params(AvoidLaw::Sliding);
         // Following the top edge at d_o = 0.5, travelling +x.
-        let z = V2::new(3.0, 1.5);
+        let z = DVec2::new(3.0, 1.5);
         // Target below the far side: the ray passes within d_o → stay.
-        assert!(!should_leave(&p, z, V2::new(6.0, 0.0), &square()));
+        assert!(!should_leave(&p, z, DVec2::new(6.0, 0.0), &square()));
         // Target straight ahead along the edge, parallel at the same clearance: leave.
-        assert!(should_leave(&p, z, V2::new(6.0, 1.5), &square()));
+        assert!(should_leave(&p, z, DVec2::new(6.0, 1.5), &square()));
         // Target up and away: leave.
-        assert!(should_leave(&p, z, V2::new(6.0, 3.0), &square()));
+        assert!(should_leave(&p, z, DVec2::new(6.0, 3.0), &square()));
         // Past the corner, the target behind the square's far side but above it: the
         // ray runs away from the corner → leave.
         assert!(should_leave(
             &p,
-            V2::new(4.2, 1.4),
-            V2::new(8.0, 0.0),
+            DVec2::new(4.2, 1.4),
+            DVec2::new(8.0, 0.0),
             &square()
         ));
     }
@@ -354,12 +359,18 @@ mod tests {
     #[test]
     fn sliding_on_a_polygon_edge_holds_the_clearance() {
         let p = params(AvoidLaw::Sliding);
-        let u = V2::new(1.0, 0.0);
+        let u = DVec2::new(1.0, 0.0);
         // Travelling along the top edge (s = +1 would circle counter-clockwise; along
         // +x above the square the obstacle is to the right: s = −1).
         // Too far out (0.9 m): ḋ = 0, χ > 0 → ψ = +1, i.e. turn towards (w = s·w·ψ < 0).
-        assert_eq!(psi(&p, V2::new(3.0, 1.9), u, Side::Right, &square()), 1.0);
+        assert_eq!(
+            psi(&p, DVec2::new(3.0, 1.9), u, Side::Right, &square()),
+            1.0
+        );
         // Too close (0.2 m): χ < 0 → ψ = −1, turn away.
-        assert_eq!(psi(&p, V2::new(3.0, 1.2), u, Side::Right, &square()), -1.0);
+        assert_eq!(
+            psi(&p, DVec2::new(3.0, 1.2), u, Side::Right, &square()),
+            -1.0
+        );
     }
 }

@@ -1,7 +1,7 @@
 //! What a simulation needs to run, in SI units, already validated: the simulation owns
 //! its configuration; the scenario layer above it fills it from a file.
 
-use crate::geometry::V2;
+use glam::DVec2;
 
 pub use super::avoidance::AvoidLaw;
 pub use super::formation::TravelMode;
@@ -54,7 +54,7 @@ pub struct SimConfig {
     pub talk_every: u64,
     pub robots: RobotParams,
     /// C_i = (X_i, Y_i), m, one per robot, in the frame of travel.
-    pub offsets: Vec<V2>,
+    pub offsets: Vec<DVec2>,
     pub travel: TravelMode,
     /// Initial poses, one per robot (already drawn for random starts).
     pub initial: Vec<Pose>,
@@ -70,5 +70,36 @@ pub struct SimConfig {
 impl SimConfig {
     pub fn robot_count(&self) -> usize {
         self.offsets.len()
+    }
+}
+
+/// Bytes a robot costs a run at least, whatever its neighbours: its state, the
+/// consensus copies, the neighbour grid and the per-frame snapshot (measured: 10^6
+/// robots scattered peak at 487 MiB, about 510 bytes a robot).
+const BYTES_PER_ROBOT: u64 = 512;
+/// Bytes each neighbour within r_c adds to a robot (candidate lists and edges;
+/// measured: swarm_100k, about 200 neighbours a robot, peaks at 489 MB).
+const BYTES_PER_NEIGHBOUR: u64 = 22;
+/// What a run holds besides its robots (code, thread stacks, buffers).
+const BASE_BYTES: u64 = 64 << 20;
+
+impl SimConfig {
+    /// About how many bytes a run of this configuration holds at its peak, from the robot
+    /// count and the mean number of neighbours within r_c at the start (the density of
+    /// the initial poses' bounding box). An estimate to refuse a run that cannot fit
+    /// before anything big is allocated, not a bound.
+    pub fn memory_estimate(&self) -> u64 {
+        let n = self.robot_count() as u64;
+        let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
+        for p in &self.initial {
+            lo = lo.min(DVec2::new(p.x, p.y));
+            hi = hi.max(DVec2::new(p.x, p.y));
+        }
+        let r = self.robots.comm_range;
+        let disc = std::f64::consts::PI * r * r;
+        let area = ((hi.x - lo.x).max(0.0) * (hi.y - lo.y).max(0.0)).max(disc);
+        let neighbours = (n as f64 * disc / area).min(n.saturating_sub(1) as f64);
+        let per_robot = BYTES_PER_ROBOT as f64 + BYTES_PER_NEIGHBOUR as f64 * neighbours;
+        BASE_BYTES.saturating_add((n as f64 * per_robot) as u64)
     }
 }

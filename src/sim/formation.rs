@@ -1,7 +1,8 @@
 //! The decentralised formation control law with the fictitious target
 //! (docs/algorithm.md, "Formation control law"; the review's eqs. 6–9).
 
-use crate::geometry::V2;
+use crate::geometry::unit;
+use glam::DVec2;
 
 /// Which way the formation travels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -14,11 +15,11 @@ pub enum TravelMode {
 }
 
 /// The frame of travel: along-track unit `e` and cross-track unit `n` (n = e rotated +90°).
-pub fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (V2, V2) {
+pub fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (DVec2, DVec2) {
     match mode {
-        TravelMode::XAxis => (V2::new(1.0, 0.0), V2::new(0.0, 1.0)),
+        TravelMode::XAxis => (DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)),
         TravelMode::Consensus => {
-            let e = V2::from_angle(consensus_heading);
+            let e = unit(consensus_heading);
             (e, e.perp())
         }
     }
@@ -31,8 +32,8 @@ pub fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (V2, V2) {
 /// the heading does not matter). Each robot's own law uses its own θ̃_i instead.
 #[derive(Clone, Copy, Debug)]
 pub struct TravelFrame {
-    pub e: V2,
-    pub n: V2,
+    pub e: DVec2,
+    pub n: DVec2,
 }
 
 impl TravelFrame {
@@ -42,7 +43,7 @@ impl TravelFrame {
     }
 
     /// R C_i: slot offset `c` = (X_i, Y_i) expressed in the world.
-    pub fn expected_offset(&self, c: V2) -> V2 {
+    pub fn expected_offset(&self, c: DVec2) -> DVec2 {
         self.e * c.x + self.n * c.y
     }
 }
@@ -50,17 +51,17 @@ impl TravelFrame {
 /// Inputs of the law for one robot at time t.
 #[derive(Clone, Copy, Debug)]
 pub struct LawInput {
-    pub z: V2,
+    pub z: DVec2,
     /// Heading as a unit vector (cos θ, sin θ).
-    pub u: V2,
+    pub u: DVec2,
     /// Reference point (X̃_i, Ỹ_i).
-    pub reference: V2,
+    pub reference: DVec2,
     /// Consensus speed ṽ_i.
     pub speed: f64,
     /// Slot offset C_i = (X_i, Y_i) in the frame of travel.
-    pub offset: V2,
-    pub e: V2,
-    pub n: V2,
+    pub offset: DVec2,
+    pub e: DVec2,
+    pub n: DVec2,
     pub t: f64,
 }
 
@@ -68,9 +69,9 @@ pub struct LawInput {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LawOutput {
     /// The robot's slot in the world: reference point + C_i, travelling at ṽ.
-    pub slot: V2,
+    pub slot: DVec2,
     /// The fictitious target g_i.
-    pub target: V2,
+    pub target: DVec2,
     pub v: f64,
     pub w: f64,
 }
@@ -111,8 +112,8 @@ pub fn control(p: &LawParams, inp: &LawInput) -> LawOutput {
 /// counter-clockwise, −1 clockwise, 0 when aligned; +1 when `d` points exactly
 /// backwards (turn rather than stall).
 #[inline]
-pub fn turn_sign(u: V2, d: V2) -> f64 {
-    let cr = u.cross(d);
+pub fn turn_sign(u: DVec2, d: DVec2) -> f64 {
+    let cr = u.perp_dot(d);
     // Branch-free (the sign of a bang-bang law is a coin toss for the branch
     // predictor): +1, −1, or the backwards tie; NaN gives 0 as the comparisons do.
     let sign = i32::from(cr > 0.0) - i32::from(cr < 0.0);
@@ -131,14 +132,14 @@ mod tests {
         lookahead: 1.5,
     };
 
-    fn input(z: V2, theta: f64) -> LawInput {
+    fn input(z: DVec2, theta: f64) -> LawInput {
         let (e, n) = travel_frame(TravelMode::XAxis, 0.0);
         LawInput {
             z,
-            u: V2::from_angle(theta),
-            reference: V2::new(1.0, 2.0),
+            u: unit(theta),
+            reference: DVec2::new(1.0, 2.0),
             speed: 0.5,
-            offset: V2::new(-0.5, 0.5),
+            offset: DVec2::new(-0.5, 0.5),
             e,
             n,
             t: 2.0,
@@ -148,33 +149,33 @@ mod tests {
     #[test]
     fn behind_the_slot_runs_fast_to_a_target_ahead_of_the_slot() {
         // h = 1 − 0.5 + 2·0.5 = 1.5; cross = 2.5.
-        let out = control(&P, &input(V2::new(0.0, 0.0), 0.0));
-        assert_eq!(out.slot, V2::new(1.5, 2.5));
-        assert_eq!(out.target, V2::new(3.0, 2.5));
+        let out = control(&P, &input(DVec2::new(0.0, 0.0), 0.0));
+        assert_eq!(out.slot, DVec2::new(1.5, 2.5));
+        assert_eq!(out.target, DVec2::new(3.0, 2.5));
         assert_eq!(out.v, 1.5);
         assert_eq!(out.w, 2.0); // target is up-left of +x: turn counter-clockwise
     }
 
     #[test]
     fn ahead_of_the_slot_crawls_to_a_target_ahead_of_itself() {
-        let out = control(&P, &input(V2::new(4.0, 3.0), 0.0));
-        assert_eq!(out.target, V2::new(5.5, 2.5));
+        let out = control(&P, &input(DVec2::new(4.0, 3.0), 0.0));
+        assert_eq!(out.target, DVec2::new(5.5, 2.5));
         assert_eq!(out.v, 0.2);
         assert_eq!(out.w, -2.0);
     }
 
     #[test]
     fn turn_sign_cases() {
-        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(1.0, 0.0)), 0.0);
-        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(-1.0, 0.0)), 1.0);
-        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(1.0, -0.1)), -1.0);
-        assert_eq!(turn_sign(V2::new(1.0, 0.0), V2::new(0.0, 0.0)), 0.0);
+        assert_eq!(turn_sign(DVec2::new(1.0, 0.0), DVec2::new(1.0, 0.0)), 0.0);
+        assert_eq!(turn_sign(DVec2::new(1.0, 0.0), DVec2::new(-1.0, 0.0)), 1.0);
+        assert_eq!(turn_sign(DVec2::new(1.0, 0.0), DVec2::new(1.0, -0.1)), -1.0);
+        assert_eq!(turn_sign(DVec2::new(1.0, 0.0), DVec2::new(0.0, 0.0)), 0.0);
     }
 
     #[test]
     fn consensus_frame_rotates_slots() {
         let (e, n) = travel_frame(TravelMode::Consensus, std::f64::consts::FRAC_PI_2);
-        assert!((e - V2::new(0.0, 1.0)).norm() < 1e-15);
-        assert!((n - V2::new(-1.0, 0.0)).norm() < 1e-15);
+        assert!((e - DVec2::new(0.0, 1.0)).length() < 1e-15);
+        assert!((n - DVec2::new(-1.0, 0.0)).length() < 1e-15);
     }
 }

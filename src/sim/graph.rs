@@ -1,7 +1,7 @@
 //! The r_c disc communication graph: neighbour lists (uniform grid, deterministic
 //! order) and connected components.
 
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// Neighbour lists in compressed form: the neighbours of robot i are
 /// `list[start[i]..start[i + 1]]`, in increasing index order (so sums over them do
@@ -499,9 +499,9 @@ pub fn count_components(nb: &Neighbours, s: &mut ComponentScratch) -> usize {
 /// are neighbours; a cell's points are joined at once, and two cells up to two apart
 /// are joined by the first pair within r found between them, if they are not joined
 /// already.
-pub fn components_of(points: &[V2], r: f64) -> usize {
+pub fn components_of(points: &[DVec2], r: f64) -> usize {
     // A point that is not finite is nobody's neighbour: a component of its own.
-    let finite: Vec<V2> = points
+    let finite: Vec<DVec2> = points
         .iter()
         .copied()
         .filter(|p| p.x.is_finite() && p.y.is_finite())
@@ -513,11 +513,11 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
         return lone;
     }
     let side = r / std::f64::consts::SQRT_2 * (1.0 - 1e-9);
-    let lo = points.iter().fold(V2::new(f64::MAX, f64::MAX), |m, p| {
-        V2::new(m.x.min(p.x), m.y.min(p.y))
+    let lo = points.iter().fold(DVec2::new(f64::MAX, f64::MAX), |m, p| {
+        DVec2::new(m.x.min(p.x), m.y.min(p.y))
     });
-    let hi = points.iter().fold(V2::new(f64::MIN, f64::MIN), |m, p| {
-        V2::new(m.x.max(p.x), m.y.max(p.y))
+    let hi = points.iter().fold(DVec2::new(f64::MIN, f64::MIN), |m, p| {
+        DVec2::new(m.x.max(p.x), m.y.max(p.y))
     });
     // Cell indices must be exact integers; where the extent is too many cells for
     // that (a tiny r over a wide spread), count over the exact neighbour lists instead.
@@ -528,7 +528,7 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
         neighbours_grid(&xs, &ys, r, &mut GridScratch::default(), &mut nb);
         return components(&nb) + lone;
     }
-    let cell = |p: V2| -> (i64, i64) {
+    let cell = |p: DVec2| -> (i64, i64) {
         (
             libm::floor((p.x - lo.x) / side) as i64,
             libm::floor((p.y - lo.y) / side) as i64,
@@ -574,7 +574,7 @@ pub fn components_of(points: &[V2], r: f64) -> usize {
                 }
                 'pairs: for &i in &order[a0..a1] {
                     for &j in &order[b0..b1] {
-                        if (points[i as usize] - points[j as usize]).norm2() <= r2 {
+                        if (points[i as usize] - points[j as usize]).length_squared() <= r2 {
                             uf.union(i, j);
                             break 'pairs;
                         }
@@ -645,12 +645,12 @@ mod tests {
         // Non-finite points are components of their own; a tiny r over a wide spread
         // joins nothing by accident.
         let odd = [
-            V2::new(f64::NAN, 0.0),
-            V2::new(f64::NAN, 0.0),
-            V2::new(f64::INFINITY, 0.0),
+            DVec2::new(f64::NAN, 0.0),
+            DVec2::new(f64::NAN, 0.0),
+            DVec2::new(f64::INFINITY, 0.0),
         ];
         assert_eq!(components_of(&odd, 2.0), 3);
-        let far = [V2::new(1e7, 0.0), V2::new(2e7, 0.0)];
+        let far = [DVec2::new(1e7, 0.0), DVec2::new(2e7, 0.0)];
         assert_eq!(components_of(&far, 1e-12), 2);
         // Non-finite positions do not panic either (the simulation reports them).
         let xs = [0.0, f64::INFINITY, f64::NAN];
@@ -666,8 +666,8 @@ mod tests {
             let n = 1 + (rng.next_u32() % 300) as usize;
             let side = 1.0 + (rng.next_u32() % 40) as f64;
             let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-            let pts: Vec<V2> = (0..n)
-                .map(|_| V2::new(u() * side, u() * side - 3.0))
+            let pts: Vec<DVec2> = (0..n)
+                .map(|_| DVec2::new(u() * side, u() * side - 3.0))
                 .collect();
             let r = 0.3 + (trial % 7) as f64 * 0.4;
             let xs: Vec<f64> = pts.iter().map(|p| p.x).collect();
@@ -758,12 +758,20 @@ mod tests {
 
     #[test]
     fn components_of_path_and_split() {
-        let pts = [V2::new(0.0, 0.0), V2::new(1.5, 0.0), V2::new(3.0, 0.0)];
+        let pts = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.5, 0.0),
+            DVec2::new(3.0, 0.0),
+        ];
         assert_eq!(components_of(&pts, 2.0), 1);
-        let pts = [V2::new(0.0, 0.0), V2::new(1.5, 0.0), V2::new(9.0, 0.0)];
+        let pts = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.5, 0.0),
+            DVec2::new(9.0, 0.0),
+        ];
         assert_eq!(components_of(&pts, 2.0), 2);
         // Exactly at r_c counts as a neighbour (|z_i − z_j| ≤ r_c).
-        let pts = [V2::new(0.0, 0.0), V2::new(2.0, 0.0)];
+        let pts = [DVec2::new(0.0, 0.0), DVec2::new(2.0, 0.0)];
         assert_eq!(components_of(&pts, 2.0), 1);
     }
 }

@@ -36,10 +36,10 @@ pub use summary::{
 };
 
 use crate::frame::{Frame, RobotFrame};
-use crate::geometry::V2;
 use avoidance::AvoidParams;
 use consensus::Consensus;
 use formation::LawParams;
+use glam::DVec2;
 use graph::{ComponentCounter, NeighbourSearch, Neighbours};
 use obstacle_index::ObstacleIndex;
 use robot::Turn;
@@ -75,7 +75,7 @@ pub struct Sim {
     steps: u64,
     talk_every: u64,
     comm_range: f64,
-    offsets: Vec<V2>,
+    offsets: Vec<DVec2>,
     name: String,
     step: u64,
     kin: Kin,

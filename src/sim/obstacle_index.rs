@@ -4,7 +4,7 @@
 //! its bounding box.
 
 use super::sensor::Shape;
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// Up to this many obstacles every robot simply checks all of them (exact clearances
 /// at any distance, as telemetry reports them).
@@ -13,7 +13,7 @@ pub const BRUTE_MAX: usize = 8;
 #[derive(Clone, Debug, Default)]
 pub struct ObstacleIndex {
     all: Vec<u32>,
-    origin: V2,
+    origin: DVec2,
     cell: f64,
     cols: usize,
     rows: usize,
@@ -30,18 +30,18 @@ impl ObstacleIndex {
                 ..Default::default()
             };
         }
-        let boxes: Vec<(V2, V2)> = obstacles
+        let boxes: Vec<(DVec2, DVec2)> = obstacles
             .iter()
             .map(|o| {
                 let (lo, hi) = o.bbox();
-                (lo - V2::new(reach, reach), hi + V2::new(reach, reach))
+                (lo - DVec2::new(reach, reach), hi + DVec2::new(reach, reach))
             })
             .collect();
-        let lo = boxes.iter().fold(V2::new(f64::MAX, f64::MAX), |a, b| {
-            V2::new(a.x.min(b.0.x), a.y.min(b.0.y))
+        let lo = boxes.iter().fold(DVec2::new(f64::MAX, f64::MAX), |a, b| {
+            DVec2::new(a.x.min(b.0.x), a.y.min(b.0.y))
         });
-        let hi = boxes.iter().fold(V2::new(f64::MIN, f64::MIN), |a, b| {
-            V2::new(a.x.max(b.1.x), a.y.max(b.1.y))
+        let hi = boxes.iter().fold(DVec2::new(f64::MIN, f64::MIN), |a, b| {
+            DVec2::new(a.x.max(b.1.x), a.y.max(b.1.y))
         });
         // About as many cells as obstacles, never smaller than the reach.
         let area = (hi.x - lo.x) * (hi.y - lo.y);
@@ -84,7 +84,7 @@ impl ObstacleIndex {
     }
 
     /// The obstacles that can matter to a robot at `z`, in increasing index order.
-    pub fn near(&self, z: V2) -> &[u32] {
+    pub fn near(&self, z: DVec2) -> &[u32] {
         if self.cols == 0 {
             return &self.all;
         }
@@ -112,7 +112,7 @@ mod tests {
         let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
         let obstacles: Vec<Shape> = (0..100)
             .map(|k| {
-                let c = V2::new(u() * 200.0, u() * 100.0);
+                let c = DVec2::new(u() * 200.0, u() * 100.0);
                 let r = 0.3 + u() * 2.0;
                 match k % 3 {
                     0 => Shape::Disc(Disc {
@@ -121,17 +121,17 @@ mod tests {
                     }),
                     1 => Shape::Polygon(Polygon::new(vec![
                         c,
-                        c + V2::new(r, 0.2),
-                        c + V2::new(0.5 * r, 2.0 * r),
+                        c + DVec2::new(r, 0.2),
+                        c + DVec2::new(0.5 * r, 2.0 * r),
                     ])),
-                    _ => Shape::Wall(Wall::new(vec![c, c + V2::new(3.0 * r, -r)], 0.3)),
+                    _ => Shape::Wall(Wall::new(vec![c, c + DVec2::new(3.0 * r, -r)], 0.3)),
                 }
             })
             .collect();
         let reach = 2.0;
         let idx = ObstacleIndex::new(&obstacles, reach);
         for _ in 0..5000 {
-            let z = V2::new(u() * 220.0 - 10.0, u() * 120.0 - 10.0);
+            let z = DVec2::new(u() * 220.0 - 10.0, u() * 120.0 - 10.0);
             let near = idx.near(z);
             for (k, o) in obstacles.iter().enumerate() {
                 if o.clearance(z) <= reach {

@@ -4,7 +4,7 @@
 
 use super::avoidance::Behaviour;
 use super::robot::{KinSlices, Pose};
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// Per-robot controls, behaviour and statistics (array of structs: written together).
 #[derive(Clone, Copy, Debug)]
@@ -16,8 +16,8 @@ pub(super) struct Robot {
     /// number, not a time, so it fits the record's padding (runs are far shorter than
     /// 2^32 steps; longer ones saturate).
     pub avoid_since: u32,
-    pub slot: V2,
-    pub target: V2,
+    pub slot: DVec2,
+    pub target: DVec2,
     pub sensing: bool,
     /// Measured distance to the nearest obstacle boundary, m (infinite if none near).
     pub clearance: f64,
@@ -36,8 +36,8 @@ impl Default for Robot {
             w: 0.0,
             behaviour: Behaviour::Form,
             avoid_since: 0,
-            slot: V2::default(),
-            target: V2::default(),
+            slot: DVec2::ZERO,
+            target: DVec2::ZERO,
             sensing: false,
             clearance: f64::INFINITY,
             touching: false,
@@ -128,8 +128,8 @@ pub(super) struct StepTotals {
     pub collisions: usize,
     pub min_clearance: f64,
     /// Σ z_i and Σ R C_i over the chunk (for the formation error's means).
-    pub sum_position: V2,
-    pub sum_offset: V2,
+    pub sum_position: DVec2,
+    pub sum_offset: DVec2,
     /// The first robot of the chunk whose state stopped being finite, and which
     /// quantity.
     pub nonfinite: Option<(usize, &'static str)>,
@@ -142,8 +142,8 @@ impl Default for StepTotals {
             longest_avoid: None,
             collisions: 0,
             min_clearance: f64::INFINITY,
-            sum_position: V2::default(),
-            sum_offset: V2::default(),
+            sum_position: DVec2::ZERO,
+            sum_offset: DVec2::ZERO,
             nonfinite: None,
         }
     }

@@ -11,7 +11,7 @@ use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
 use super::state::{NonFinite, Robot, StepTotals};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
-use crate::geometry::V2;
+use glam::DVec2;
 
 /// What every chunk of a decision reads.
 struct Shared<'a> {
@@ -20,7 +20,7 @@ struct Shared<'a> {
     /// (6) of the previous step, fused into this pass when no talk lies between).
     integrate_first: bool,
     cons: &'a Consensus,
-    offsets: &'a [V2],
+    offsets: &'a [DVec2],
     /// The heading of the frame of travel of the formation error (mean θ̃).
     mean_theta_c: f64,
     t: f64,
@@ -69,7 +69,7 @@ impl Sim {
         }
         // Formation error: means combined in chunk order, then the max deviation.
         let n = self.robot_count().max(1) as f64;
-        let (mut sum_z, mut sum_c) = (V2::default(), V2::default());
+        let (mut sum_z, mut sum_c) = (DVec2::ZERO, DVec2::ZERO);
         for o in &totals {
             if let (None, Some((robot, quantity))) = (&self.failure, o.nonfinite) {
                 self.failure = Some(NonFinite {
@@ -91,8 +91,8 @@ impl Sim {
         }
         self.totals = totals;
         let (mz, mc) = (
-            V2::new(sum_z.x / n, sum_z.y / n),
-            V2::new(sum_c.x / n, sum_c.y / n),
+            DVec2::new(sum_z.x / n, sum_z.y / n),
+            DVec2::new(sum_c.x / n, sum_c.y / n),
         );
         let err2 = self.max_deviation2(mz, mc);
         self.stats.record(self.step, libm::sqrt(err2));
@@ -119,15 +119,15 @@ impl Sim {
     }
 
     /// max_i |(z_i − mean z) − (R C_i − mean R C)|², the square of the formation error.
-    fn max_deviation2(&self, mz: V2, mc: V2) -> f64 {
+    fn max_deviation2(&self, mz: DVec2, mc: DVec2) -> f64 {
         let n = self.robot_count();
         let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
         let dev = |start: usize| {
             let mut worst: f64 = 0.0;
             for i in start..(start + CHUNK).min(n) {
                 let rc = frame.expected_offset(self.offsets[i]);
-                let d = (V2::new(self.kin.x[i], self.kin.y[i]) - mz) - (rc - mc);
-                worst = worst.max(d.norm2());
+                let d = (DVec2::new(self.kin.x[i], self.kin.y[i]) - mz) - (rc - mc);
+                worst = worst.max(d.length_squared());
             }
             worst
         };
@@ -193,8 +193,8 @@ fn decide_chunk(
                 r.w,
             );
         }
-        let z = V2::new(xs[k], ys[k]);
-        let u = V2::new(coss[k], sins[k]);
+        let z = DVec2::new(xs[k], ys[k]);
+        let u = DVec2::new(coss[k], sins[k]);
         let th = ths[k];
         let (e, nrm) = match p.travel {
             TravelMode::XAxis => fixed,
@@ -205,7 +205,7 @@ fn decide_chunk(
             &LawInput {
                 z,
                 u,
-                reference: V2::new(s.cons.ref_x[i], s.cons.ref_y[i]),
+                reference: DVec2::new(s.cons.ref_x[i], s.cons.ref_y[i]),
                 speed: s.cons.v_c[i],
                 offset: s.offsets[i],
                 e,

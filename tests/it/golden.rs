@@ -24,8 +24,9 @@
 
 use std::path::PathBuf;
 
-use formation_sim::compare::{self, Rgb, Tolerance};
+use formation_sim::compare::{self, Tolerance};
 use formation_sim::frame::Frame;
+use formation_sim::output::png_file::{encode_png, read_png, Rgb};
 use formation_sim::pipeline::{FramePainter, FrameRange, FrameSink, PaintSpec};
 use formation_sim::render::camera::View;
 use formation_sim::render::settings::{Layer, LayerSet};
@@ -185,13 +186,13 @@ fn golden_frames_match_their_references() {
         let path = reference(name, t);
         let new = sibling(&path, "new.png");
         if update {
-            std::fs::write(&path, compare::encode_png(&got).unwrap()).unwrap();
+            std::fs::write(&path, encode_png(&got).unwrap()).unwrap();
             let _ = std::fs::remove_file(&new);
             let _ = std::fs::remove_file(sibling(&path, "diff.png"));
             continue;
         }
         if !path.exists() {
-            std::fs::write(&new, compare::encode_png(&got).unwrap()).unwrap();
+            std::fs::write(&new, encode_png(&got).unwrap()).unwrap();
             failures.push(format!(
                 "{}: no reference (wrote {})",
                 path.display(),
@@ -199,14 +200,14 @@ fn golden_frames_match_their_references() {
             ));
             continue;
         }
-        let want = compare::read_png(&path).unwrap();
+        let want = read_png(&path).unwrap();
         let c = compare::compare(&want, &got, tol.threshold).unwrap();
         if !c.within(&tol) {
-            std::fs::write(&new, compare::encode_png(&got).unwrap()).unwrap();
+            std::fs::write(&new, encode_png(&got).unwrap()).unwrap();
             let diff = sibling(&path, "diff.png");
             std::fs::write(
                 &diff,
-                compare::encode_png(&compare::diff_image(&want, &got, tol.threshold)).unwrap(),
+                encode_png(&compare::diff_image(&want, &got, tol.threshold)).unwrap(),
             )
             .unwrap();
             failures.push(format!(
@@ -230,7 +231,7 @@ fn golden_frames_match_their_references() {
 /// The reference the mutation tests use: every layer is in view at t = 17.3 s.
 fn mutation_reference() -> Rgb {
     let path = reference("delta_obstacle", 17.3);
-    compare::read_png(&path).unwrap_or_else(|e| panic!("{e}: run the golden test first"))
+    read_png(&path).unwrap_or_else(|e| panic!("{e}: run the golden test first"))
 }
 
 fn rejected(what: &str, got: &Rgb) -> usize {
@@ -327,7 +328,7 @@ fn compare_command_exit_codes_and_diff_image() {
         diff.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    let d = compare::read_png(&diff).unwrap();
+    let d = read_png(&diff).unwrap();
     assert_eq!((d.width, d.height), (WIDTH, HEIGHT));
     assert!(
         d.data.chunks(3).any(|p| p == [255, 32, 48]),

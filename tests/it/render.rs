@@ -3,7 +3,6 @@
 //! under FORMATION_SIM_REQUIRE_TOOLS=1 (as CI runs them), where they fail.
 
 use formation_sim::frame::{Frame, Mode, RobotFrame};
-use formation_sim::geometry::V2;
 use formation_sim::render::camera::{self, View};
 use formation_sim::render::scene::{self, HudInfo, Scene, Trails};
 use formation_sim::render::settings::{Layer, LayerSet};
@@ -11,6 +10,7 @@ use formation_sim::render::style::{Style, ROBOT_HEX};
 use formation_sim::render::Renderer;
 use formation_sim::sim::Sim;
 use formation_sim::Error;
+use glam::DVec2;
 
 use crate::common::{load_with, missing_tool, run, scenario_path, stderr, temp_dir};
 
@@ -72,6 +72,7 @@ fn draw_with(
             frame,
             view,
             trails,
+            outlines: &scene::Outlines::default(),
             layers,
             style: &Style::default(),
             atlas: &r.atlas,
@@ -232,7 +233,7 @@ fn heading_arrows_point_the_way_theta_says() {
         body_radius: 0.1,
     };
     let v = View {
-        center: V2::new(0.0, 0.0),
+        center: DVec2::new(0.0, 0.0),
         scale: 200.0,
         width: 200,
         height: 120,
@@ -257,12 +258,8 @@ fn heading_arrows_point_the_way_theta_says() {
 }
 
 fn decode(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size().unwrap()];
-    let info = r.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    (info.width, info.height, buf)
+    let img = formation_sim::output::png_file::read_png(path).unwrap();
+    (img.width, img.height, img.data)
 }
 
 #[test]

@@ -170,19 +170,9 @@ fn the_trajectory_plot_draws_polygons_and_walls() {
 }
 
 fn image_rgb(path: &std::path::Path) -> Vec<u8> {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    match info.color_type {
-        png::ColorType::Rgb => buf,
-        png::ColorType::Rgba => buf
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect(),
-        other => panic!("unexpected PNG colour type {other:?}"),
-    }
+    formation_sim::output::png_file::read_png(path)
+        .unwrap()
+        .data
 }
 
 /// One robot on y = −1.5 meets the 6 m front face (x = 6) of a quadrilateral whose top

@@ -475,9 +475,8 @@ fn plot_draws_a_sweep_folder() {
 }
 
 fn image_size(path: &Path) -> (u32, u32) {
-    let d = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let r = d.read_info().unwrap();
-    (r.info().width, r.info().height)
+    let img = formation_sim::output::png_file::read_png(path).unwrap();
+    (img.width, img.height)
 }
 
 /// Hostile sweep files: each is bad input (exit 2 with a message naming it), never a

@@ -370,3 +370,15 @@ fn bad_list_items_keep_their_paths_and_add_no_false_problem() {
     assert!(!err.contains("invalid type"), "{err}");
     assert!(!err.contains("initial.poses: lists"), "{err}");
 }
+
+#[test]
+fn a_duplicate_key_is_named_with_its_table() {
+    let text = "[sim]\nseed = 3\nduration = 5.0\nseed = 4\n\
+                [formation]\nshape = \"line\"\ncount = 2\nspacing = 0.5\n";
+    let (code, err) = check_text("duplicate", text);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("line 4, column 1: duplicate key `seed` in [sim]"),
+        "{err}"
+    );
+}

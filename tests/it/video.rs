@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use formation_sim::compare;
 use formation_sim::render::style::ROBOT_HEX;
 
 use crate::common::{have_program, run, stderr, temp_dir, toml_with};
@@ -228,8 +227,8 @@ fn plot_writes_every_figure_with_the_robot_colours() {
         "trajectories.png",
     ];
     for name in names {
-        let img =
-            compare::read_png(&out.join("plots").join(name)).unwrap_or_else(|e| panic!("{e}"));
+        let img = formation_sim::output::png_file::read_png(&out.join("plots").join(name))
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!((img.width, img.height), (800, 450), "{name}");
         let mut colours: Vec<[u8; 3]> = img.data.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
         colours.sort();

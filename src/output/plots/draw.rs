@@ -217,7 +217,7 @@ fn draw_obstacle<'a, DB: DrawingBackend + 'a>(
     standoff: f64,
 ) -> DrawResult<DB> {
     let fill = RGBColor(120, 128, 145).filled();
-    let xy = |v: &crate::geometry::V2| (v.x, v.y);
+    let xy = |v: &glam::DVec2| (v.x, v.y);
     let (lo, hi) = o.bbox();
     // Outline points about 1/200 of the obstacle's size apart.
     let step = ((hi.x - lo.x).max(hi.y - lo.y) + standoff) / 200.0;
@@ -233,7 +233,7 @@ fn draw_obstacle<'a, DB: DrawingBackend + 'a>(
             // vertex (all one colour, so overlaps do not show).
             let h = 0.5 * w.thickness();
             for s in w.vertices().windows(2) {
-                let n = (s[1] - s[0]).perp() * (h / (s[1] - s[0]).norm());
+                let n = (s[1] - s[0]).perp() * (h / (s[1] - s[0]).length());
                 let quad = [s[0] + n, s[1] + n, s[1] - n, s[0] - n];
                 chart.draw_series(std::iter::once(Polygon::new(
                     quad.iter().map(xy).collect::<Vec<_>>(),

@@ -82,13 +82,13 @@ struct Pngs<'a> {
 impl Pngs<'_> {
     /// Writes the RGB buffer `rgb` as `name`.
     fn save(&mut self, name: &str, rgb: Vec<u8>) -> Result<()> {
-        let img = crate::compare::Rgb {
+        let img = crate::output::png_file::Rgb {
             width: self.w,
             height: self.h,
             data: rgb,
         };
         let path = self.dir.join(name);
-        write_atomic(&path, &crate::compare::encode_png(&img)?)?;
+        write_atomic(&path, &crate::output::png_file::encode_png(&img)?)?;
         self.files.push(path);
         Ok(())
     }
@@ -296,7 +296,7 @@ mod tests {
             ]
         );
         for f in &files {
-            let img = crate::compare::read_png(f).unwrap();
+            let img = crate::output::png_file::read_png(f).unwrap();
             assert_eq!((img.width, img.height), (320, 200));
             // Something besides the white background was drawn.
             assert!(img.data.iter().any(|&b| b != 255));

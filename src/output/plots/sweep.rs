@@ -66,12 +66,12 @@ pub fn write_sweep(d: &SweepData, dir: &Path, w: u32, h: u32) -> Result<Vec<Path
     let mut files = Vec::new();
     let mut save = |file: &str, buf: Vec<u8>| -> Result<()> {
         let path = dir.join(file);
-        let img = crate::compare::Rgb {
+        let img = crate::output::png_file::Rgb {
             width: w,
             height: h,
             data: buf,
         };
-        write_atomic(&path, &crate::compare::encode_png(&img)?)?;
+        write_atomic(&path, &crate::output::png_file::encode_png(&img)?)?;
         files.push(path);
         Ok(())
     };

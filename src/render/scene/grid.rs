@@ -3,10 +3,10 @@
 //! (`render/grid.rs`).
 
 use super::Ctx;
-use crate::geometry::V2;
 use crate::render::camera::View;
 use crate::render::primitives::GlyphInstance;
 use crate::render::text::Atlas;
+use glam::DVec2;
 
 /// The metre grid under everything, seen through `view`: 1-px lines every `step` metres,
 /// brighter (major) where they fall on a multiple of `major` metres, where the axis
@@ -77,7 +77,7 @@ fn nice_step(min: f64) -> f64 {
 /// the status panel (whose bottom edge is `top`).
 fn axis_labels(c: &Ctx, atlas: &Atlas, top: f32, label_step: f64, out: &mut Vec<GlyphInstance>) {
     let (view, style, k) = (c.view, c.style, c.k);
-    let (lo, hi): (V2, V2) = view.world_rect();
+    let (lo, hi): (DVec2, DVec2) = view.world_rect();
     let (w, h) = (view.width as f32, view.height as f32);
     let size = 1;
     let m = atlas.sizes[size];

@@ -4,9 +4,9 @@
 
 use super::{Ctx, EDGE_BUDGET};
 use crate::frame::{Mode, Shape};
-use crate::geometry::V2;
 use crate::render::primitives::ShapeInstance;
 use crate::render::settings::SensorFill;
+use glam::DVec2;
 
 /// Layer 2: one capsule per communication edge; none in level-of-detail mode once there
 /// are more than [`EDGE_BUDGET`].
@@ -90,7 +90,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     // Outline points about 2 px apart (the chord error of an arc of radius r px is
     // then 0.5 / r px).
     let step = 2.0 / view.scale;
-    let px = |p: &V2| view.to_px(p.x, p.y);
+    let px = |p: &DVec2| view.to_px(p.x, p.y);
     let stroke = (1.5 * k).max(1.5);
     let margin = 8.0 * k;
     let dash = Dash {
@@ -105,7 +105,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
             view.height as f32 + margin,
         ],
     };
-    for o in frame.obstacles.iter() {
+    for (index, o) in frame.obstacles.iter().enumerate() {
         match o {
             Shape::Disc(d) => {
                 let c = view.to_px(d.center.x, d.center.y);
@@ -144,7 +144,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
                         style.obstacle_fill,
                     ));
                 }
-                for piece in o.outline(0.0, step).iter() {
+                for piece in c.outlines.get(index, o, 0.0, step).iter() {
                     for s in piece.windows(2) {
                         let (a, b) = (px(&s[0]), px(&s[1]));
                         if clip_segment(a, b, dash.clip).is_some() {
@@ -154,7 +154,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
                 }
             }
         }
-        for piece in o.outline(frame.standoff, step).iter() {
+        for piece in c.outlines.get(index, o, frame.standoff, step).iter() {
             let points: Vec<[f32; 2]> = piece.iter().map(px).collect();
             dash.along(&points, out);
         }

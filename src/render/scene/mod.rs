@@ -6,10 +6,12 @@
 mod grid;
 mod hud;
 mod layers;
+mod outlines;
 mod trails;
 
 pub use grid::Grid;
 pub use hud::{Hud, HudInfo, StaticLayer};
+pub use outlines::{Outline, Outlines};
 pub use trails::Trails;
 
 use super::camera::View;
@@ -76,6 +78,8 @@ pub struct Inputs<'a> {
     pub frame: &'a Frame,
     pub view: &'a View,
     pub trails: &'a Trails,
+    /// The obstacle outlines computed so far in this run (kept across frames).
+    pub outlines: &'a Outlines,
     pub layers: LayerSet,
     pub style: &'a Style,
     pub atlas: &'a Atlas,
@@ -96,6 +100,7 @@ struct Ctx<'a> {
     view: &'a View,
     style: &'a Style,
     trails: &'a Trails,
+    outlines: &'a Outlines,
     /// Widths scale with the frame (by `k`) so small goldens and big videos look alike.
     k: f32,
     /// Level of detail: robots are a few pixels across, or there are thousands.
@@ -125,6 +130,7 @@ impl<'a> Ctx<'a> {
             view,
             style: inp.style,
             trails: inp.trails,
+            outlines: inp.outlines,
             k,
             lod,
             body,
@@ -178,10 +184,11 @@ pub fn build(inp: &Inputs, out: &mut Scene) {
 pub(super) mod tests {
     use super::*;
     use crate::frame::{Mode, RobotFrame};
-    use crate::geometry::V2;
+    use crate::geometry::unit;
     use crate::obstacle::{Disc, Shape};
     use crate::render::primitives::Kind;
     use crate::render::settings::SensorFill;
+    use glam::DVec2;
 
     fn robot(x: f64, y: f64, theta: f64, mode: Mode, sensing: bool) -> RobotFrame {
         RobotFrame {
@@ -213,7 +220,7 @@ pub(super) mod tests {
             ],
             edges: vec![(0, 1), (0, 2)],
             obstacles: vec![Shape::Disc(Disc {
-                center: V2::new(3.0, 0.0),
+                center: DVec2::new(3.0, 0.0),
                 radius: 1.0,
             })]
             .into(),
@@ -228,7 +235,7 @@ pub(super) mod tests {
 
     pub(crate) fn view() -> View {
         View {
-            center: V2::new(0.0, 0.0),
+            center: DVec2::new(0.0, 0.0),
             scale: 40.0,
             width: 640,
             height: 360,
@@ -261,6 +268,7 @@ pub(super) mod tests {
                 frame: f,
                 view: &view(),
                 trails: &trails,
+                outlines: &Outlines::default(),
                 layers,
                 style,
                 atlas: &atlas,
@@ -277,12 +285,12 @@ pub(super) mod tests {
         // obstacles layer stays a few thousand shapes (the wall's outline and dashes are
         // clipped to the view; the polygon is one chained outline).
         let mut f = frame();
-        let ring: Vec<V2> = (0..1024)
-            .map(|k| V2::from_angle(std::f64::consts::TAU * k as f64 / 1024.0) * 3.0)
+        let ring: Vec<DVec2> = (0..1024)
+            .map(|k| unit(std::f64::consts::TAU * k as f64 / 1024.0) * 3.0)
             .collect();
         f.obstacles = vec![
             Shape::Wall(crate::obstacle::Wall::new(
-                vec![V2::new(-5e6, 2.0), V2::new(5e6, 2.0)],
+                vec![DVec2::new(-5e6, 2.0), DVec2::new(5e6, 2.0)],
                 0.4,
             )),
             Shape::Polygon(crate::obstacle::Polygon::new(ring)),
@@ -349,6 +357,7 @@ pub(super) mod tests {
                 frame: &f,
                 view: &view(),
                 trails: &Trails::default(),
+                outlines: &Outlines::default(),
                 layers: LayerSet::ALL,
                 style: &Style::default(),
                 atlas: &atlas,
@@ -478,6 +487,7 @@ pub(super) mod tests {
                 frame: &f,
                 view: &view(),
                 trails: &Trails::default(),
+                outlines: &Outlines::default(),
                 layers: LayerSet::ALL,
                 style: &Style::default(),
                 atlas: &atlas,

@@ -13,60 +13,63 @@
 //!
 //! Everything is closed form in f64 with `libm`, so it is bit-identical everywhere. The
 //! renderer and the plots draw the same shapes from [`Shape::outline`], the level set
-//! at a given distance (the boundary itself, or the clearance outline at d_o).
+//! at a given distance (the boundary itself, or the clearance outline at d_o), computed
+//! in `outline.rs`; the segment, ray and circle primitives are in `crate::geometry`.
 //!
 //! This module is plain geometry: it knows nothing of robots or control laws.
 
-use crate::geometry::{circle_circle, ray_circle, signed_angle, CircleIntersection, V2};
+mod outline;
+
+use crate::geometry::{
+    circle_circle, closest_on_segment, in_view, ray_circle, ray_segment, ray_segment_distance,
+    segment_circle, segment_meets_sector, signed_area, unit, CircleIntersection,
+};
+
+use glam::DVec2;
 
 /// A disc obstacle: centre (m) and radius r_o (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disc {
-    pub center: V2,
+    pub center: DVec2,
     pub radius: f64,
 }
 
 impl Disc {
     /// Distance from `z` to the boundary; negative inside.
-    pub fn clearance(&self, z: V2) -> f64 {
-        (self.center - z).norm() - self.radius
+    pub fn clearance(&self, z: DVec2) -> f64 {
+        (self.center - z).length() - self.radius
     }
 }
 
 /// A closed simple polygon (convex or not, either winding), at least 3 vertices.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polygon {
-    vertices: Vec<V2>,
+    vertices: Vec<DVec2>,
     /// Whether the vertices run counter-clockwise (positive signed area).
     ccw: bool,
-    outlines: OutlineCache,
 }
 
 impl Polygon {
     /// A polygon through `vertices` (validated by the scenario loader: at least 3
     /// distinct vertices, no self-intersection).
-    pub fn new(vertices: Vec<V2>) -> Polygon {
+    pub fn new(vertices: Vec<DVec2>) -> Polygon {
         let ccw = signed_area(&vertices) > 0.0;
-        Polygon {
-            vertices,
-            ccw,
-            outlines: OutlineCache::default(),
-        }
+        Polygon { vertices, ccw }
     }
-    pub fn vertices(&self) -> &[V2] {
+    pub fn vertices(&self) -> &[DVec2] {
         &self.vertices
     }
     /// Edge k, from vertex k to vertex k + 1 (the last closes the polygon).
-    fn edge(&self, k: usize) -> (V2, V2) {
+    fn edge(&self, k: usize) -> (DVec2, DVec2) {
         let n = self.vertices.len();
         (self.vertices[k], self.vertices[(k + 1) % n])
     }
-    fn edges(&self) -> impl Iterator<Item = (V2, V2)> + '_ {
+    fn edges(&self) -> impl Iterator<Item = (DVec2, DVec2)> + '_ {
         (0..self.vertices.len()).map(|k| self.edge(k))
     }
     /// Whether `z` lies strictly inside (crossing number; points on the boundary may go
     /// either way, which only decides the sign of a zero distance).
-    pub fn contains(&self, z: V2) -> bool {
+    pub fn contains(&self, z: DVec2) -> bool {
         let mut inside = false;
         for (a, b) in self.edges() {
             if (a.y > z.y) != (b.y > z.y) {
@@ -84,21 +87,19 @@ impl Polygon {
 /// chain of capsules, round at the ends and at every joint).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
-    vertices: Vec<V2>,
+    vertices: Vec<DVec2>,
     thickness: f64,
-    outlines: OutlineCache,
 }
 
 impl Wall {
     /// A wall along `vertices` (at least 2, no two consecutive equal) of `thickness` > 0.
-    pub fn new(vertices: Vec<V2>, thickness: f64) -> Wall {
+    pub fn new(vertices: Vec<DVec2>, thickness: f64) -> Wall {
         Wall {
             vertices,
             thickness,
-            outlines: OutlineCache::default(),
         }
     }
-    pub fn vertices(&self) -> &[V2] {
+    pub fn vertices(&self) -> &[DVec2] {
         &self.vertices
     }
     pub fn thickness(&self) -> f64 {
@@ -107,12 +108,12 @@ impl Wall {
     fn half(&self) -> f64 {
         0.5 * self.thickness
     }
-    fn segments(&self) -> impl Iterator<Item = (V2, V2)> + '_ {
+    fn segments(&self) -> impl Iterator<Item = (DVec2, DVec2)> + '_ {
         self.vertices.windows(2).map(|w| (w[0], w[1]))
     }
     /// The nearest point of the centre line to `z` and its squared distance (ties: the
     /// first segment).
-    fn nearest_on_line(&self, z: V2) -> (V2, f64, usize) {
+    fn nearest_on_line(&self, z: DVec2) -> (DVec2, f64, usize) {
         let mut best = (self.vertices[0], f64::INFINITY, 0);
         for (k, (a, b)) in self.segments().enumerate() {
             let (q, d2) = closest_on_segment(z, a, b);
@@ -123,67 +124,15 @@ impl Wall {
         best
     }
     /// Distance from `z` to the centre line.
-    fn line_distance(&self, z: V2) -> f64 {
+    fn line_distance(&self, z: DVec2) -> f64 {
         libm::sqrt(self.nearest_on_line(z).1)
     }
     /// Whether a point lies on the boundary rather than strictly inside another capsule
     /// of the chain (the test that trims the candidate pieces of the boundary).
-    fn on_boundary(&self, p: V2, radius: f64) -> bool {
+    fn on_boundary(&self, p: DVec2, radius: f64) -> bool {
         self.line_distance(p) >= radius * (1.0 - 1e-9)
     }
 }
-
-/// The outlines already computed for a shape, by (offset, step): a renderer asks for
-/// the same two (the boundary and the clearance outline, at one scale) every frame, and
-/// a shape of thousands of vertices takes milliseconds to trim. Invisible to equality
-/// and cloning (a clone starts empty).
-#[derive(Default)]
-struct OutlineCache(std::sync::Mutex<Vec<CachedOutline>>);
-
-/// One entry of an [`OutlineCache`]: the bits of offset and step, and the outline.
-type CachedOutline = (u64, u64, Outline);
-
-impl OutlineCache {
-    /// The entry for (offset, step), made by `make` the first time.
-    fn get(&self, offset: f64, step: f64, make: impl FnOnce() -> Vec<Vec<V2>>) -> Outline {
-        let key = (offset.to_bits(), step.to_bits());
-        let mut held = match self.0.lock() {
-            Ok(g) => g,
-            Err(poisoned) => poisoned.into_inner(),
-        };
-        if let Some(e) = held.iter().find(|e| (e.0, e.1) == key) {
-            return e.2.clone();
-        }
-        let made = std::sync::Arc::new(make());
-        // A handful of (offset, step) pairs per run; keep the last few.
-        if held.len() >= 4 {
-            held.remove(0);
-        }
-        held.push((key.0, key.1, made.clone()));
-        made
-    }
-}
-
-impl Clone for OutlineCache {
-    fn clone(&self) -> Self {
-        OutlineCache::default()
-    }
-}
-
-impl PartialEq for OutlineCache {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-impl std::fmt::Debug for OutlineCache {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("OutlineCache")
-    }
-}
-
-/// An outline: polylines (see [`Shape::outline`]), shared.
-pub type Outline = std::sync::Arc<Vec<Vec<V2>>>;
 
 /// An obstacle of any shape.
 #[derive(Clone, Debug, PartialEq)]
@@ -218,7 +167,7 @@ impl Shape {
     }
 
     /// Signed distance from `z` to the boundary: positive outside, negative inside.
-    pub fn clearance(&self, z: V2) -> f64 {
+    pub fn clearance(&self, z: DVec2) -> f64 {
         match self {
             Shape::Disc(d) => d.clearance(z),
             _ => self.nearest(z).1,
@@ -229,15 +178,15 @@ impl Shape {
     /// several boundary points are nearest, the one on the edge (segment) of smallest
     /// index. Inside a wall the distance is −(w/2 − distance to the centre line), the
     /// depth below the nearest capsule's surface.
-    pub fn nearest(&self, z: V2) -> (V2, f64) {
+    pub fn nearest(&self, z: DVec2) -> (DVec2, f64) {
         match self {
             Shape::Disc(d) => {
                 let rel = z - d.center;
-                let len = rel.norm();
+                let len = rel.length();
                 let p = if len > 0.0 {
                     d.center + rel * (d.radius / len)
                 } else {
-                    d.center + V2::new(d.radius, 0.0)
+                    d.center + DVec2::new(d.radius, 0.0)
                 };
                 (p, d.clearance(z))
             }
@@ -261,7 +210,7 @@ impl Shape {
                 } else {
                     let (a, b) = (w.vertices[k], w.vertices[k + 1]);
                     let t = b - a;
-                    q + t.perp() * (h / t.norm())
+                    q + t.perp() * (h / t.length())
                 };
                 (p, dist - h)
             }
@@ -269,7 +218,7 @@ impl Shape {
     }
 
     /// Where the ray z + t·u (t ≥ 0, `u` a unit vector) first meets the boundary.
-    pub fn ray_hit(&self, z: V2, u: V2) -> Option<f64> {
+    pub fn ray_hit(&self, z: DVec2, u: DVec2) -> Option<f64> {
         let mut best: Option<f64> = None;
         let mut keep = |t: f64| {
             if best.is_none_or(|b| t < b) {
@@ -318,11 +267,11 @@ impl Shape {
     /// this is exactly `geometry::ray_meets_disc` with radius r_o + d_o (outside the
     /// disc); from inside a polygon or a wall (a robot that has collided) every ray meets
     /// it, so the robot stays in AVOID until it is out again.
-    pub fn ray_meets_enlarged(&self, z: V2, dir: V2, d_o: f64) -> bool {
+    pub fn ray_meets_enlarged(&self, z: DVec2, dir: DVec2, d_o: f64) -> bool {
         if let Shape::Disc(d) = self {
             return crate::geometry::ray_meets_disc(z, dir, d.center, d.radius + d_o);
         }
-        let len = dir.norm();
+        let len = dir.length();
         if len == 0.0 {
             return false;
         }
@@ -351,7 +300,7 @@ impl Shape {
     }
 
     /// Calls `f` with every point where the circle (c, r) meets the boundary.
-    pub fn circle_crossings(&self, c: V2, r: f64, mut f: impl FnMut(V2)) {
+    pub fn circle_crossings(&self, c: DVec2, r: f64, mut f: impl FnMut(DVec2)) {
         match self {
             Shape::Disc(d) => match circle_circle(c, r, d.center, d.radius) {
                 CircleIntersection::Two(p, q) => {
@@ -368,7 +317,7 @@ impl Shape {
             }
             Shape::Wall(w) => {
                 let h = w.half();
-                let mut g = |p: V2| {
+                let mut g = |p: DVec2| {
                     if w.on_boundary(p, h) {
                         f(p)
                     }
@@ -398,7 +347,7 @@ impl Shape {
     /// From outside, the sector (star-shaped from `z`) meets the boundary iff it meets
     /// the obstacle; a wall is a union of capsules, each bounded by two side segments and
     /// two circles, so testing those pieces is exact without trimming them.
-    pub fn meets_sector(&self, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
+    pub fn meets_sector(&self, z: DVec2, u: DVec2, r: f64, half_fov: f64) -> bool {
         match self {
             Shape::Disc(d) => disc_meets_sector(d, z, u, r, half_fov),
             Shape::Polygon(poly) => poly
@@ -427,18 +376,21 @@ impl Shape {
     }
 
     /// The axis-aligned bounding box (lower-left, upper-right).
-    pub fn bbox(&self) -> (V2, V2) {
-        let points = |vs: &[V2], pad: f64| {
-            let (mut lo, mut hi) = (V2::new(f64::MAX, f64::MAX), V2::new(f64::MIN, f64::MIN));
+    pub fn bbox(&self) -> (DVec2, DVec2) {
+        let points = |vs: &[DVec2], pad: f64| {
+            let (mut lo, mut hi) = (
+                DVec2::new(f64::MAX, f64::MAX),
+                DVec2::new(f64::MIN, f64::MIN),
+            );
             for v in vs {
-                lo = V2::new(lo.x.min(v.x), lo.y.min(v.y));
-                hi = V2::new(hi.x.max(v.x), hi.y.max(v.y));
+                lo = DVec2::new(lo.x.min(v.x), lo.y.min(v.y));
+                hi = DVec2::new(hi.x.max(v.x), hi.y.max(v.y));
             }
-            (lo - V2::new(pad, pad), hi + V2::new(pad, pad))
+            (lo - DVec2::new(pad, pad), hi + DVec2::new(pad, pad))
         };
         match self {
             Shape::Disc(d) => {
-                let r = V2::new(d.radius, d.radius);
+                let r = DVec2::new(d.radius, d.radius);
                 (d.center - r, d.center + r)
             }
             Shape::Polygon(p) => points(&p.vertices, 0.0),
@@ -452,394 +404,33 @@ impl Shape {
     /// point. Pieces of the candidate curves that lie nearer than `offset` to the shape
     /// are trimmed, with their ends found by bisection, so the outline is exact to
     /// rounding at the points and to the chord error step²/(8 r) between them.
-    pub fn outline(&self, offset: f64, step: f64) -> Outline {
-        let step = step.max(1e-6);
-        match self {
-            Shape::Disc(_) => std::sync::Arc::new(self.compute_outline(offset, step)),
-            Shape::Polygon(p) => p
-                .outlines
-                .get(offset, step, || self.compute_outline(offset, step)),
-            Shape::Wall(w) => w
-                .outlines
-                .get(offset, step, || self.compute_outline(offset, step)),
-        }
-    }
-
-    fn compute_outline(&self, offset: f64, step: f64) -> Vec<Vec<V2>> {
-        match self {
-            Shape::Disc(d) => vec![arc_points(d.center, d.radius + offset, 0.0, step)],
-            Shape::Polygon(poly) if offset == 0.0 => {
-                let mut ring: Vec<V2> = Vec::new();
-                for (a, b) in poly.edges() {
-                    let n = ((b - a).norm() / step).ceil().max(1.0) as usize;
-                    for k in 0..n {
-                        ring.push(lerp(a, b, k as f64 / n as f64));
-                    }
-                }
-                ring.push(poly.vertices[0]);
-                vec![ring]
-            }
-            Shape::Polygon(poly) => {
-                let sign = if poly.ccw { -1.0 } else { 1.0 };
-                let edges: Vec<(V2, V2)> = poly.edges().collect();
-                let mut pieces = Vec::new();
-                for &(a, b) in &edges {
-                    let t = b - a;
-                    let out = t.perp() * (sign * offset / t.norm());
-                    let (p, q) = (a + out, b + out);
-                    let near = Near::of(&edges, box_of(&[p, q], 0.0), offset);
-                    trimmed(
-                        &mut pieces,
-                        |s| lerp(p, q, s),
-                        samples(t.norm(), step),
-                        &|x| near.clear_of(x, offset),
-                    );
-                }
-                let n = poly.vertices.len();
-                for k in 0..n {
-                    let (a, v, c) = (
-                        poly.vertices[(k + n - 1) % n],
-                        poly.vertices[k],
-                        poly.vertices[(k + 1) % n],
-                    );
-                    // Traversed counter-clockwise, the outside of a convex turn is the
-                    // outward side; clockwise, the reverse.
-                    let hint = if poly.ccw {
-                        outside_of_turn(a, v, c)
-                    } else {
-                        outside_of_turn(c, v, a)
-                    };
-                    let near = Near::of(&edges, box_of(&[v], offset), offset);
-                    trimmed_circle(&mut pieces, (v, offset), hint, step, &|x| {
-                        near.clear_of(x, offset)
-                    });
-                }
-                chain(pieces, offset.max(step) * 1e-5)
-            }
-            Shape::Wall(w) => {
-                let radius = w.half() + offset;
-                let segments: Vec<(V2, V2)> = w.segments().collect();
-                let mut pieces = Vec::new();
-                for &(a, b) in &segments {
-                    for (p, q) in sides(a, b, radius) {
-                        let near = Near::of(&segments, box_of(&[p, q], 0.0), radius);
-                        trimmed(
-                            &mut pieces,
-                            |s| lerp(p, q, s),
-                            samples((q - p).norm(), step),
-                            &|x| near.clear_of(x, radius),
-                        );
-                    }
-                }
-                let vs = &w.vertices;
-                for (k, &v) in vs.iter().enumerate() {
-                    // Ends: the cap's middle points away from the wall; joints: the
-                    // outside of the turn.
-                    let hint = if k == 0 {
-                        (vs[0] - vs[1]).angle()
-                    } else if k == vs.len() - 1 {
-                        (vs[k] - vs[k - 1]).angle()
-                    } else {
-                        outside_of_turn(vs[k - 1], v, vs[k + 1])
-                    };
-                    let near = Near::of(&segments, box_of(&[v], radius), radius);
-                    trimmed_circle(&mut pieces, (v, radius), hint, step, &|x| {
-                        near.clear_of(x, radius)
-                    });
-                }
-                chain(pieces, radius.max(step) * 1e-5)
-            }
-        }
-    }
-}
-
-/// The segments (polygon edges or a wall's centre line) that may come within `reach` of
-/// a candidate piece of an outline, found by bounding boxes: a point of the piece is on
-/// the outline iff none of them is nearer than `reach` (for an outward offset, a point
-/// that fell inside the shape has some edge nearer than the offset too), so testing
-/// these alone is exact and keeps a shape of thousands of vertices cheap to draw.
-struct Near(Vec<(V2, V2)>);
-
-impl Near {
-    fn of(segments: &[(V2, V2)], (lo, hi): (V2, V2), reach: f64) -> Near {
-        let pad = reach * (1.0 + 1e-6) + 1e-9;
-        Near(
-            segments
-                .iter()
-                .filter(|(a, b)| {
-                    a.x.min(b.x) <= hi.x + pad
-                        && a.x.max(b.x) >= lo.x - pad
-                        && a.y.min(b.y) <= hi.y + pad
-                        && a.y.max(b.y) >= lo.y - pad
-                })
-                .copied()
-                .collect(),
-        )
-    }
-    /// Whether `p` is at least `reach` (less rounding) from every segment.
-    fn clear_of(&self, p: V2, reach: f64) -> bool {
-        let bar = reach * (1.0 - 1e-12);
-        self.0
-            .iter()
-            .all(|&(a, b)| libm::sqrt(closest_on_segment(p, a, b).1) >= bar)
-    }
-}
-
-/// Joins pieces whose ends meet (within `tol`) into as few polylines as possible, so a
-/// dash pattern runs on across the joins (pieces may be joined either way round).
-/// Ends are bucketed on a grid of cell `tol` and looked up with their neighbours, so
-/// this is linear in the number of pieces.
-fn chain(pieces: Vec<Vec<V2>>, tol: f64) -> Vec<Vec<V2>> {
-    use std::collections::BTreeMap;
-    let cell = |p: V2| ((p.x / tol).floor() as i64, (p.y / tol).floor() as i64);
-    // Each piece's two ends: (piece, whether it is the last point).
-    let mut ends: BTreeMap<(i64, i64), Vec<(usize, bool)>> = BTreeMap::new();
-    for (k, p) in pieces.iter().enumerate() {
-        for (at_end, q) in [(false, p[0]), (true, p[p.len() - 1])] {
-            ends.entry(cell(q)).or_default().push((k, at_end));
-        }
-    }
-    let mut used = vec![false; pieces.len()];
-    let find = |used: &[bool], q: V2| -> Option<(usize, bool)> {
-        let (cx, cy) = cell(q);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for &(k, at_end) in ends.get(&(cx + dx, cy + dy)).into_iter().flatten() {
-                    let p = &pieces[k];
-                    let e = if at_end { p[p.len() - 1] } else { p[0] };
-                    if !used[k] && (e - q).norm() <= tol {
-                        return Some((k, at_end));
-                    }
-                }
-            }
-        }
-        None
-    };
-    let mut out = Vec::new();
-    for start in 0..pieces.len() {
-        if used[start] {
-            continue;
-        }
-        used[start] = true;
-        let mut line = pieces[start].clone();
-        while let Some((k, at_end)) = find(&used, line[line.len() - 1]) {
-            used[k] = true;
-            let next = &pieces[k];
-            if at_end {
-                line.extend(next.iter().rev().skip(1));
-            } else {
-                line.extend(next.iter().skip(1));
-            }
-        }
-        out.push(line);
-    }
-    out
-}
-
-/// The bounding box of `points` grown by `pad`.
-fn box_of(points: &[V2], pad: f64) -> (V2, V2) {
-    let (mut lo, mut hi) = (points[0], points[0]);
-    for p in points {
-        lo = V2::new(lo.x.min(p.x), lo.y.min(p.y));
-        hi = V2::new(hi.x.max(p.x), hi.y.max(p.y));
-    }
-    (lo - V2::new(pad, pad), hi + V2::new(pad, pad))
-}
-
-/// The signed area of a closed polygon, positive counter-clockwise (shoelace).
-pub fn signed_area(vs: &[V2]) -> f64 {
-    let n = vs.len();
-    (0..n).map(|k| vs[k].cross(vs[(k + 1) % n])).sum::<f64>() * 0.5
-}
-
-fn lerp(a: V2, b: V2, s: f64) -> V2 {
-    if s >= 1.0 {
-        b
-    } else {
-        a + (b - a) * s
+    ///
+    /// Computed afresh on each call (a shape of thousands of vertices takes
+    /// milliseconds): the renderer keeps the ones it draws every frame
+    /// (`render::scene::Outlines`).
+    pub fn outline(&self, offset: f64, step: f64) -> Vec<Vec<DVec2>> {
+        outline::outline(self, offset, step.max(1e-6))
     }
 }
 
 /// The two side segments of the capsule around a → b with radius `h` (left, right).
-fn sides(a: V2, b: V2, h: f64) -> [(V2, V2); 2] {
+pub(super) fn sides(a: DVec2, b: DVec2, h: f64) -> [(DVec2, DVec2); 2] {
     let t = b - a;
-    let n = t.perp() * (h / t.norm());
+    let n = t.perp() * (h / t.length());
     [(a + n, b + n), (a - n, b - n)]
-}
-
-/// The point of segment a–b nearest to `z`, and its squared distance.
-pub fn closest_on_segment(z: V2, a: V2, b: V2) -> (V2, f64) {
-    let t = b - a;
-    let len2 = t.norm2();
-    let s = if len2 > 0.0 {
-        ((z - a).dot(t) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let q = if s <= 0.0 {
-        a
-    } else if s >= 1.0 {
-        b
-    } else {
-        a + t * s
-    };
-    (q, (z - q).norm2())
-}
-
-/// Whether the closed segments a–b and c–d have a point in common.
-pub fn segments_touch(a: V2, b: V2, c: V2, d: V2) -> bool {
-    let orient = |p: V2, q: V2, r: V2| {
-        let x = (q - p).cross(r - p);
-        if x > 0.0 {
-            1
-        } else if x < 0.0 {
-            -1
-        } else {
-            0
-        }
-    };
-    let on = |p: V2, q: V2, r: V2| {
-        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
-    };
-    let (o1, o2, o3, o4) = (
-        orient(a, b, c),
-        orient(a, b, d),
-        orient(c, d, a),
-        orient(c, d, b),
-    );
-    if o1 != o2 && o3 != o4 {
-        return true;
-    }
-    (o1 == 0 && on(a, b, c))
-        || (o2 == 0 && on(a, b, d))
-        || (o3 == 0 && on(c, d, a))
-        || (o4 == 0 && on(c, d, b))
-}
-
-/// Where the ray z + t·u (t ≥ 0, `u` unit) first meets segment a–b. A segment lying
-/// along the ray is met at its nearest point ahead.
-pub fn ray_segment(z: V2, u: V2, a: V2, b: V2) -> Option<f64> {
-    let e = b - a;
-    let denom = u.cross(e);
-    let w = a - z;
-    if denom == 0.0 {
-        // Parallel: met only if collinear, then at the nearest endpoint ahead (or at z).
-        if w.cross(u) != 0.0 {
-            return None;
-        }
-        let (ta, tb) = (w.dot(u), (b - z).dot(u));
-        let (lo, hi) = (ta.min(tb), ta.max(tb));
-        return if hi < 0.0 { None } else { Some(lo.max(0.0)) };
-    }
-    let t = w.cross(e) / denom;
-    let s = w.cross(u) / denom;
-    if t >= 0.0 && (0.0..=1.0).contains(&s) {
-        Some(t)
-    } else {
-        None
-    }
-}
-
-/// Distance from `p` to the ray z + t·u (t ≥ 0, `u` unit).
-fn ray_point_distance(z: V2, u: V2, p: V2) -> f64 {
-    let w = p - z;
-    let t = w.dot(u);
-    if t <= 0.0 {
-        w.norm()
-    } else {
-        libm::fabs(u.cross(w))
-    }
-}
-
-/// Distance between the ray z + t·u (t ≥ 0, `u` unit) and segment a–b: zero if they
-/// meet, else attained at an end of one of them.
-pub fn ray_segment_distance(z: V2, u: V2, a: V2, b: V2) -> f64 {
-    if ray_segment(z, u, a, b).is_some() {
-        return 0.0;
-    }
-    let at_z = libm::sqrt(closest_on_segment(z, a, b).1);
-    at_z.min(ray_point_distance(z, u, a))
-        .min(ray_point_distance(z, u, b))
-}
-
-/// The parameter interval of segment a–b (a + s (b − a), s ∈ [0, 1]) inside the closed
-/// disc (c, r), if any.
-fn segment_in_disc(a: V2, b: V2, c: V2, r: f64) -> Option<(f64, f64)> {
-    let e = b - a;
-    let w = a - c;
-    let qa = e.norm2();
-    let qb = w.dot(e);
-    let qc = w.norm2() - r * r;
-    let disc = qb * qb - qa * qc;
-    if disc < 0.0 || qa == 0.0 {
-        return if qc <= 0.0 { Some((0.0, 1.0)) } else { None };
-    }
-    let sq = libm::sqrt(disc);
-    let (s0, s1) = ((-qb - sq) / qa, (-qb + sq) / qa);
-    let (lo, hi) = (s0.max(0.0), s1.min(1.0));
-    (lo <= hi).then_some((lo, hi))
-}
-
-/// Calls `f` with the points where segment a–b crosses the circle (c, r).
-fn segment_circle(a: V2, b: V2, c: V2, r: f64, f: &mut impl FnMut(V2)) {
-    let e = b - a;
-    let w = a - c;
-    let qa = e.norm2();
-    if qa == 0.0 {
-        return;
-    }
-    let qb = w.dot(e);
-    let qc = w.norm2() - r * r;
-    let disc = qb * qb - qa * qc;
-    if disc < 0.0 {
-        return;
-    }
-    let sq = libm::sqrt(disc);
-    let s0 = (-qb - sq) / qa;
-    let s1 = (-qb + sq) / qa;
-    if (0.0..=1.0).contains(&s0) {
-        f(a + e * s0);
-    }
-    if sq > 0.0 && (0.0..=1.0).contains(&s1) {
-        f(a + e * s1);
-    }
-}
-
-/// Whether `p` is within `half_fov` of the unit heading `u` seen from `z` (the point
-/// `z` itself counts as in view).
-pub fn in_view(z: V2, u: V2, half_fov: f64, p: V2) -> bool {
-    let rel = p - z;
-    rel.norm2() == 0.0 || signed_angle(u, rel).abs() <= half_fov
-}
-
-/// Whether segment a–b has a point within `r` of `z` and within `half_fov` of `u`. The
-/// part within range is one sub-segment; it meets the cone iff an end lies in the cone
-/// or it crosses one of the cone's two edge rays.
-fn segment_meets_sector(a: V2, b: V2, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
-    let Some((s0, s1)) = segment_in_disc(a, b, z, r) else {
-        return false;
-    };
-    let (p0, p1) = (lerp(a, b, s0), lerp(a, b, s1));
-    if in_view(z, u, half_fov, p0) || in_view(z, u, half_fov, p1) {
-        return true;
-    }
-    let heading = u.angle();
-    [heading + half_fov, heading - half_fov]
-        .iter()
-        .any(|&edge| ray_segment(z, V2::from_angle(edge), p0, p1).is_some())
 }
 
 /// Whether the circle of disc `d` has a point within `r` of `z` and within `half_fov`
 /// of `u`: the boundary points within range form one arc; it meets the cone iff an end
 /// of the arc (or, for a whole circle in range, its nearest point) lies in the cone, or
 /// it crosses one of the cone's edge rays within range.
-fn disc_meets_sector(d: &Disc, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
+fn disc_meets_sector(d: &Disc, z: DVec2, u: DVec2, r: f64, half_fov: f64) -> bool {
     let rel = d.center - z;
-    let dist = rel.norm();
+    let dist = rel.length();
     if dist - d.radius > r || d.radius - dist > r {
         return false;
     }
-    let ok = |p: V2| (p - z).norm2() <= r * r && in_view(z, u, half_fov, p);
+    let ok = |p: DVec2| (p - z).length_squared() <= r * r && in_view(z, u, half_fov, p);
     let nearest = if dist > 0.0 {
         d.center - rel * (d.radius / dist)
     } else {
@@ -853,9 +444,9 @@ fn disc_meets_sector(d: &Disc, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
         CircleIntersection::Tangent(p) if ok(p) => return true,
         _ => {}
     }
-    let a = u.angle();
+    let a = u.to_angle();
     for edge in [a + half_fov, a - half_fov] {
-        let dir = V2::from_angle(edge);
+        let dir = unit(edge);
         let (ts, k) = ray_circle(z, dir, d.center, d.radius);
         if ts[..k].iter().any(|&t| t <= r) {
             return true;
@@ -864,107 +455,10 @@ fn disc_meets_sector(d: &Disc, z: V2, u: V2, r: f64, half_fov: f64) -> bool {
     false
 }
 
-/// Points of the circle (c, r) from angle `a0` round, at most `step` apart, closed.
-fn arc_points(c: V2, r: f64, a0: f64, step: f64) -> Vec<V2> {
-    let n = ((std::f64::consts::TAU * r / step).ceil() as usize).clamp(12, 4096);
-    (0..=n)
-        .map(|k| {
-            let a = a0 + std::f64::consts::TAU * (k % n) as f64 / n as f64;
-            c + V2::from_angle(a) * r
-        })
-        .collect()
-}
-
-/// Samples of a segment of length `len` at most `step` apart.
-fn samples(len: f64, step: f64) -> usize {
-    ((len / step).ceil() as usize).clamp(1, 1 << 16)
-}
-
-/// Appends to `out` the runs of the curve `at(s)`, s ∈ [0, 1], sampled at `n` + 1
-/// evenly spaced points, where `keep` holds; each run's ends are refined by bisection to
-/// where `keep` changes.
-fn trimmed(out: &mut Vec<Vec<V2>>, at: impl Fn(f64) -> V2, n: usize, keep: &impl Fn(V2) -> bool) {
-    let edge = |kept: f64, dropped: f64| {
-        let (mut k, mut d) = (kept, dropped);
-        for _ in 0..48 {
-            let m = 0.5 * (k + d);
-            if keep(at(m)) {
-                k = m;
-            } else {
-                d = m;
-            }
-        }
-        k
-    };
-    let mut run: Vec<V2> = Vec::new();
-    let mut prev: Option<(f64, bool)> = None;
-    for i in 0..=n {
-        let s = i as f64 / n as f64;
-        let k = keep(at(s));
-        match (prev, k) {
-            (Some((ps, false)), true) => run.push(at(edge(s, ps))),
-            (Some((ps, true)), false) => {
-                run.push(at(edge(ps, s)));
-                out.push(std::mem::take(&mut run));
-            }
-            _ => {}
-        }
-        if k {
-            run.push(at(s));
-        }
-        prev = Some((s, k));
-    }
-    if run.len() >= 2 {
-        out.push(run);
-    }
-}
-
-/// [`trimmed`] over the whole circle (c, r), sampled on a grid of angles through `hint`
-/// (a direction known to lie in the kept arc, if there is one, so that an arc narrower
-/// than the sample spacing is not missed), starting where `keep` fails so that a kept
-/// arc is not cut in two at the start (a circle kept whole comes back closed).
-fn trimmed_circle(
-    out: &mut Vec<Vec<V2>>,
-    (c, r): (V2, f64),
-    hint: f64,
-    step: f64,
-    keep: &impl Fn(V2) -> bool,
-) {
-    if r <= 0.0 {
-        return;
-    }
-    let n = ((std::f64::consts::TAU * r / step).ceil() as usize).clamp(12, 4096);
-    let angle = |k: usize| hint + std::f64::consts::TAU * k as f64 / n as f64;
-    let start = (0..n).find(|&k| !keep(c + V2::from_angle(angle(k)) * r));
-    match start {
-        None => out.push(arc_points(c, r, hint, step)),
-        Some(k0) => {
-            let a0 = angle(k0);
-            let at = |s: f64| c + V2::from_angle(a0 + std::f64::consts::TAU * s) * r;
-            trimmed(out, at, n, keep);
-        }
-    }
-}
-
-/// The direction, from the joint b of a → b → c, of the middle of the arc that rounds the
-/// joint on the outside of its turn (for a polygon traversed counter-clockwise, its
-/// convex side).
-fn outside_of_turn(a: V2, b: V2, c: V2) -> f64 {
-    let (d1, d2) = (b - a, c - b);
-    let (n1, n2) = (d1.perp() * (1.0 / d1.norm()), d2.perp() * (1.0 / d2.norm()));
-    let mid = n1 + n2;
-    let mid = if mid.norm2() > 0.0 { mid } else { d1 };
-    // Turning left, the outside is on the right.
-    if d1.cross(d2) > 0.0 {
-        (-mid).angle()
-    } else {
-        mid.angle()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::signed_angle;
     use rand_chacha::rand_core::{RngCore, SeedableRng};
     use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -976,15 +470,15 @@ mod tests {
         fn unit(&mut self) -> f64 {
             (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
         }
-        fn in_box(&mut self, lo: f64, hi: f64) -> V2 {
-            V2::new(lo + (hi - lo) * self.unit(), lo + (hi - lo) * self.unit())
+        fn in_box(&mut self, lo: f64, hi: f64) -> DVec2 {
+            DVec2::new(lo + (hi - lo) * self.unit(), lo + (hi - lo) * self.unit())
         }
     }
 
     /// A square of side 2 rotated 30° about (0, 0) (counter-clockwise vertices).
     fn rotated_square() -> Shape {
         let (c, s) = (libm::cos(PI / 6.0), libm::sin(PI / 6.0));
-        let rot = |x: f64, y: f64| V2::new(c * x - s * y, s * x + c * y);
+        let rot = |x: f64, y: f64| DVec2::new(c * x - s * y, s * x + c * y);
         Shape::Polygon(Polygon::new(vec![
             rot(-1.0, -1.0),
             rot(1.0, -1.0),
@@ -996,14 +490,14 @@ mod tests {
     /// A U open towards −x (clockwise vertices, to test the other winding).
     fn u_shape() -> Shape {
         let ccw = vec![
-            V2::new(0.0, -2.0),
-            V2::new(2.0, -2.0),
-            V2::new(2.0, 2.0),
-            V2::new(0.0, 2.0),
-            V2::new(0.0, 1.4),
-            V2::new(1.4, 1.4),
-            V2::new(1.4, -1.4),
-            V2::new(0.0, -1.4),
+            DVec2::new(0.0, -2.0),
+            DVec2::new(2.0, -2.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(0.0, 2.0),
+            DVec2::new(0.0, 1.4),
+            DVec2::new(1.4, 1.4),
+            DVec2::new(1.4, -1.4),
+            DVec2::new(0.0, -1.4),
         ];
         Shape::Polygon(Polygon::new(ccw.into_iter().rev().collect()))
     }
@@ -1011,10 +505,10 @@ mod tests {
     fn zigzag_wall() -> Shape {
         Shape::Wall(Wall::new(
             vec![
-                V2::new(-2.0, 0.0),
-                V2::new(0.0, 1.0),
-                V2::new(1.0, -1.0),
-                V2::new(2.5, -0.5),
+                DVec2::new(-2.0, 0.0),
+                DVec2::new(0.0, 1.0),
+                DVec2::new(1.0, -1.0),
+                DVec2::new(2.5, -0.5),
             ],
             0.4,
         ))
@@ -1022,7 +516,7 @@ mod tests {
 
     fn disc() -> Shape {
         Shape::Disc(Disc {
-            center: V2::new(0.3, -0.2),
+            center: DVec2::new(0.3, -0.2),
             radius: 1.1,
         })
     }
@@ -1034,10 +528,10 @@ mod tests {
     /// Dense samples of each shape's boundary, by brute force from its definition: the
     /// polygon's edges, and for a wall the points of the capsules' surfaces that no other
     /// capsule covers; with whether a point is inside (membership by definition).
-    fn boundary_samples(shape: &Shape, n: usize) -> Vec<V2> {
+    fn boundary_samples(shape: &Shape, n: usize) -> Vec<DVec2> {
         match shape {
             Shape::Disc(d) => (0..n)
-                .map(|k| d.center + V2::from_angle(2.0 * PI * k as f64 / n as f64) * d.radius)
+                .map(|k| d.center + unit(2.0 * PI * k as f64 / n as f64) * d.radius)
                 .collect(),
             Shape::Polygon(p) => p
                 .edges()
@@ -1052,9 +546,7 @@ mod tests {
                     }
                 }
                 for &v in &w.vertices {
-                    out.extend(
-                        (0..n).map(|k| v + V2::from_angle(2.0 * PI * k as f64 / n as f64) * h),
-                    );
+                    out.extend((0..n).map(|k| v + unit(2.0 * PI * k as f64 / n as f64) * h));
                 }
                 out.retain(|&p| !inside_by_definition(shape, p, 1e-9));
                 out
@@ -1064,9 +556,9 @@ mod tests {
 
     /// Whether `p` lies inside the shape by more than `eps` (membership by definition:
     /// the disc's radius, the polygon's winding number, the wall's capsules).
-    fn inside_by_definition(shape: &Shape, p: V2, eps: f64) -> bool {
+    fn inside_by_definition(shape: &Shape, p: DVec2, eps: f64) -> bool {
         match shape {
-            Shape::Disc(d) => (p - d.center).norm() < d.radius - eps,
+            Shape::Disc(d) => (p - d.center).length() < d.radius - eps,
             Shape::Polygon(poly) => {
                 // Winding number by summed angles.
                 let wind: f64 = poly.edges().map(|(a, b)| signed_angle(a - p, b - p)).sum();
@@ -1091,7 +583,7 @@ mod tests {
                 let (p, d) = shape.nearest(z);
                 let brute = samples
                     .iter()
-                    .map(|&q| (q - z).norm())
+                    .map(|&q| (q - z).length())
                     .fold(f64::INFINITY, f64::min);
                 // The sampled boundary is within a sample spacing of the true one.
                 assert!(
@@ -1100,7 +592,7 @@ mod tests {
                     shape.kind(),
                     d.abs()
                 );
-                assert!(((p - z).norm() - d.abs()).abs() < 1e-9);
+                assert!(((p - z).length() - d.abs()).abs() < 1e-9);
                 let inside = inside_by_definition(&shape, z, 0.0);
                 assert_eq!(d < 0.0, inside, "{}: sign at {z:?}", shape.kind());
                 assert_eq!(shape.clearance(z), d);
@@ -1112,13 +604,13 @@ mod tests {
     fn nearest_ties_pick_the_first_edge() {
         // Inside a square, on the diagonal: two edges equally near; the first one wins.
         let sq = Shape::Polygon(Polygon::new(vec![
-            V2::new(0.0, 0.0),
-            V2::new(2.0, 0.0),
-            V2::new(2.0, 2.0),
-            V2::new(0.0, 2.0),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(0.0, 2.0),
         ]));
-        let (p, d) = sq.nearest(V2::new(0.5, 0.5));
-        assert_eq!(p, V2::new(0.5, 0.0));
+        let (p, d) = sq.nearest(DVec2::new(0.5, 0.5));
+        assert_eq!(p, DVec2::new(0.5, 0.0));
         assert_eq!(d, -0.5);
     }
 
@@ -1131,7 +623,7 @@ mod tests {
                 if shape.clearance(z) < 1e-3 {
                     continue;
                 }
-                let u = V2::from_angle(2.0 * PI * rng.unit());
+                let u = unit(2.0 * PI * rng.unit());
                 // March until inside by definition.
                 let step = 1e-3;
                 let march = (1..12000)
@@ -1167,7 +659,7 @@ mod tests {
                 if here < 1e-3 {
                     continue;
                 }
-                let u = V2::from_angle(2.0 * PI * rng.unit());
+                let u = unit(2.0 * PI * rng.unit());
                 // Brute force: the least clearance along the ray, sampled.
                 let least = (1..6000)
                     .map(|k| shape.clearance(z + u * (k as f64 * 2e-3)).max(0.0))
@@ -1193,10 +685,10 @@ mod tests {
         // The general rule (a point ahead closer than d_o and than z) is what
         // ray_meets_disc decides for a disc seen from outside.
         let d = Disc {
-            center: V2::new(2.0, 0.3),
+            center: DVec2::new(2.0, 0.3),
             radius: 0.75,
         };
-        let poly_like = |z: V2, u: V2| {
+        let poly_like = |z: DVec2, u: DVec2| {
             let here = d.clearance(z);
             let least = (1..20000)
                 .map(|k| d.clearance(z + u * (k as f64 * 1e-3)).max(0.0))
@@ -1209,9 +701,9 @@ mod tests {
             if d.clearance(z) < 1e-2 {
                 continue;
             }
-            let u = V2::from_angle(2.0 * PI * rng.unit());
+            let u = unit(2.0 * PI * rng.unit());
             let exact = Shape::Disc(d).ray_meets_enlarged(z, u, 0.5);
-            let perp = libm::fabs(u.cross(d.center - z));
+            let perp = libm::fabs(u.perp_dot(d.center - z));
             if (perp - 1.25).abs() > 1e-2 && (u.dot(d.center - z)).abs() > 1e-2 {
                 assert_eq!(exact, poly_like(z, u), "at {z:?} along {u:?}");
             }
@@ -1229,17 +721,17 @@ mod tests {
                 let mut got = Vec::new();
                 shape.circle_crossings(c, r, |p| got.push(p));
                 for &p in &got {
-                    assert!(((p - c).norm() - r).abs() < 1e-9);
+                    assert!(((p - c).length() - r).abs() < 1e-9);
                     assert!(shape.clearance(p).abs() < 1e-9, "{}", shape.kind());
                 }
                 // Brute force: the boundary samples where |q − c| − r changes sign
                 // along the boundary lie next to a reported crossing.
-                let side: Vec<bool> = samples.iter().map(|&q| (q - c).norm() < r).collect();
+                let side: Vec<bool> = samples.iter().map(|&q| (q - c).length() < r).collect();
                 for k in 1..samples.len() {
                     let (a, b) = (samples[k - 1], samples[k]);
-                    if side[k] != side[k - 1] && (a - b).norm() < 0.01 {
+                    if side[k] != side[k - 1] && (a - b).length() < 0.01 {
                         assert!(
-                            got.iter().any(|&p| (p - a).norm() < 0.011),
+                            got.iter().any(|&p| (p - a).length() < 0.011),
                             "{}: a crossing near {a:?} missed (circle {c:?}, {r})",
                             shape.kind()
                         );
@@ -1260,13 +752,13 @@ mod tests {
                 if shape.clearance(z) < 1e-3 {
                     continue;
                 }
-                let u = V2::from_angle(2.0 * PI * rng.unit());
+                let u = unit(2.0 * PI * rng.unit());
                 let (r, half) = (1.5, if rng.unit() < 0.5 { FRAC_PI_2 } else { 0.4 });
                 let got = shape.meets_sector(z, u, r, half);
                 seen[usize::from(got)] += 1;
-                let inside = |q: V2, slack: f64| {
-                    (q - z).norm() <= r + slack
-                        && signed_angle(u, q - z).abs() <= half + slack / (q - z).norm()
+                let inside = |q: DVec2, slack: f64| {
+                    (q - z).length() <= r + slack
+                        && signed_angle(u, q - z).abs() <= half + slack / (q - z).length()
                 };
                 let strict = samples.iter().any(|&q| inside(q, -3e-3));
                 let loose = samples.iter().any(|&q| inside(q, 3e-3));
@@ -1301,9 +793,9 @@ mod tests {
                 // boundary along rays from the centre are near some outline point.
                 let (lo, hi) = shape.bbox();
                 let mid = (lo + hi) * 0.5;
-                let points: Vec<V2> = pieces.iter().flatten().copied().collect();
+                let points: Vec<DVec2> = pieces.iter().flatten().copied().collect();
                 for k in 0..90 {
-                    let u = V2::from_angle(2.0 * PI * k as f64 / 90.0);
+                    let u = unit(2.0 * PI * k as f64 / 90.0);
                     let far = mid + u * 10.0;
                     // Walk in from far away to the first point at the distance, then
                     // bisect.
@@ -1323,7 +815,7 @@ mod tests {
                     }
                     let q = far - u * b;
                     assert!(
-                        points.iter().any(|&p| (p - q).norm() < 0.011),
+                        points.iter().any(|&p| (p - q).length() < 0.011),
                         "{} at {offset}: outline misses {q:?}",
                         shape.kind()
                     );
@@ -1343,7 +835,7 @@ mod tests {
         for _ in 0..200 {
             let z = rng.in_box(-3.0, 3.0);
             assert!((a.clearance(z) - b.clearance(z)).abs() < 1e-12);
-            let u = V2::from_angle(2.0 * PI * rng.unit());
+            let u = unit(2.0 * PI * rng.unit());
             assert_eq!(
                 a.ray_meets_enlarged(z, u, 0.5),
                 b.ray_meets_enlarged(z, u, 0.5)
@@ -1351,9 +843,9 @@ mod tests {
         }
         let pa = a.outline(0.5, 0.01);
         let pb = b.outline(0.5, 0.01);
-        let len = |ps: &[Vec<V2>]| -> f64 {
+        let len = |ps: &[Vec<DVec2>]| -> f64 {
             ps.iter()
-                .map(|p| p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>())
+                .map(|p| p.windows(2).map(|w| (w[1] - w[0]).length()).sum::<f64>())
                 .sum()
         };
         // Perimeter of the rounded square: 4·2 + 2π·0.5.
@@ -1371,7 +863,7 @@ mod tests {
             let pieces = shape.outline(0.5, 0.01);
             for p in pieces.iter() {
                 assert!(
-                    (p[0] - p[p.len() - 1]).norm() < 1e-6,
+                    (p[0] - p[p.len() - 1]).length() < 1e-6,
                     "{}: an open piece",
                     shape.kind()
                 );
@@ -1381,12 +873,15 @@ mod tests {
         assert_eq!(count_loops(&rotated_square()), 1);
         assert_eq!(count_loops(&u_shape()), 1);
         assert_eq!(count_loops(&zigzag_wall()), 1);
-        let line = Shape::Wall(Wall::new(vec![V2::new(0.0, 0.0), V2::new(3.0, 0.0)], 0.4));
+        let line = Shape::Wall(Wall::new(
+            vec![DVec2::new(0.0, 0.0), DVec2::new(3.0, 0.0)],
+            0.4,
+        ));
         assert_eq!(count_loops(&line), 1);
         // A polygon of many sides: still one loop (the dash pattern runs on round it).
         let many = Shape::Polygon(Polygon::new(
             (0..512)
-                .map(|k| V2::from_angle(2.0 * PI * k as f64 / 512.0) * 3.0)
+                .map(|k| unit(2.0 * PI * k as f64 / 512.0) * 3.0)
                 .collect(),
         ));
         assert_eq!(count_loops(&many), 1);
