@@ -555,35 +555,49 @@ pub fn components_of(points: &[DVec2], r: f64) -> usize {
     // Touching cells first: in a dense swarm they join everything, and the costlier
     // cells two apart (few of whose pairs are within r) are then skipped.
     for ring in 1..=2i64 {
-        for (ci, &((cx, cy), a0, a1)) in cells.iter().enumerate() {
-            for (dx, dy) in (-ring..=ring)
-                .flat_map(|dx| (-ring..=ring).map(move |dy| (dx, dy)))
-                .filter(|&(dx, dy)| dx.abs().max(dy.abs()) == ring)
-            {
-                let key = (cx.saturating_add(dx), cy.saturating_add(dy));
-                // Each pair of cells once: only those after this one in sorted order.
-                if key <= (cx, cy) {
-                    continue;
+        // Cells are sorted by (column, row), so as this cell advances, the first cell at
+        // or after (column + dx, row − ring) only moves forward: one cursor per column
+        // offset makes the scan linear (no search per neighbour cell).
+        let mut cursor = [0usize; 3];
+        for &((cx, cy), a0, a1) in &cells {
+            for dx in 0..=ring {
+                let col = cx.saturating_add(dx);
+                let from = (col, cy.saturating_sub(ring));
+                let at = &mut cursor[dx as usize];
+                while *at < cells.len() && cells[*at].0 < from {
+                    *at += 1;
                 }
-                let Ok(cj) = cells[ci..].binary_search_by_key(&key, |c| c.0) else {
-                    continue;
-                };
-                let (_, b0, b1) = cells[ci + cj];
-                if uf.find(order[a0]) == uf.find(order[b0]) {
-                    continue;
-                }
-                'pairs: for &i in &order[a0..a1] {
-                    for &j in &order[b0..b1] {
-                        if (points[i as usize] - points[j as usize]).length_squared() <= r2 {
-                            uf.union(i, j);
-                            break 'pairs;
-                        }
+                for &((kx, ky), b0, b1) in cells[*at..]
+                    .iter()
+                    .take_while(|c| c.0 .0 == col && c.0 .1 <= cy.saturating_add(ring))
+                {
+                    let dy = ky - cy;
+                    // Each pair of cells once (only those after this one), at this ring.
+                    if (kx, ky) <= (cx, cy) || dx.max(dy.abs()) != ring {
+                        continue;
                     }
+                    join_first_pair(&mut uf, points, r2, &order[a0..a1], &order[b0..b1]);
                 }
             }
         }
     }
     uf.sets + lone
+}
+
+/// Joins the cells holding points `a` and `b` by the first pair within √r2 found, unless
+/// they are joined already.
+fn join_first_pair(uf: &mut UnionFind, points: &[DVec2], r2: f64, a: &[u32], b: &[u32]) {
+    if uf.find(a[0]) == uf.find(b[0]) {
+        return;
+    }
+    for &i in a {
+        for &j in b {
+            if (points[i as usize] - points[j as usize]).length_squared() <= r2 {
+                uf.union(i, j);
+                return;
+            }
+        }
+    }
 }
 
 #[cfg(test)]

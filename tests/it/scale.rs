@@ -105,3 +105,39 @@ fn swarm_scenarios_are_valid_and_connected_at_start() {
         );
     }
 }
+
+/// A run too big for the memory it may use is refused before it allocates: exit 2 with
+/// the estimate and the limit, and no output folder (under `ulimit -v`, a failed
+/// allocation would otherwise abort the process).
+#[test]
+fn a_run_too_big_for_the_address_space_limit_is_refused_not_aborted() {
+    let dir = crate::common::temp_dir("memory-refusal");
+    let path = dir.join("big.toml");
+    // A short run: without the refusal it would end (or abort) quickly, not hang.
+    let text = crate::common::toml_with(
+        "swarm_10k",
+        &[
+            ("formation", "count", 1_000_000.into()),
+            ("sim", "duration", 0.05.into()),
+        ],
+    );
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let cmd = format!(
+        "ulimit -v 1200000 && exec \"{}\" simulate \"{}\" --out \"{}\"",
+        env!("CARGO_BIN_EXE_formation-sim"),
+        path.display(),
+        out.display()
+    );
+    let o = std::process::Command::new("sh")
+        .args(["-c", &cmd])
+        .output()
+        .unwrap();
+    let err = crate::common::stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("a run of 1000000 robots needs about") && err.contains("ulimit -v"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written");
+}
