@@ -1,6 +1,6 @@
 //! PNG encoders on real frames: `cargo run --release --example png_cost -- FRAME.png...`
-//! prints ms/frame and KiB/frame for the png crate's presets and the image crate's PNG
-//! encoder (both from packed RGB) and for FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
+//! prints ms/frame and KiB/frame for the image crate's PNG encoder at its fast setting
+//! with three filters (from packed RGB, as it takes them) and for FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
 //! picks encoders.
 
 #![allow(
@@ -32,14 +32,12 @@ fn main() {
     let names: Vec<String> = std::env::var("ENC")
         .map(|s| s.split(",").map(String::from).collect())
         .unwrap_or(vec![
-            "png Fast (adaptive)".into(),
-            "png Fastest (Up)".into(),
-            "png Fast+Sub".into(),
             "image Fast (adaptive)".into(),
             "image Fast+Sub".into(),
+            "image Fast+Up".into(),
             "FrameEncoder (rgba in)".into(),
         ]);
-    // The png crate takes packed RGB; pack it outside the timing (FrameEncoder packs
+    // image takes packed RGB; pack it outside the timing (FrameEncoder packs
     // as it filters, and its time includes that).
     let rgbs: Vec<Vec<u8>> = frames
         .iter()
@@ -60,6 +58,8 @@ fn main() {
                     out.clear();
                     let filter = if filter.contains("Sub") {
                         FilterType::Sub
+                    } else if filter.contains("Up") {
+                        FilterType::Up
                     } else {
                         FilterType::Adaptive
                     };
@@ -70,18 +70,7 @@ fn main() {
                     enc.encode_rgba(*w, *h, rgba, *w as usize * 4, &mut out)
                         .unwrap();
                 } else {
-                    out.clear();
-                    let mut e = png::Encoder::new(&mut out, *w, *h);
-                    e.set_color(png::ColorType::Rgb);
-                    match name {
-                        "png Fast (adaptive)" => e.set_compression(png::Compression::Fast),
-                        "png Fastest (Up)" => e.set_compression(png::Compression::Fastest),
-                        _ => {
-                            e.set_compression(png::Compression::Fast);
-                            e.set_filter(png::Filter::Sub);
-                        }
-                    }
-                    e.write_header().unwrap().write_image_data(rgb).unwrap();
+                    panic!("unknown encoder {name:?}: ENC takes the names printed by default");
                 }
                 bytes += out.len();
             }

@@ -9,6 +9,7 @@
 pub mod cli;
 pub mod commands;
 pub mod compare;
+pub mod environment;
 pub mod error;
 pub mod frame;
 pub mod geometry;

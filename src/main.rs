@@ -1,8 +1,11 @@
-//! Thin entry point: parse the command line, run, print the error once, exit 0/1/2.
+//! Thin entry point: parse the command line and the environment, run, print the error
+//! once, exit 0/1/2.
 
 #![allow(clippy::print_stderr, reason = "the one place that prints the error")]
 
 use clap::Parser;
+
+use formation_sim::environment::Environment;
 
 fn main() {
     // Mesa's Vulkan loader complains on stderr ("XDG_RUNTIME_DIR is invalid or not set")
@@ -20,12 +23,12 @@ fn main() {
             std::process::exit(code);
         }
     };
-    if let Err(e) = formation_sim::interrupt::install() {
-        eprintln!("error: {e}");
-        std::process::exit(e.exit_code());
-    }
-    let lanes = std::env::var("FORMATION_SIM_LANES").ok();
-    if let Err(e) = formation_sim::commands::run(cli.command.into_request(lanes)) {
+    let run = || -> formation_sim::error::Result<()> {
+        let env = Environment::from_env()?;
+        formation_sim::interrupt::install()?;
+        formation_sim::commands::run(cli.command, &env)
+    };
+    if let Err(e) = run() {
         eprintln!("error: {e}");
         std::process::exit(e.exit_code());
     }

@@ -4,7 +4,7 @@
 //! every finished frame, in order, to each [`FrameSink`] (PNG sequence, video, golden
 //! capture, progress).
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::render::camera::{self, CameraPlan, View};
 use crate::render::scene::{self, HudInfo, Outlines, Scene, Trails};
@@ -24,8 +24,76 @@ pub struct FrameRange {
 }
 
 impl FrameRange {
+    /// Whether frame `k` is in the range.
     pub fn contains(&self, k: usize) -> bool {
         (self.start..self.end).contains(&k)
+    }
+}
+
+/// Which frames `--frames` asks for, before the run's frame count is known: `A..B` (B
+/// excluded), `A..=B`, `A..`, `..B` or a single `A` (the default: every frame).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FrameSelection {
+    /// The first frame (0 if not given).
+    pub start: usize,
+    /// One past the last frame, if given.
+    pub end: Option<usize>,
+}
+
+/// How to write `--frames` (in every message about it).
+const FRAMES_FORMS: &str = "use A..B (B excluded), A..=B, A.. or ..B";
+
+impl std::str::FromStr for FrameSelection {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad = |why: &str| format!("{why}; {FRAMES_FORMS}");
+        let num = |t: &str| -> std::result::Result<Option<usize>, String> {
+            if t.is_empty() {
+                Ok(None)
+            } else {
+                t.trim()
+                    .parse::<usize>()
+                    .map(Some)
+                    .map_err(|_| bad("not a frame number"))
+            }
+        };
+        let (start, end) = if let Some((a, b)) = s.split_once("..=") {
+            let b = num(b)?.ok_or_else(|| bad("..= needs an end"))?;
+            (num(a)?.unwrap_or(0), Some(b.saturating_add(1)))
+        } else if let Some((a, b)) = s.split_once("..") {
+            (num(a)?.unwrap_or(0), num(b)?)
+        } else {
+            let a = num(s)?.ok_or_else(|| bad("empty"))?;
+            (a, Some(a.saturating_add(1)))
+        };
+        if end.is_some_and(|e| start >= e) {
+            return Err(bad("the range is empty"));
+        }
+        Ok(FrameSelection { start, end })
+    }
+}
+
+impl FrameSelection {
+    /// The frames of a run of `count` frames this selects; an error (naming the flag)
+    /// when it selects none or goes past the end.
+    pub fn resolve(self, count: usize) -> Result<FrameRange> {
+        let end = self.end.unwrap_or(count);
+        let bad = |why: String| {
+            Error::Usage(format!(
+                "--frames {}..{end}: {why}; {FRAMES_FORMS} with frames 0..{count}",
+                self.start
+            ))
+        };
+        if end > count {
+            return Err(bad(format!("the run has only {count} frames")));
+        }
+        if self.start >= end {
+            return Err(bad("the range is empty".into()));
+        }
+        Ok(FrameRange {
+            start: self.start,
+            end,
+        })
     }
 }
 
@@ -58,12 +126,16 @@ pub struct FramePainter<'a> {
 }
 
 impl<'a> FramePainter<'a> {
+    /// A painter drawing through `renderer` into `sinks`; the renderer keeps as many
+    /// spare staging buffers as the sinks declare they hold
+    /// ([`FrameSink::frames_held`]).
     pub fn new(
         renderer: &'a mut Renderer,
         spec: PaintSpec<'a>,
         sinks: Vec<&'a mut dyn FrameSink>,
-    ) -> FramePainter<'a> {
-        FramePainter {
+    ) -> Result<FramePainter<'a>> {
+        renderer.reserve(sinks.iter().map(|s| s.frames_held()).sum())?;
+        Ok(FramePainter {
             trails: Trails::new(spec.trail, spec.fps),
             outlines: Outlines::default(),
             renderer,
@@ -71,7 +143,7 @@ impl<'a> FramePainter<'a> {
             scene: Scene::default(),
             sinks,
             drawn: 0,
-        }
+        })
     }
 
     /// The view frame `frame` is drawn with.
@@ -222,11 +294,39 @@ pub fn paint_scenario<'a>(
     others: &mut [&mut dyn Observer],
 ) -> Result<(crate::sim::Summary, usize)> {
     let spec = PaintSpec::for_scenario(scn, range)?;
-    let mut painter = FramePainter::new(renderer, spec, sinks);
+    let mut painter = FramePainter::new(renderer, spec, sinks)?;
     let mut observers: Vec<&mut dyn Observer> = vec![&mut painter];
     observers.extend(others.iter_mut().map(|o| &mut **o as &mut dyn Observer));
     let summary = FrameStream::new(&scn.sim, scn.schedule()).run(&mut observers)?;
     drop(observers);
     let drawn = painter.finish()?;
     Ok((summary, drawn))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_selections_parse_and_resolve() {
+        let r = |start, end| FrameRange { start, end };
+        let sel = |s: &str| s.parse::<FrameSelection>().unwrap().resolve(100).unwrap();
+        assert_eq!(sel("10..20"), r(10, 20));
+        assert_eq!(sel("10..=20"), r(10, 21));
+        assert_eq!(sel("90.."), r(90, 100));
+        assert_eq!(sel("..5"), r(0, 5));
+        assert_eq!(sel("7"), r(7, 8));
+        assert_eq!(FrameSelection::default().resolve(100).unwrap(), r(0, 100));
+        for bad in ["5..5", "a..b", "..=", "20..10"] {
+            assert!(bad.parse::<FrameSelection>().is_err(), "{bad}");
+        }
+        for past in ["0..101", "100..", "150"] {
+            let e = past
+                .parse::<FrameSelection>()
+                .unwrap()
+                .resolve(100)
+                .unwrap_err();
+            assert_eq!(e.exit_code(), 2, "{past}: {e}");
+        }
+    }
 }

@@ -5,8 +5,11 @@ use std::path::PathBuf;
 use crate::error::{Error, Result};
 use crate::scenario;
 
-#[derive(Debug, Clone)]
+/// What `check` was asked to do.
+#[derive(Debug, Clone, clap::Args)]
 pub struct CheckRequest {
+    /// One or more scenario files.
+    #[arg(required = true)]
     pub scenarios: Vec<PathBuf>,
 }
 

@@ -7,12 +7,21 @@ use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
 use crate::output::png_file::{encode_png, read_png};
 
-#[derive(Debug, Clone)]
+/// What `compare` was asked to do.
+#[derive(Debug, Clone, clap::Args)]
 pub struct CompareRequest {
+    /// The expected (reference) image.
     pub expected: PathBuf,
+    /// The actual image.
     pub actual: PathBuf,
+    /// Write a diff image here: differences in red over a faded expected frame.
+    #[arg(long)]
     pub diff: Option<PathBuf>,
+    /// A pixel differs when a channel differs by more than this (0–255).
+    #[arg(long, default_value_t = Tolerance::default().threshold)]
     pub threshold: u8,
+    /// Most differing pixels still within tolerance.
+    #[arg(long, default_value_t = Tolerance::default().max_pixels)]
     pub max_pixels: usize,
 }
 

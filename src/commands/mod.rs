@@ -16,10 +16,11 @@ mod sweep;
 
 use std::path::{Path, PathBuf};
 
+use crate::environment::Environment;
 use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
 use crate::output::OutputDir;
-use crate::scenario::Scenario;
+use crate::scenario::{Override, Scenario};
 use crate::sim::Summary;
 
 pub use check::CheckRequest;
@@ -29,27 +30,95 @@ pub use render::RenderRequest;
 pub use simulate::SimulateRequest;
 pub use sweep::{MergeRequest, SweepRequest};
 
-/// One invocation of the program.
-#[derive(Debug, Clone)]
+/// One invocation of the program: the subcommand and its arguments.
+#[derive(Debug, Clone, clap::Subcommand)]
 pub enum Request {
+    /// Run a scenario and render every frame off-screen to frames/frame_NNNNNN.png, plus
+    /// summary.json and telemetry.csv. Works on any wgpu adapter, a CPU one included.
     Render(RenderRequest),
+    /// Run a scenario and write summary.json and telemetry.csv (no GPU needed).
     Simulate(SimulateRequest),
+    /// Compare two PNG frames as the golden-image test does: prints the number of
+    /// differing pixels and the largest channel difference. Exit 0 within tolerance,
+    /// 1 when not, 2 for unreadable input.
     Compare(CompareRequest),
+    /// Plot the paper's figures for a scenario into DIR/plots/: headings θ_i(t),
+    /// consensus variables against k, x_i − x_j and y_i − y_j against their targets,
+    /// formation error and clearance against t, trajectories. No GPU needed.
     Plot(PlotRequest),
+    /// Validate scenarios and print warnings; writes nothing.
     Check(CheckRequest),
+    /// Run a sweep: every grid point × replicate of a sweep file, in parallel, into
+    /// DIR: runs.csv and runs.parquet (one row per run), stats.json and stats.md (per
+    /// grid point: converged fraction with a 95 % Wilson interval, converged_at and
+    /// clearance quantiles, failures) and manifest.json. No GPU needed.
     Sweep(SweepRequest),
+    /// Merge the folders of a sharded sweep into one: refuses folders of different
+    /// sweeps or versions; writes the same files as an unsharded sweep and exits 1,
+    /// naming them, when runs are missing or duplicated.
     Merge(MergeRequest),
 }
 
-pub fn run(req: Request) -> Result<()> {
+/// Runs one request in the environment `env` (parsed once, in `main.rs`).
+pub fn run(req: Request, env: &Environment) -> Result<()> {
     match req {
-        Request::Render(r) => render::run(r),
+        Request::Render(r) => render::run(r, env),
         Request::Simulate(r) => simulate::run(r),
         Request::Compare(r) => compare::run(r),
         Request::Plot(r) => plot::run(r),
         Request::Check(r) => check::run(r),
         Request::Sweep(r) => sweep::run(r),
         Request::Merge(r) => sweep::merge(r),
+    }
+}
+
+/// The format a `--telemetry-format` flag may choose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TelemetryFormatArg {
+    /// telemetry.csv
+    Csv,
+    /// telemetry.parquet (typed columns, zstd)
+    Parquet,
+}
+
+impl TelemetryFormatArg {
+    /// The `telemetry.format` value it stands for.
+    fn key_value(self) -> &'static str {
+        match self {
+            TelemetryFormatArg::Csv => "csv",
+            TelemetryFormatArg::Parquet => "parquet",
+        }
+    }
+}
+
+/// The telemetry flags `render` and `simulate` share.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TelemetryArgs {
+    /// Telemetry rows every Nth frame (0: header only, for big swarms) [default: 1; a
+    /// run whose telemetry would exceed 1 GiB needs it given explicitly].
+    #[arg(long, value_name = "N")]
+    pub telemetry_every: Option<u32>,
+    /// Telemetry file format: csv (telemetry.csv) or parquet (telemetry.parquet: typed
+    /// columns, zstd) [default: telemetry.format, csv].
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub telemetry_format: Option<TelemetryFormatArg>,
+}
+
+impl TelemetryArgs {
+    /// The scenario key edits these flags make.
+    fn edits(&self) -> Vec<Override> {
+        let mut e = Vec::new();
+        if let Some(n) = self.telemetry_every {
+            e.push(Override::set("telemetry.every", n, "--telemetry-every"));
+        }
+        if let Some(f) = self.telemetry_format {
+            e.push(Override::set(
+                "telemetry.format",
+                f.key_value(),
+                "--telemetry-format",
+            ));
+        }
+        e
     }
 }
 

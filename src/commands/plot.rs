@@ -9,12 +9,22 @@ use crate::output::plots::{self, Series};
 use crate::scenario;
 use crate::stream::FrameStream;
 
-#[derive(Debug, Clone)]
+/// What `plot` was asked to do.
+#[derive(Debug, Clone, clap::Args)]
 pub struct PlotRequest {
+    /// The scenario file (TOML).
     pub scenario: PathBuf,
+    /// Output directory [default: output/<scenario name>]; plots go to DIR/plots/.
+    #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Plot width in pixels.
+    #[arg(long, default_value_t = crate::output::plots::DEFAULT_SIZE.0)]
     pub width: u32,
+    /// Plot height in pixels.
+    #[arg(long, default_value_t = crate::output::plots::DEFAULT_SIZE.1)]
     pub height: u32,
+    /// Replace existing plots in DIR/plots/.
+    #[arg(long)]
     pub force: bool,
 }
 

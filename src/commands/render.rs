@@ -7,155 +7,122 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::plot::PlotsDir;
-use super::{check_memory, check_telemetry_volume, out_dir, write_summary};
+use super::{check_memory, check_telemetry_volume, out_dir, write_summary, TelemetryArgs};
+use crate::environment::Environment;
 use crate::error::{Error, Result};
 use crate::output::plots::{self, Series};
 use crate::output::png_seq::PngSequence;
-use crate::output::telemetry::{Telemetry, TelemetrySettings};
+use crate::output::telemetry::Telemetry;
 use crate::output::video::{GifOpts, Video, VideoKind};
 use crate::output::OutputDir;
-use crate::pipeline::{FramePainter, FrameRange, FrameSink, PaintSpec};
+use crate::pipeline::{FramePainter, FrameRange, FrameSelection, FrameSink, PaintSpec};
 use crate::render::readback::RowPadding;
-use crate::render::settings::{frame_too_big, Camera, MAX_FRAME_BYTES};
 use crate::render::style::Style;
-use crate::render::{FramePixels, Lanes, Renderer};
-use crate::scenario::{self, Scenario};
+use crate::render::{FramePixels, Renderer};
+use crate::scenario::{self, Override, Scenario};
 use crate::sim::Summary;
 use crate::stream::{FrameStream, Observer};
 
 /// What `render` was asked to do: the scenario and the command line's overrides.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct RenderRequest {
+    /// The scenario file (TOML).
     pub scenario: PathBuf,
+    /// Output directory [default: output/<scenario name>].
+    #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Frame width in pixels [default: render.width, 1280].
+    #[arg(long)]
     pub width: Option<u32>,
+    /// Frame height in pixels [default: render.height, 720].
+    #[arg(long)]
     pub height: Option<u32>,
-    pub camera: Option<Camera>,
+    /// Camera: follow (centroid, fixed scale) or fit (the whole run, still)
+    /// [default: render.camera].
+    #[arg(long, value_enum)]
+    pub camera: Option<CameraArg>,
+    /// Frames per second of simulated time [default: render.fps, 30].
+    #[arg(long)]
     pub fps: Option<f64>,
-    /// `A..B`, `A..=B`, `A..`, `..B` or `A` (see [`parse_frames`]).
-    pub frames: Option<String>,
+    /// Only these frames: A..B (B excluded), A..=B, A.. or ..B. Trails still
+    /// cover the frames before A.
+    #[arg(long)]
+    pub frames: Option<FrameSelection>,
+    /// Also encode a video while rendering: FILE.mp4 (H.264 through ffmpeg) or
+    /// FILE.gif (native).
+    #[arg(long, value_name = "FILE")]
     pub video: Option<PathBuf>,
+    /// Skip the PNG sequence (with --video or --plots).
+    #[arg(long)]
     pub no_frames: bool,
-    pub gif_stride: Option<usize>,
+    /// GIF: keep every Nth frame [default: fps / 10, so about 10 GIF frames per second].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub gif_stride: Option<u32>,
+    /// GIF: scale factor for the frame size, in (0, 1].
+    #[arg(long, value_name = "F", default_value_t = 0.5, value_parser = gif_scale)]
     pub gif_scale: f64,
+    /// Also write the paper's figures to DIR/plots/ (as the `plot` command does).
+    #[arg(long)]
     pub plots: bool,
-    /// `--telemetry-every`, if given.
-    pub telemetry_every: Option<usize>,
-    /// `--telemetry-format`, if given.
-    pub telemetry_format: Option<crate::output::telemetry::TelemetryFormat>,
+    #[command(flatten)]
+    pub telemetry: TelemetryArgs,
+    /// Overwrite an existing, non-empty output directory.
+    #[arg(long)]
     pub force: bool,
-    /// `FORMATION_SIM_LANES` as the environment gave it: "1" or "2" devices.
-    pub lanes: Option<String>,
 }
 
-/// Parses `A..B` (B excluded), `A..=B`, `A..`, `..B` or a single `A`.
-pub fn parse_frames(s: &str, count: usize) -> Result<FrameRange> {
-    let bad = |why: &str| {
-        Error::Usage(format!(
-            "--frames {s:?}: {why}; use A..B (B excluded), A..=B, A.. or ..B with frames 0..{count}"
-        ))
-    };
-    let num = |t: &str| -> Result<Option<usize>> {
-        if t.is_empty() {
-            Ok(None)
-        } else {
-            t.trim()
-                .parse::<usize>()
-                .map(Some)
-                .map_err(|_| bad("not a frame number"))
-        }
-    };
-    let (start, end) = if let Some((a, b)) = s.split_once("..=") {
-        let b = num(b)?.ok_or_else(|| bad("..= needs an end"))?;
-        (num(a)?.unwrap_or(0), b.saturating_add(1))
-    } else if let Some((a, b)) = s.split_once("..") {
-        (num(a)?.unwrap_or(0), num(b)?.unwrap_or(count))
-    } else {
-        let a = num(s)?.ok_or_else(|| bad("empty"))?;
-        (a, a.saturating_add(1))
-    };
-    if start >= end {
-        return Err(bad("the range is empty"));
-    }
-    if end > count {
-        return Err(bad(&format!("the run has only {count} frames")));
-    }
-    Ok(FrameRange { start, end })
+/// The camera a `--camera` flag may choose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CameraArg {
+    /// Track the centroid at a fixed scale.
+    Follow,
+    /// Frame the whole run, still.
+    Fit,
 }
 
-/// The renderer's device count from `FORMATION_SIM_LANES`.
-fn parse_lanes(v: Option<&str>) -> Result<Lanes> {
-    match v {
-        None => Ok(Lanes::Auto),
-        Some("1") => Ok(Lanes::Fixed(1)),
-        Some("2") => Ok(Lanes::Fixed(2)),
-        Some(other) => Err(Error::Usage(format!(
-            "FORMATION_SIM_LANES={other:?}: must be 1 or 2"
-        ))),
+/// `--gif-scale`: a number in (0, 1].
+fn gif_scale(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(f) if f > 0.0 && f <= 1.0 => Ok(f),
+        _ => Err("must be a number in (0, 1]".into()),
     }
 }
 
-/// Applies command-line overrides to the scenario's render settings, with the same
-/// limits as the scenario file.
-pub fn apply_overrides(scn: &mut Scenario, req: &RenderRequest) -> Result<()> {
-    let max = scenario::MAX_SIDE as u32;
-    for (flag, v) in [("--width", req.width), ("--height", req.height)] {
-        if let Some(v) = v {
-            if v == 0 || v > max {
-                return Err(Error::Usage(format!(
-                    "{flag} {v}: must be between 1 and {max} pixels"
-                )));
-            }
+impl RenderRequest {
+    /// The scenario key edits the flags make (checked with the file's own rules).
+    fn overrides(&self) -> Vec<Override> {
+        let mut o = Vec::new();
+        if let Some(w) = self.width {
+            o.push(Override::set("render.width", w, "--width"));
         }
-    }
-    if let Some(fps) = req.fps {
-        if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-            return Err(Error::Usage(format!(
-                "--fps {fps}: must be above 0 and at most 1000"
-            )));
+        if let Some(h) = self.height {
+            o.push(Override::set("render.height", h, "--height"));
         }
-        scn.render.fps = fps;
+        if let Some(fps) = self.fps {
+            o.push(Override::set("render.fps", fps, "--fps"));
+        }
+        if let Some(c) = self.camera {
+            let name = match c {
+                CameraArg::Follow => "follow",
+                CameraArg::Fit => "fit",
+            };
+            o.push(Override::set("render.camera", name, "--camera"));
+            // A fixed camera's view does not apply to the camera that replaces it.
+            o.push(Override::remove("render.view", "--camera"));
+        }
+        o.extend(self.telemetry.edits());
+        o
     }
-    if let Some(c) = &req.camera {
-        scn.render.camera = c.clone();
-    }
-    scn.render.width = req.width.unwrap_or(scn.render.width);
-    scn.render.height = req.height.unwrap_or(scn.render.height);
-    let (w, h) = (scn.render.width, scn.render.height);
-    if let Some(why) = frame_too_big(w, h, MAX_FRAME_BYTES) {
-        return Err(Error::Usage(format!("--width {w} --height {h}: {why}")));
-    }
-    if let Some(every) = req.telemetry_every {
-        scn.telemetry = TelemetrySettings {
-            every,
-            chosen: true,
-            ..scn.telemetry
-        };
-    }
-    if let Some(format) = req.telemetry_format {
-        scn.telemetry.format = format;
-    }
-    Ok(())
 }
 
 /// The GIF options the flags ask for.
-fn gif_opts(req: &RenderRequest, fps: f64) -> Result<GifOpts> {
-    let gif = GifOpts {
+fn gif_opts(req: &RenderRequest, fps: f64) -> GifOpts {
+    GifOpts {
         stride: req
             .gif_stride
-            .unwrap_or_else(|| (fps / 10.0).round().max(1.0) as usize),
+            .map_or_else(|| (fps / 10.0).round().max(1.0) as usize, |n| n as usize),
         scale: req.gif_scale,
-    };
-    if gif.stride == 0 {
-        return Err(Error::Usage("--gif-stride 0: must be at least 1".into()));
     }
-    if !(gif.scale > 0.0 && gif.scale <= 1.0) {
-        return Err(Error::Usage(format!(
-            "--gif-scale {}: must be in (0, 1]",
-            gif.scale
-        )));
-    }
-    Ok(gif)
 }
 
 /// A progress bar over the frames drawn, on a terminal only.
@@ -219,7 +186,7 @@ struct Job {
     scn: Scenario,
     range: FrameRange,
     gif: GifOpts,
-    lanes: Lanes,
+    env: Environment,
     dir: OutputDir,
     plots_dir: Option<PlotsDir>,
     /// False with --no-frames and no video: the run feeds only the plots, no GPU.
@@ -229,20 +196,13 @@ struct Job {
 }
 
 /// Checks the request and the scenario. No side effect: bad input leaves nothing.
-fn prepare(req: RenderRequest) -> Result<Job> {
-    let mut scn = scenario::load(&req.scenario)?;
-    apply_overrides(&mut scn, &req)?;
+fn prepare(req: RenderRequest, env: &Environment) -> Result<Job> {
+    let scn = scenario::load_with(&req.scenario, &req.overrides())?;
     check_memory(&scn)?;
     check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
     let count = scn.schedule().len();
-    let range = match &req.frames {
-        Some(s) => parse_frames(s, count)?,
-        None => FrameRange {
-            start: 0,
-            end: count,
-        },
-    };
+    let range = req.frames.unwrap_or_default().resolve(count)?;
     if let Some(v) = &req.video {
         VideoKind::of(v)?;
     }
@@ -251,8 +211,7 @@ fn prepare(req: RenderRequest) -> Result<Job> {
             "--no-frames leaves nothing to render: add --video FILE.mp4|FILE.gif or --plots".into(),
         ));
     }
-    let gif = gif_opts(&req, scn.render.fps)?;
-    let lanes = parse_lanes(req.lanes.as_deref())?;
+    let gif = gif_opts(&req, scn.render.fps);
     let dir = OutputDir::check(&out_dir(&scn, req.out.clone()), req.force)?;
     let plots_dir = match req.plots {
         true => Some(PlotsDir::check(dir.path(), req.force)?),
@@ -267,7 +226,7 @@ fn prepare(req: RenderRequest) -> Result<Job> {
         scn,
         range,
         gif,
-        lanes,
+        env: *env,
         dir,
         plots_dir,
         threads,
@@ -288,19 +247,12 @@ struct Outputs {
 
 fn open(job: &mut Job) -> Result<Outputs> {
     let (w, h) = (job.scn.render.width, job.scn.render.height);
-    // The PNG writers hold frames in their queue and while they encode them; the
-    // renderer keeps staging buffers for them so drawing does not wait.
-    let held = match job.req.no_frames {
-        true => 0,
-        false => PngSequence::frames_held_by(job.threads),
-    };
     let renderer = match job.draw {
-        true => Some(Renderer::with_options(
+        true => Some(Renderer::with_lanes(
             w,
             h,
             &Style::default(),
-            held,
-            job.lanes,
+            job.env.lanes,
         )?),
         false => None,
     };
@@ -310,7 +262,13 @@ fn open(job: &mut Job) -> Result<Outputs> {
                 std::fs::create_dir_all(parent)
                     .map_err(|e| Error::io(format!("cannot create '{}'", parent.display()), e))?;
             }
-            Some(Video::start(v, w, h, job.scn.render.fps, job.gif)?)
+            Some(Video::start(
+                v,
+                (w, h),
+                job.scn.render.fps,
+                job.gif,
+                job.env.encoder_timeout,
+            )?)
         }
         None => None,
     };
@@ -358,7 +316,8 @@ fn stream(job: &Job, out: &mut Outputs) -> Result<(Summary, usize)> {
     let mut painter = out
         .renderer
         .as_mut()
-        .map(|r| FramePainter::new(r, spec, sinks));
+        .map(|r| FramePainter::new(r, spec, sinks))
+        .transpose()?;
     let mut observers: Vec<&mut dyn Observer> = vec![&mut out.telemetry];
     if let Some(p) = painter.as_mut() {
         observers.push(p);
@@ -447,35 +406,10 @@ fn finish(job: Job, out: Outputs, summary: Summary, drawn: usize, start: Instant
     Ok(())
 }
 
-pub(super) fn run(req: RenderRequest) -> Result<()> {
-    let mut job = prepare(req)?;
+pub(super) fn run(req: RenderRequest, env: &Environment) -> Result<()> {
+    let mut job = prepare(req, env)?;
     let mut out = open(&mut job)?;
     let start = Instant::now();
     let (summary, drawn) = stream(&job, &mut out)?;
     finish(job, out, summary, drawn, start)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn frame_ranges() {
-        let r = |start, end| FrameRange { start, end };
-        assert_eq!(parse_frames("10..20", 100).unwrap(), r(10, 20));
-        assert_eq!(parse_frames("10..=20", 100).unwrap(), r(10, 21));
-        assert_eq!(parse_frames("90..", 100).unwrap(), r(90, 100));
-        assert_eq!(parse_frames("..5", 100).unwrap(), r(0, 5));
-        assert_eq!(parse_frames("7", 100).unwrap(), r(7, 8));
-        for bad in ["5..5", "a..b", "0..101", "..=", "20..10"] {
-            assert!(parse_frames(bad, 100).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn lanes_override() {
-        assert_eq!(parse_lanes(None).unwrap(), Lanes::Auto);
-        assert_eq!(parse_lanes(Some("2")).unwrap(), Lanes::Fixed(2));
-        assert!(parse_lanes(Some("3")).is_err());
-    }
 }

@@ -3,36 +3,32 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::{check_memory, check_telemetry_volume, out_dir, print_claims, write_summary};
+use super::{
+    check_memory, check_telemetry_volume, out_dir, print_claims, write_summary, TelemetryArgs,
+};
 use crate::error::{Error, Result};
-use crate::output::telemetry::{Telemetry, TelemetrySettings};
+use crate::output::telemetry::Telemetry;
 use crate::output::OutputDir;
 use crate::scenario;
 use crate::stream::FrameStream;
 
-#[derive(Debug, Clone)]
+/// What `simulate` was asked to do.
+#[derive(Debug, Clone, clap::Args)]
 pub struct SimulateRequest {
+    /// The scenario file (TOML).
     pub scenario: PathBuf,
+    /// Output directory [default: output/<scenario name>].
+    #[arg(long)]
     pub out: Option<PathBuf>,
-    /// `--telemetry-every`, if given.
-    pub telemetry_every: Option<usize>,
-    /// `--telemetry-format`, if given.
-    pub telemetry_format: Option<crate::output::telemetry::TelemetryFormat>,
+    #[command(flatten)]
+    pub telemetry: TelemetryArgs,
+    /// Overwrite an existing, non-empty output directory.
+    #[arg(long)]
     pub force: bool,
 }
 
 pub(super) fn run(req: SimulateRequest) -> Result<()> {
-    let mut scn = scenario::load(&req.scenario)?;
-    if let Some(every) = req.telemetry_every {
-        scn.telemetry = TelemetrySettings {
-            every,
-            chosen: true,
-            ..scn.telemetry
-        };
-    }
-    if let Some(format) = req.telemetry_format {
-        scn.telemetry.format = format;
-    }
+    let scn = scenario::load_with(&req.scenario, &req.telemetry.edits())?;
     check_memory(&scn)?;
     check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);

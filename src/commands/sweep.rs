@@ -10,24 +10,67 @@ use crate::sweep::out::{self, Finished, Journal, Manifest};
 use crate::sweep::table::Row;
 use crate::sweep::{self as sw, Shard, Sweep};
 
-#[derive(Debug, Clone)]
+/// What `sweep` was asked to do.
+#[derive(Debug, Clone, clap::Args)]
 pub struct SweepRequest {
+    /// The sweep file (TOML): base, replicates, master_seed, [grid], [criteria].
     pub sweep: PathBuf,
+    /// Output directory [default: output/<sweep name>, or
+    /// output/<sweep name>-shard-K-of-N with --shard].
+    #[arg(long)]
     pub out: Option<PathBuf>,
-    /// `--shard K/N` as typed.
-    pub shard: Option<String>,
-    pub jobs: Option<usize>,
+    /// Run only shard K of N (1-based) by run-key hash: for a Slurm job array,
+    /// --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT; then `merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Runs simulated at once [default: the number of CPUs].
+    #[arg(long, value_name = "J", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// Continue the sweep in DIR: skip the runs it already holds.
+    #[arg(long)]
     pub resume: bool,
+    /// Remove an earlier sweep's files in DIR and start over.
+    #[arg(long, conflicts_with = "resume")]
     pub force: bool,
-    /// `--print-scenario POINT:REPLICATE` as typed.
-    pub print_scenario: Option<String>,
+    /// Print the scenario of one run (POINT:REPLICATE, as stats.md names failures)
+    /// to stdout, to simulate or render it, and run nothing.
+    #[arg(long, value_name = "POINT:REPLICATE")]
+    pub print_scenario: Option<RunRef>,
 }
 
-#[derive(Debug, Clone)]
+/// What `merge` was asked to do.
+#[derive(Debug, Clone, clap::Args)]
 pub struct MergeRequest {
+    /// The shard folders.
+    #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
+    /// The merged folder.
+    #[arg(long)]
     pub out: PathBuf,
+    /// Overwrite an existing, non-empty output directory.
+    #[arg(long)]
     pub force: bool,
+}
+
+/// One run of a sweep, as `--print-scenario` and stats.md name it: `POINT:REPLICATE`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunRef {
+    pub point: usize,
+    pub replicate: u64,
+}
+
+impl std::str::FromStr for RunRef {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad = || {
+            "must be POINT:REPLICATE, two whole numbers (see stats.md's failures table)".to_string()
+        };
+        let (p, r) = s.split_once(':').ok_or_else(bad)?;
+        Ok(RunRef {
+            point: p.trim().parse().map_err(|_| bad())?,
+            replicate: r.trim().parse().map_err(|_| bad())?,
+        })
+    }
 }
 
 fn version() -> String {
@@ -96,17 +139,9 @@ fn remove_owned(dir: &Path) -> Result<()> {
 }
 
 pub(super) fn run(req: SweepRequest) -> Result<()> {
-    let shard = req
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(Error::Usage)?;
-    if req.jobs == Some(0) {
-        return Err(Error::Usage("--jobs must be at least 1".into()));
-    }
+    let shard = req.shard;
     let sweep = sw::load(&req.sweep)?;
-    if let Some(which) = &req.print_scenario {
+    if let Some(which) = req.print_scenario {
         return print_scenario(&sweep, which);
     }
     let dir = req
@@ -149,7 +184,7 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
     let total = sweep.grid.runs(shard).count() as u64;
     manifest_for(&sweep, shard, total, 0).write(&dir)?;
 
-    let jobs = req.jobs.unwrap_or_else(|| {
+    let jobs = req.jobs.map(|j| j as usize).unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
     eprintln!(
@@ -238,19 +273,17 @@ fn print_points(grid: &sw::Grid, fin: &Finished) {
     }
 }
 
-fn print_scenario(sweep: &Sweep, which: &str) -> Result<()> {
-    let bad = || {
-        Error::Usage(format!(
-            "--print-scenario {which:?}: must be POINT:REPLICATE with POINT below {} and REPLICATE below {} (see stats.md's failures table)",
+fn print_scenario(sweep: &Sweep, which: RunRef) -> Result<()> {
+    let RunRef {
+        point: p,
+        replicate: r,
+    } = which;
+    if p >= sweep.points.len() || r >= sweep.grid.replicates {
+        return Err(Error::Usage(format!(
+            "--print-scenario {p}:{r}: must be POINT:REPLICATE with POINT below {} and REPLICATE below {} (see stats.md's failures table)",
             sweep.points.len(),
             sweep.grid.replicates
-        ))
-    };
-    let (p, r) = which.split_once(':').ok_or_else(bad)?;
-    let p: usize = p.trim().parse().map_err(|_| bad())?;
-    let r: u64 = r.trim().parse().map_err(|_| bad())?;
-    if p >= sweep.points.len() || r >= sweep.grid.replicates {
-        return Err(bad());
+        )));
     }
     let point = &sweep.points[p];
     let seed = sweep.grid.seed(p, r);

@@ -1,7 +1,7 @@
 //! PNG files outside the frame stream: every PNG the program or its tests read
 //! ([`read_png`], through the `image` crate), and the small, strongly compressed PNGs of
-//! plots, goldens and diff images ([`encode_png`]). The frame sequence has its own fast
-//! encoder (`png_fast.rs`).
+//! plots, goldens and diff images ([`encode_png`]), both through the `image` crate. The
+//! frame sequence has its own fast encoder (`png_fast.rs`).
 
 use std::path::Path;
 
@@ -43,17 +43,20 @@ pub fn decode_png(bytes: &[u8]) -> std::result::Result<Rgb, image::ImageError> {
     })
 }
 
-/// Encodes RGB as a small PNG (strong compression: for plots and references, not frame
-/// streams). The png crate's `High` preset, so plots stay byte-identical to earlier
-/// versions.
+/// Encodes RGB as a small PNG (strong compression: for plots, references and diff
+/// images, not frame streams): `image`'s PNG encoder at its best compression with
+/// adaptive filtering, which is the png crate's `High` preset, byte for byte.
 pub fn encode_png(img: &Rgb) -> Result<Vec<u8>> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
     let mut out = Vec::new();
-    let mut enc = png::Encoder::new(&mut out, img.width, img.height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::High);
-    enc.write_header()
-        .and_then(|mut w| w.write_image_data(&img.data))
+    PngEncoder::new_with_quality(&mut out, CompressionType::Best, FilterType::Adaptive)
+        .write_image(
+            &img.data,
+            img.width,
+            img.height,
+            image::ExtendedColorType::Rgb8,
+        )
         .map_err(|e| Error::Runtime(format!("PNG encoding failed: {e}")))?;
     Ok(out)
 }

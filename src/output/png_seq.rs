@@ -46,7 +46,7 @@ pub struct PngSequence {
 impl PngSequence {
     /// How many frames `threads` writers hold at most: those waiting in the queue
     /// ([`PngSequence::queue_len`]) and one each being encoded.
-    pub fn frames_held_by(threads: usize) -> usize {
+    fn frames_held_by(threads: usize) -> usize {
         Self::queue_len(threads) + threads.max(1)
     }
 

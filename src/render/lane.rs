@@ -110,8 +110,8 @@ impl Lane {
 
     /// Adds `n` staging buffers for consumers that may hold `budget` frames in all;
     /// only before the first frame.
-    pub fn add_slots(&mut self, n: usize, budget: usize) {
-        self.ring.add_slots(&self.gpu.device, n, budget);
+    pub fn reserve(&mut self, n: usize, budget: usize) -> Result<()> {
+        self.ring.reserve(&self.gpu.device, n, budget)
     }
 
     /// Draws `scene` as frame `tag`, and returns the frame submitted a few frames

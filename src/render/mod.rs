@@ -61,20 +61,12 @@ impl Renderer {
     /// A renderer for frames of `width` × `height` whose consumers hold no frame after
     /// taking it (they copy what they need).
     pub fn new(width: u32, height: u32, style: &Style) -> Result<Renderer> {
-        Self::with_options(width, height, style, 0, Lanes::Auto)
+        Self::with_lanes(width, height, style, Lanes::Auto)
     }
 
-    /// A renderer whose consumers may keep up to `held` frames alive at once (the PNG
-    /// writers' queue): it adds that many staging buffers beyond the few its own
-    /// pipeline needs, so drawing does not wait for encoding, and reports an error
-    /// rather than hang when consumers keep more.
-    pub fn with_options(
-        width: u32,
-        height: u32,
-        style: &Style,
-        held: usize,
-        lanes: Lanes,
-    ) -> Result<Renderer> {
+    /// A renderer drawing with `lanes` devices. Its consumers hold no frame until
+    /// [`Renderer::reserve`] says otherwise.
+    pub fn with_lanes(width: u32, height: u32, style: &Style, lanes: Lanes) -> Result<Renderer> {
         let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
         let alive = Arc::new(AtomicUsize::new(0));
         let first = Lane::new(width, height, style, &atlas, alive.clone())?;
@@ -90,16 +82,25 @@ impl Renderer {
         for _ in 1..count {
             all.push(Lane::new(width, height, style, &atlas, alive.clone())?);
         }
-        // The spare buffers are shared out: each lane holds every other frame.
-        for lane in &mut all {
-            lane.add_slots(held.div_ceil(count), held);
-        }
         Ok(Renderer {
             lanes: all,
             next: 0,
             pad,
             atlas,
         })
+    }
+
+    /// Lets the consumers keep up to `held` frames alive at once (the PNG writers'
+    /// queue, say): the renderer adds that many staging buffers beyond the few its own
+    /// pipeline needs, so drawing does not wait for encoding, and reports an error
+    /// rather than hang when consumers keep more. Between runs only; it never shrinks.
+    pub fn reserve(&mut self, held: usize) -> Result<()> {
+        // The spare buffers are shared out: each lane holds every other frame.
+        let per_lane = held.div_ceil(self.lanes.len());
+        for lane in &mut self.lanes {
+            lane.reserve(per_lane, held)?;
+        }
+        Ok(())
     }
 
     /// "name (type, backend)" of the adapter in use.

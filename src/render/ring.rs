@@ -53,7 +53,8 @@ impl Drop for Readback {
 /// A finished frame: frame number `k` and its pixels, which stay in the GPU's staging
 /// buffer until every clone is dropped. Cheap to clone, and may be sent to another
 /// thread and read there (as the PNG writers do); a consumer that keeps frames must
-/// say how many ([`super::Renderer::with_options`]'s `held`), or the renderer reports
+/// say how many ([`FrameSink::frames_held`]; the frame painter reserves that many
+/// buffers from its sinks' declarations), or the renderer reports
 /// an error instead of waiting for a buffer that never comes back.
 #[derive(Clone)]
 pub struct FramePixels {
@@ -151,15 +152,21 @@ impl Ring {
         }
     }
 
-    /// Adds `n` staging buffers for consumers that may hold `budget` frames in all;
-    /// only before the first frame, while the ring is empty.
-    pub(super) fn add_slots(&mut self, device: &wgpu::Device, n: usize, budget: usize) {
-        self.budget = budget;
-        debug_assert!(self.slots.iter().all(|s| s.pending.is_none()) && self.next == 0);
-        for _ in 0..n {
+    /// Grows the ring to the buffers its pipeline needs plus `n`, for consumers that may
+    /// hold `budget` frames in all; it never shrinks. Only between runs, while none of
+    /// its frames is in flight.
+    pub(super) fn reserve(&mut self, device: &wgpu::Device, n: usize, budget: usize) -> Result<()> {
+        if self.slots.iter().any(|s| s.pending.is_some()) {
+            return Err(Error::Runtime(
+                "the renderer's staging buffers can only grow between runs".into(),
+            ));
+        }
+        self.budget = self.budget.max(budget);
+        while self.slots.len() < IN_FLIGHT + n {
             let i = self.slots.len();
             self.slots.push(Slot::new(device, &self.pad, i));
         }
+        Ok(())
     }
 
     /// The next staging buffer in turn, for frame `tag`, once the frame last handed out

@@ -7,6 +7,7 @@
 
 mod file;
 mod initial;
+mod overrides;
 mod problems;
 mod schema;
 mod shapes;
@@ -15,9 +16,10 @@ mod warnings;
 
 use std::path::Path;
 
+pub use overrides::Override;
 pub use schema::{leaf as key_at, line_col, set as set_key, Leaf};
 pub use shapes::shape_offsets;
-pub use validate::{from_toml_str, MAX_NAME_BYTES, MAX_ROBOTS, MAX_SIDE};
+pub use validate::{from_toml_str, from_toml_with, MAX_NAME_BYTES, MAX_ROBOTS, MAX_SIDE};
 pub use warnings::warnings;
 
 use crate::error::{Error, Result};
@@ -69,12 +71,17 @@ pub const MAX_FILE_BYTES: u64 = 32 << 20;
 /// Reads and validates a scenario file: a regular file (not a FIFO or device, which
 /// could block or never end) of at most [`MAX_FILE_BYTES`], in UTF-8.
 pub fn load(path: &Path) -> Result<Scenario> {
+    load_with(path, &[])
+}
+
+/// [`load`] with command-line overrides of the file's keys, validated with them.
+pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Scenario> {
     let text =
         read_text(path, MAX_FILE_BYTES, "a scenario").map_err(|source| Error::ReadScenario {
             path: path.to_path_buf(),
             source,
         })?;
-    from_toml_str(&text, path)
+    from_toml_with(&text, path, overrides)
 }
 
 /// The UTF-8 text of a regular file of at most `max` bytes (`what` names the kind of

@@ -9,6 +9,7 @@ use super::file::{
     SimSection,
 };
 use super::initial::{self, initial_poses};
+use super::overrides::Override;
 use super::problems::{Problems, MAX_MAGNITUDE};
 use super::schema;
 use super::shapes::formation;
@@ -66,9 +67,19 @@ fn syntax_problem(text: &str, e: &toml::de::Error) -> String {
 /// wrong type (with line and column, see `schema.rs`), then the problems of the values
 /// themselves; the keys found wrong are left out of the second pass.
 pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
-    let invalid = |problems| Error::Invalid {
+    from_toml_with(text, path, &[])
+}
+
+/// [`from_toml_str`] with command-line overrides applied to the file's keys before the
+/// values are validated, so a flag is checked by the same rules as the key it sets; a
+/// problem with an overridden key names the flag.
+pub fn from_toml_with(text: &str, path: &Path, overrides: &[Override]) -> Result<Scenario> {
+    let invalid = |problems: Vec<String>| Error::Invalid {
         path: path.to_path_buf(),
-        problems,
+        problems: problems
+            .into_iter()
+            .map(|p| Override::annotate(overrides, p))
+            .collect(),
     };
     let (doc, syntax) = toml::de::DeTable::parse_recoverable(text);
     let mut problems: Vec<String> = syntax.iter().map(|e| syntax_problem(text, e)).collect();
@@ -82,6 +93,11 @@ pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario> {
     // Last first, so that removing an array item does not shift the ones still to go.
     for p in shape.drop.iter().rev() {
         schema::remove(&mut table, p);
+    }
+    for o in overrides {
+        if let Err(why) = o.apply(&mut table) {
+            problems.push(format!("{}: {why}", o.key));
+        }
     }
     let file: ScenarioFile = match table.try_into() {
         Ok(f) => f,

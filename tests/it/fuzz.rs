@@ -8,7 +8,8 @@
 
 use std::path::Path;
 
-use formation_sim::commands::{self, CheckRequest, Request, SimulateRequest};
+use formation_sim::commands::{self, CheckRequest, Request, SimulateRequest, TelemetryArgs};
+use formation_sim::environment::Environment;
 use proptest::prelude::*;
 
 use crate::common::{repo, temp_dir};
@@ -151,9 +152,12 @@ fn run_case(dir: &Path, case: usize, bytes: &[u8]) {
     std::fs::write(&path, bytes).unwrap();
     let code = |r: formation_sim::Result<()>| r.err().map_or(0, |e| e.exit_code());
     let check = std::panic::catch_unwind(|| {
-        code(commands::run(Request::Check(CheckRequest {
-            scenarios: vec![path.clone()],
-        })))
+        code(commands::run(
+            Request::Check(CheckRequest {
+                scenarios: vec![path.clone()],
+            }),
+            &Environment::default(),
+        ))
     });
     let check = check.unwrap_or_else(|_| panic!("check panicked on {}", path.display()));
     assert!([0, 2].contains(&check), "check exit {check}");
@@ -168,13 +172,18 @@ fn run_case(dir: &Path, case: usize, bytes: &[u8]) {
     }
     let out = dir.join(format!("out{case}"));
     let sim = std::panic::catch_unwind(|| {
-        code(commands::run(Request::Simulate(SimulateRequest {
-            scenario: path.clone(),
-            out: Some(out.clone()),
-            telemetry_every: Some(10),
-            telemetry_format: None,
-            force: false,
-        })))
+        code(commands::run(
+            Request::Simulate(SimulateRequest {
+                scenario: path.clone(),
+                out: Some(out.clone()),
+                telemetry: TelemetryArgs {
+                    telemetry_every: Some(10),
+                    telemetry_format: None,
+                },
+                force: false,
+            }),
+            &Environment::default(),
+        ))
     });
     let sim = sim.unwrap_or_else(|_| panic!("simulate panicked on {}", path.display()));
     assert!([0, 1, 2].contains(&sim), "simulate exit {sim}");

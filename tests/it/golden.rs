@@ -154,7 +154,7 @@ fn render_at(
         ..style.clone()
     };
     let mut capture = Capture(None);
-    let mut painter = FramePainter::new(&mut r, spec, vec![&mut capture]);
+    let mut painter = FramePainter::new(&mut r, spec, vec![&mut capture]).unwrap();
     let mut tweaked = Tweaked {
         painter: &mut painter,
         tweak,

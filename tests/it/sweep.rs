@@ -376,7 +376,7 @@ fn bad_sweep_files_exit_2_name_every_problem_and_write_nothing() {
     let file = sweep_file(&dir, "ok", 2, GRID);
     for (args, want) in [
         (vec!["--shard", "4/3"], "--shard \"4/3\": must be K/N"),
-        (vec!["--jobs", "0"], "--jobs must be at least 1"),
+        (vec!["--jobs", "0"], "0 is not in 1.."),
         (vec!["--print-scenario", "9:0"], "must be POINT:REPLICATE"),
     ] {
         let out = dir.join("flags");

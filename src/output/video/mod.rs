@@ -11,7 +11,6 @@ use std::thread::JoinHandle;
 use crossbeam_channel::{bounded, Sender};
 
 pub use self::gif::resample;
-pub use mp4::stall_timeout;
 
 use super::dir::temp_name;
 use crate::error::{Error, Result};
@@ -88,11 +87,20 @@ fn tail(s: &str, n: usize) -> String {
 
 impl Video {
     /// Starts an encoder for `width`×`height` RGB frames at `fps`.
-    pub fn start(path: &Path, width: u32, height: u32, fps: f64, gif: GifOpts) -> Result<Video> {
+    pub fn start(
+        path: &Path,
+        (width, height): (u32, u32),
+        fps: f64,
+        gif: GifOpts,
+        stall_timeout: std::time::Duration,
+    ) -> Result<Video> {
         let kind = VideoKind::of(path)?;
         let tmp = temp_name(path);
         let (encoder, stride) = match kind {
-            VideoKind::Mp4 => (Encoder::Mp4(mp4::Mp4::start(&tmp, width, height, fps)?), 1),
+            VideoKind::Mp4 => (
+                Encoder::Mp4(mp4::Mp4::start(&tmp, width, height, fps, stall_timeout)?),
+                1,
+            ),
             VideoKind::Gif => {
                 let (tx, rx) = bounded::<Vec<u8>>(4);
                 let worker = gif::start(&tmp, (width, height), fps, gif, rx)?;

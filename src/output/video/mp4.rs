@@ -1,5 +1,6 @@
 //! MP4 through an `ffmpeg` child process (raw RGB on stdin, H.264, yuv420p), watched: a
-//! child that takes no input and reports no progress for [`stall_timeout`] is killed,
+//! child that takes no input and reports no progress for the stall timeout
+//! (`FORMATION_SIM_ENCODER_TIMEOUT`, see `crate::environment`) is killed,
 //! and one that exits 0 must have reported every frame encoded (its `-progress`
 //! output), or the video is refused.
 
@@ -14,17 +15,6 @@ use std::time::{Duration, Instant};
 use crossbeam_channel::{Receiver, SendTimeoutError, Sender};
 
 use crate::error::{Error, Result};
-
-/// How long ffmpeg may go without taking input or reporting progress before it is
-/// considered stuck: 30 s, or `FORMATION_SIM_ENCODER_TIMEOUT` seconds.
-pub fn stall_timeout() -> Duration {
-    std::env::var("FORMATION_SIM_ENCODER_TIMEOUT")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-        .filter(|s| s.is_finite() && *s > 0.0)
-        .and_then(|s| Duration::try_from_secs_f64(s).ok())
-        .unwrap_or(Duration::from_secs(30))
-}
 
 /// What the watchers of the child saw.
 #[derive(Default)]
@@ -65,9 +55,9 @@ pub(super) struct Mp4 {
 }
 
 impl Mp4 {
-    /// Starts ffmpeg writing `tmp` from `width`×`height` RGB frames at `fps`.
-    pub fn start(tmp: &Path, width: u32, height: u32, fps: f64) -> Result<Mp4> {
-        let timeout = stall_timeout();
+    /// Starts ffmpeg writing `tmp` from `width`×`height` RGB frames at `fps`; a child
+    /// that stalls for `timeout` is stopped.
+    pub fn start(tmp: &Path, width: u32, height: u32, fps: f64, timeout: Duration) -> Result<Mp4> {
         let mut cmd = Command::new("ffmpeg");
         // Its own process group: a terminal's Ctrl-C reaches only formation-sim, which
         // then stops the run cleanly (and ffmpeg with it) instead of seeing ffmpeg die.
