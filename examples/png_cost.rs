@@ -1,6 +1,6 @@
 //! PNG encoders on real frames: `cargo run --release --example png_cost -- FRAME.png...`
 //! prints ms/frame and KiB/frame for the image crate's PNG encoder at its fast setting
-//! with three filters (from packed RGB, as it takes them) and for FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
+//! with three filters (packing RGBA to the RGB it takes included) and for FrameEncoder (from RGBA rows, as the renderer hands them over). `ENC=name,...`
 //! picks encoders.
 
 #![allow(
@@ -29,6 +29,7 @@ fn main() {
     let reps = 20;
     let mut out = Vec::new();
     let mut enc = FrameEncoder::new();
+    let mut rgb = Vec::new();
     let names: Vec<String> = std::env::var("ENC")
         .map(|s| s.split(",").map(String::from).collect())
         .unwrap_or(vec![
@@ -37,21 +38,11 @@ fn main() {
             "image Fast+Up".into(),
             "FrameEncoder (rgba in)".into(),
         ]);
-    // image takes packed RGB; pack it outside the timing (FrameEncoder packs
-    // as it filters, and its time includes that).
-    let rgbs: Vec<Vec<u8>> = frames
-        .iter()
-        .map(|(_, _, rgba)| {
-            rgba.chunks_exact(4)
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect()
-        })
-        .collect();
     for name in names.iter().map(String::as_str) {
         let t = Instant::now();
         let mut bytes = 0;
         for _ in 0..reps {
-            for ((w, h, rgba), rgb) in frames.iter().zip(&rgbs) {
+            for (w, h, rgba) in &frames {
                 if let Some(filter) = name.strip_prefix("image ") {
                     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
                     use image::ImageEncoder;
@@ -63,8 +54,12 @@ fn main() {
                     } else {
                         FilterType::Adaptive
                     };
+                    // image takes packed RGB: the packing is part of its cost here, as
+                    // FrameEncoder's includes it (frames arrive as RGBA rows).
+                    rgb.clear();
+                    rgb.extend(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]));
                     PngEncoder::new_with_quality(&mut out, CompressionType::Fast, filter)
-                        .write_image(rgb, *w, *h, image::ExtendedColorType::Rgb8)
+                        .write_image(&rgb, *w, *h, image::ExtendedColorType::Rgb8)
                         .unwrap();
                 } else if name.starts_with("FrameEncoder") {
                     enc.encode_rgba(*w, *h, rgba, *w as usize * 4, &mut out)

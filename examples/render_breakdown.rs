@@ -14,7 +14,7 @@
 use std::time::Instant;
 
 use formation_sim::output::png_fast::FrameEncoder;
-use formation_sim::pipeline::{paint_scenario, FrameRange, FrameSink};
+use formation_sim::paint::{paint_scenario, FrameRange, FrameSink};
 use formation_sim::render::settings::Layer;
 use formation_sim::render::{style::Style, FramePixels, Renderer};
 use formation_sim::scenario;

@@ -1,6 +1,6 @@
 //! The command line: the top-level parser. Each subcommand's arguments are its request
 //! struct in `commands/` (clap derive; the doc comments are the help text), parsed by
-//! clap into typed, checked values (`--frames` into a [`crate::pipeline::FrameSelection`],
+//! clap into typed, checked values (`--frames` into a [`crate::paint::FrameSelection`],
 //! `--shard` into a [`crate::sweep::Shard`], ...), so a command receives no raw string.
 
 use clap::Parser;

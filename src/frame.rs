@@ -1,7 +1,7 @@
 //! The plain-data snapshot the simulation hands to the renderer, telemetry and plots
 //! (the only thing they share), and the frame schedule: which step each frame shows.
 
-pub use crate::obstacle::Shape;
+use crate::obstacle::Shape;
 
 /// Robot behaviour mode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

@@ -16,7 +16,7 @@ pub mod geometry;
 pub mod interrupt;
 pub mod obstacle;
 pub mod output;
-pub mod pipeline;
+pub mod paint;
 pub mod render;
 pub mod scenario;
 pub mod sim;

@@ -6,6 +6,7 @@ use std::time::Instant;
 use super::out_dir;
 use crate::error::{Error, Result};
 use crate::output::plots::{self, Series};
+use crate::output::{OutputDir, Owned};
 use crate::scenario;
 use crate::stream::FrameStream;
 
@@ -40,39 +41,10 @@ pub fn check_plot_size(width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
-/// Where plots go: `DIR/plots`, which must be empty unless `force` (then
-/// [`PlotsDir::clear`] empties it, once nothing else can fail first).
-pub struct PlotsDir {
-    pub path: PathBuf,
-    stale: bool,
-}
-
-impl PlotsDir {
-    pub fn check(root: &Path, force: bool) -> Result<PlotsDir> {
-        let path = root.join("plots");
-        let mut stale = false;
-        if path.is_dir() {
-            stale = std::fs::read_dir(&path)
-                .map_err(|e| Error::io(format!("cannot read '{}'", path.display()), e))?
-                .next()
-                .is_some();
-            if stale && !force {
-                return Err(Error::OutputExists { path });
-            }
-        }
-        Ok(PlotsDir { path, stale })
-    }
-
-    /// Removes the old plots (only with `force`, checked in [`PlotsDir::check`]).
-    pub fn clear(&mut self) -> Result<()> {
-        if self.stale && self.path.exists() {
-            std::fs::remove_dir_all(&self.path).map_err(|e| {
-                Error::io(format!("cannot remove old '{}'", self.path.display()), e)
-            })?;
-            self.stale = false;
-        }
-        Ok(())
-    }
+/// Where plots go: `DIR/plots`, which must be empty unless `force`; the program owns
+/// the whole folder, and [`OutputDir::create`] empties it once nothing else can fail.
+pub fn plots_dir(root: &Path, force: bool) -> Result<OutputDir> {
+    OutputDir::check(&root.join("plots"), force, Owned::Everything)
 }
 
 pub(super) fn run(req: PlotRequest) -> Result<()> {
@@ -82,16 +54,16 @@ pub(super) fn run(req: PlotRequest) -> Result<()> {
     let scn = scenario::load(&req.scenario)?;
     let (width, height) = (req.width, req.height);
     check_plot_size(width, height)?;
-    let mut dir = PlotsDir::check(&out_dir(&scn, req.out), req.force)?;
+    let dir = plots_dir(&out_dir(&scn, req.out), req.force)?;
     let start = Instant::now();
     let mut series = Series::new(&scn.sim);
     FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut series])?;
-    dir.clear()?;
-    let files = plots::write_all(&scn.sim, &series, &dir.path, width, height)?;
+    dir.create()?;
+    let files = plots::write_all(&scn.sim, &series, dir.path(), width, height)?;
     eprintln!(
         "Wrote {} plots ({width}x{height}) to {} in {:.1} s",
         files.len(),
-        dir.path.display(),
+        dir.path().display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())
@@ -108,16 +80,16 @@ fn sweep_plots(req: &PlotRequest) -> Result<()> {
             dir.display()
         ))
     })?;
-    let mut plots_dir = PlotsDir::check(req.out.as_deref().unwrap_or(dir), req.force)?;
+    let plots_dir = plots_dir(req.out.as_deref().unwrap_or(dir), req.force)?;
     let start = Instant::now();
-    plots_dir.clear()?;
-    let (files, runs) = sweep_figures(dir, &m, &plots_dir.path, (req.width, req.height))?;
+    plots_dir.create()?;
+    let (files, runs) = sweep_figures(dir, &m, plots_dir.path(), (req.width, req.height))?;
     eprintln!(
         "Wrote {} sweep plots ({}x{}) from {runs} runs to {} in {:.1} s",
         files.len(),
         req.width,
         req.height,
-        plots_dir.path.display(),
+        plots_dir.path().display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())

@@ -6,16 +6,17 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::plot::PlotsDir;
+use super::plot::plots_dir;
 use super::{check_memory, check_telemetry_volume, out_dir, write_summary, TelemetryArgs};
 use crate::environment::Environment;
 use crate::error::{Error, Result};
+use crate::output::dir::OWNED;
 use crate::output::plots::{self, Series};
 use crate::output::png_seq::PngSequence;
 use crate::output::telemetry::Telemetry;
 use crate::output::video::{GifOpts, Video, VideoKind};
-use crate::output::OutputDir;
-use crate::pipeline::{FramePainter, FrameRange, FrameSelection, FrameSink, PaintSpec};
+use crate::output::{OutputDir, Owned};
+use crate::paint::{FramePainter, FrameRange, FrameSelection, FrameSink, PaintSpec};
 use crate::render::readback::RowPadding;
 use crate::render::style::Style;
 use crate::render::{FramePixels, Renderer};
@@ -188,7 +189,7 @@ struct Job {
     gif: GifOpts,
     env: Environment,
     dir: OutputDir,
-    plots_dir: Option<PlotsDir>,
+    plots_dir: Option<OutputDir>,
     /// False with --no-frames and no video: the run feeds only the plots, no GPU.
     draw: bool,
     /// PNG writer threads.
@@ -212,9 +213,13 @@ fn prepare(req: RenderRequest, env: &Environment) -> Result<Job> {
         ));
     }
     let gif = gif_opts(&req, scn.render.fps);
-    let dir = OutputDir::check(&out_dir(&scn, req.out.clone()), req.force)?;
+    let dir = OutputDir::check(
+        &out_dir(&scn, req.out.clone()),
+        req.force,
+        Owned::Names(&OWNED),
+    )?;
     let plots_dir = match req.plots {
-        true => Some(PlotsDir::check(dir.path(), req.force)?),
+        true => Some(plots_dir(dir.path(), req.force)?),
         false => None,
     };
     let threads = std::thread::available_parallelism()
@@ -273,8 +278,8 @@ fn open(job: &mut Job) -> Result<Outputs> {
         None => None,
     };
     job.dir.create()?;
-    if let Some(p) = job.plots_dir.as_mut() {
-        p.clear()?;
+    if let Some(p) = &job.plots_dir {
+        p.create()?;
     }
     let frames_dir = match job.req.no_frames {
         true => None,
@@ -400,8 +405,8 @@ fn finish(job: Job, out: Outputs, summary: Summary, drawn: usize, start: Instant
     }
     if let (Some(pd), Some(s)) = (job.plots_dir, out.series) {
         let (pw, ph) = plots::DEFAULT_SIZE;
-        let files = plots::write_all(&job.scn.sim, &s, &pd.path, pw, ph)?;
-        eprintln!("Wrote {} plots to {}", files.len(), pd.path.display());
+        let files = plots::write_all(&job.scn.sim, &s, pd.path(), pw, ph)?;
+        eprintln!("Wrote {} plots to {}", files.len(), pd.path().display());
     }
     Ok(())
 }

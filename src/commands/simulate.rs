@@ -7,8 +7,9 @@ use super::{
     check_memory, check_telemetry_volume, out_dir, print_claims, write_summary, TelemetryArgs,
 };
 use crate::error::{Error, Result};
+use crate::output::dir::OWNED;
 use crate::output::telemetry::Telemetry;
-use crate::output::OutputDir;
+use crate::output::{OutputDir, Owned};
 use crate::scenario;
 use crate::stream::FrameStream;
 
@@ -32,7 +33,7 @@ pub(super) fn run(req: SimulateRequest) -> Result<()> {
     check_memory(&scn)?;
     check_telemetry_volume(&scn)?;
     super::print_warnings(&req.scenario, &scn);
-    let dir = OutputDir::check(&out_dir(&scn, req.out), req.force)?;
+    let dir = OutputDir::check(&out_dir(&scn, req.out), req.force, Owned::Names(&OWNED))?;
     dir.create()?;
     let start = Instant::now();
     let mut tel = Telemetry::create(dir.path(), scn.telemetry)?;

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::error::{Error, Result};
+use crate::output::{OutputDir, Owned};
 use crate::sweep::exec::{self, Progress};
 use crate::sweep::out::{self, Finished, Journal, Manifest};
 use crate::sweep::table::Row;
@@ -118,26 +119,6 @@ fn manifest_for(sweep: &Sweep, shard: Option<Shard>, total: u64, done: u64) -> M
     }
 }
 
-fn is_empty_dir(dir: &Path) -> Result<bool> {
-    if !dir.exists() {
-        return Ok(true);
-    }
-    if !dir.is_dir() {
-        return Err(Error::Usage(format!(
-            "--out '{}' exists and is not a directory",
-            dir.display()
-        )));
-    }
-    Ok(std::fs::read_dir(dir)
-        .map_err(|e| Error::io(format!("cannot read '{}'", dir.display()), e))?
-        .next()
-        .is_none())
-}
-
-fn remove_owned(dir: &Path) -> Result<()> {
-    crate::output::dir::remove_owned(dir, &out::OWNED)
-}
-
 pub(super) fn run(req: SweepRequest) -> Result<()> {
     let shard = req.shard;
     let sweep = sw::load(&req.sweep)?;
@@ -148,8 +129,8 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| default_dir(&sweep, shard));
-    let empty = is_empty_dir(&dir)?;
-    let resume = req.resume && !empty;
+    let held = OutputDir::holds_anything(&dir)?;
+    let resume = req.resume && held;
     if resume {
         let m = Manifest::read(&dir).map_err(|e| {
             Error::Usage(format!(
@@ -169,17 +150,15 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
                 shard.map_or("none".into(), |s| s.to_string()),
             )));
         }
-    } else if !empty {
-        if !req.force {
-            return Err(Error::Usage(format!(
-                "output directory '{}' already exists and is not empty; pass --resume to continue the sweep there, --force to start over, or choose another --out",
-                dir.display()
-            )));
-        }
-        remove_owned(&dir)?;
+    } else if held && !req.force {
+        return Err(Error::Usage(format!(
+            "output directory '{}' already exists and is not empty; pass --resume to continue the sweep there, --force to start over, or choose another --out",
+            dir.display()
+        )));
     }
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| Error::io(format!("cannot create '{}'", dir.display()), e))?;
+    // Resuming keeps every file; starting over removes the earlier sweep's files only.
+    let owned = if resume { &[][..] } else { &out::OWNED[..] };
+    OutputDir::check(&dir, true, Owned::Names(owned))?.create()?;
     let (mut journal, done) = Journal::open(&dir, &sweep.grid, resume)?;
     let total = sweep.grid.runs(shard).count() as u64;
     manifest_for(&sweep, shard, total, 0).write(&dir)?;
@@ -238,14 +217,14 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
 
 /// DIR/plots/ anew: the figures of `plot SWEEP_DIR` at the default size.
 fn figures(dir: &Path, m: &Manifest) -> Result<()> {
-    crate::output::dir::remove_owned(dir, &["plots"])?;
-    let plots = dir.join("plots");
-    super::plot::sweep_figures(dir, m, &plots, crate::output::plots::DEFAULT_SIZE)?;
+    let plots = super::plot::plots_dir(dir, true)?;
+    plots.create()?;
+    super::plot::sweep_figures(dir, m, plots.path(), crate::output::plots::DEFAULT_SIZE)?;
     Ok(())
 }
 
 /// One line per grid point (the first 20) on stderr.
-fn print_points(grid: &sw::Grid, fin: &Finished) {
+fn print_points(grid: &sw::RunGrid, fin: &Finished) {
     const SHOWN: usize = 20;
     for st in fin.stats.iter().take(SHOWN) {
         let conv = match st.converged_fraction {
@@ -340,16 +319,7 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
             )));
         }
     }
-    if !is_empty_dir(&req.out)? {
-        if !req.force {
-            return Err(Error::OutputExists {
-                path: req.out.clone(),
-            });
-        }
-        remove_owned(&req.out)?;
-    }
-    std::fs::create_dir_all(&req.out)
-        .map_err(|e| Error::io(format!("cannot create '{}'", req.out.display()), e))?;
+    OutputDir::check(&req.out, req.force, Owned::Names(&out::OWNED))?.create()?;
     let grid = first.grid.clone();
     let (mut journal, _) = Journal::open(&req.out, &grid, false)?;
     let mut read = 0;

@@ -8,4 +8,4 @@ pub mod png_seq;
 pub mod telemetry;
 pub mod video;
 
-pub use dir::OutputDir;
+pub use dir::{OutputDir, Owned};

@@ -1,13 +1,26 @@
 //! A PNG encoder tuned for rendered frames: 8-bit RGB, one IDAT chunk, each row
 //! filtered with Up or Sub (whichever leaves fewer non-zero bytes), and compressed with
-//! fdeflate's fixed-Huffman + zero-run coder.
+//! fdeflate's fixed-Huffman + zero-run coder. It reads the padded RGBA rows of the
+//! readback buffer and drops alpha while it filters, so packing RGB costs no pass of its
+//! own.
 //!
-//! Why not the `png` crate's own `Compression::Fast`: it filters adaptively by trying all
-//! five filters on every row, and Paeth alone costs more than the compression. On these
-//! frames (flat background, axis-aligned grid, anti-aliased shapes) Up and Sub between
-//! them catch nearly all of the redundancy. It reads the padded RGBA rows of the readback
-//! buffer and drops alpha while it filters, so packing RGB costs no pass of its own. Measured trade-off in
-//! README's Performance section.
+//! Why not the `image` crate's PNG encoder (which is the `png` crate's): measured with
+//! `examples/png_cost.rs` on six 1280×720 delta_obstacle frames, three runs, medians,
+//! the 2-core development machine, packing RGBA to RGB counted for image as frames
+//! arrive in RGBA:
+//!
+//! | encoder | ms/frame | KiB/frame |
+//! |---|---|---|
+//! | this one | 1.64 | 115 |
+//! | image, fast, adaptive filter | 2.51 (+53 %) | 105 |
+//! | image, fast, Sub filter | 1.62 (−1 %) | 201 |
+//! | image, fast, Up filter | 1.46 (−11 %) | 207 |
+//!
+//! The adaptive filter, the only one that compresses as well, tries all five filters on
+//! every row and is half again as slow; the single filters are as fast but write 1.75×
+//! the bytes (delta_obstacle's 1501 frames: about 300 MiB instead of 172 MiB). Either
+//! would also change every frame's bytes. So frames keep this encoder; everything else
+//! that writes or reads a PNG goes through `image` (`png_file.rs`).
 
 use std::io::Write;
 

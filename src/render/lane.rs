@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
 
 use super::gpu::Gpu;
-use super::grid::{grid_lines, TileCache, TileWindow};
+use super::grid_tiles::{grid_lines, TileCache, TileWindow};
 use super::panels::{copy_rects, PanelCache};
 use super::pipelines::{begin_pass, Painter, FORMAT};
 use super::primitives::ShapeInstance;
@@ -35,7 +35,7 @@ pub(super) struct Lane {
 }
 
 impl Lane {
-    /// A lane with the staging buffers its own pipeline needs; see [`Lane::add_slots`].
+    /// A lane with the staging buffers its own pipeline needs; see [`Lane::reserve`].
     pub fn new(
         width: u32,
         height: u32,

@@ -9,7 +9,7 @@
 
 pub mod camera;
 pub mod gpu;
-mod grid;
+mod grid_tiles;
 mod lane;
 mod panels;
 mod pipelines;

@@ -11,8 +11,9 @@ use rand_chacha::ChaCha8Rng;
 use super::file::InitialSection;
 use super::problems::Problems;
 use crate::geometry::wrap_angle;
+use crate::obstacle::Shape;
 use crate::sim::graph::components_of;
-use crate::sim::{Pose, Shape};
+use crate::sim::Pose;
 use glam::DVec2;
 
 /// Tries of the random initial draw before giving up on `require_connected`.
@@ -476,7 +477,7 @@ mod tests {
 
     #[test]
     fn a_covered_region_is_reported_not_looped_on() {
-        let big = [Shape::Disc(crate::sim::Disc {
+        let big = [Shape::Disc(crate::obstacle::Disc {
             center: DVec2::new(2.0, 2.0),
             radius: 10.0,
         })];

@@ -16,12 +16,13 @@ use super::shapes::formation;
 use super::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::segments_touch;
+use crate::obstacle::{Disc, Shape};
 use crate::obstacle::{Polygon, Wall};
 use crate::output::telemetry::{TelemetryFormat, TelemetrySettings};
 use crate::render::settings::{
     frame_too_big, Camera, Layer, LayerSet, RenderSettings, SensorFill, MAX_FRAME_BYTES,
 };
-use crate::sim::{AvoidConfig, AvoidLaw, Disc, RobotParams, SensorSpec, Shape, SimConfig};
+use crate::sim::{AvoidConfig, AvoidLaw, RobotParams, SensorSpec, SimConfig};
 use glam::DVec2;
 
 /// Most robots a scenario may have (checked before anything is allocated).

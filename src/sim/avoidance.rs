@@ -1,9 +1,10 @@
 //! Obstacle avoidance (docs/algorithm.md, "Obstacle avoidance"): the FORM/AVOID state
 //! machine of each robot and the two boundary-following laws that drive it in AVOID.
 
-use super::sensor::{SensorSpec, Shape};
+use super::sensor::SensorSpec;
 use crate::frame::Mode;
 use crate::geometry::signed_angle;
+use crate::obstacle::Shape;
 use glam::DVec2;
 
 /// Which avoidance law drives a robot in AVOID.

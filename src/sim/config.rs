@@ -6,7 +6,8 @@ use glam::DVec2;
 pub use super::avoidance::AvoidLaw;
 pub use super::formation::TravelMode;
 pub use super::robot::Pose;
-pub use super::sensor::{Disc, SensorSpec, Shape};
+pub use super::sensor::SensorSpec;
+use crate::obstacle::Shape;
 
 /// Robot limits and parameters (docs/algorithm.md, "Robots" and "Formation control law").
 #[derive(Clone, Debug)]

@@ -42,14 +42,14 @@ pub struct GridScratch {
 /// The cells of a neighbour search: `cols × rows` cells of at least r on each side (so
 /// every neighbour within r lies in the 3 × 3 cells around a robot), never more than
 /// about 4n whatever the extent: memory is O(n) however far apart robots are.
-struct Grid {
+struct CellGrid {
     cols: usize,
     rows: usize,
     cell: [f64; 2],
 }
 
-impl Grid {
-    fn over(width: f64, height: f64, r: f64, n: usize) -> Grid {
+impl CellGrid {
+    fn over(width: f64, height: f64, r: f64, n: usize) -> CellGrid {
         let cap = (4 * n + 16) as f64;
         // Cells of side r where that fits the cap; else fewer, wider cells, shared out
         // by the aspect ratio (an extreme one gets one row or column).
@@ -75,7 +75,7 @@ impl Grid {
                 f64::INFINITY
             }
         };
-        Grid {
+        CellGrid {
             cols: cols as usize,
             rows: rows as usize,
             cell: [side(width, cols), side(height, rows)],
@@ -112,7 +112,7 @@ pub fn neighbours_grid(
         x1 = x1.max(xs[i]);
         y1 = y1.max(ys[i]);
     }
-    let g = Grid::over(x1 - x0, y1 - y0, r, n);
+    let g = CellGrid::over(x1 - x0, y1 - y0, r, n);
     let (cols, rows, cells) = (g.cols, g.rows, g.cols * g.rows);
     let GridScratch {
         cell_of,
@@ -644,7 +644,7 @@ mod tests {
         for (w, h) in [(4.0, 1e308), (4.0, 9.2e18), (1e19, 3.0), (1e300, 1e300)] {
             let xs = [0.0, 1.0, w, w * 0.5, 0.5];
             let ys = [0.0, 1.0, h, h * 0.25, 0.5];
-            let g = Grid::over(w, h, 2.0, xs.len());
+            let g = CellGrid::over(w, h, 2.0, xs.len());
             assert!(
                 g.cols * g.rows <= 4 * xs.len() + 16,
                 "{w} × {h}: {} cells",

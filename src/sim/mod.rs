@@ -28,14 +28,13 @@ mod state;
 mod step;
 mod summary;
 
-pub use config::{
-    AvoidConfig, AvoidLaw, Disc, Pose, RobotParams, SensorSpec, Shape, SimConfig, TravelMode,
-};
+pub use config::{AvoidConfig, AvoidLaw, Pose, RobotParams, SensorSpec, SimConfig, TravelMode};
 pub use summary::{
     ConsensusSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
 };
 
 use crate::frame::{Frame, RobotFrame};
+use crate::obstacle::Shape;
 use avoidance::AvoidParams;
 use consensus::Consensus;
 use formation::LawParams;

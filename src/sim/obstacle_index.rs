@@ -3,7 +3,7 @@
 //! (sensor range plus the stand-off distance d_o), overlaps it. Any shape works, through
 //! its bounding box.
 
-use super::sensor::Shape;
+use crate::obstacle::Shape;
 use glam::DVec2;
 
 /// Up to this many obstacles every robot simply checks all of them (exact clearances

@@ -2,7 +2,7 @@
 //! range r_s, against obstacles of any shape, through the exact queries of
 //! [`crate::obstacle::Shape`].
 
-pub use crate::obstacle::{Disc, Shape};
+use crate::obstacle::Shape;
 use glam::DVec2;
 
 /// The sensor's geometry: range r_s (m) and half the field of view (rad).
@@ -38,6 +38,7 @@ impl SensorSpec {
 mod tests {
     use super::*;
     use crate::geometry::{circle_circle, CircleIntersection};
+    use crate::obstacle::Disc;
     use std::f64::consts::FRAC_PI_2;
 
     const S: SensorSpec = SensorSpec {

@@ -37,14 +37,14 @@ impl ColumnType {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Grid {
+pub struct RunGrid {
     /// In alphabetical order of key: the first varies slowest.
     pub keys: Vec<GridKey>,
     pub replicates: u64,
     pub master_seed: u64,
 }
 
-impl Grid {
+impl RunGrid {
     pub fn point_count(&self) -> usize {
         self.keys.iter().map(|k| k.values.len()).product()
     }

@@ -17,6 +17,6 @@ pub mod spec;
 pub mod stats;
 pub mod table;
 
-pub use grid::{Grid, GridKey};
+pub use grid::{GridKey, RunGrid};
 pub use key::Shard;
 pub use spec::{load, Criteria, Point, Sweep};

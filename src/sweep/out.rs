@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
 
-use super::grid::Grid;
+use super::grid::RunGrid;
 use super::key::Shard;
 use super::spec::Criteria;
 use super::stats::{self, PointStats, StatsBuilder};
@@ -43,7 +43,7 @@ pub struct Manifest {
     pub base_scenario: String,
     /// FNV-1a of the sweep file and the base scenario (16 hex digits).
     pub sweep_hash: String,
-    pub grid: Grid,
+    pub grid: RunGrid,
     pub criteria: Criteria,
     /// The longest run's simulated time, s (the time axis of the plots).
     pub duration: f64,
@@ -121,7 +121,7 @@ impl Manifest {
 pub struct Journal {
     out: BufWriter<fs::File>,
     path: PathBuf,
-    grid: Grid,
+    grid: RunGrid,
     /// Rows written since the last flush.
     unflushed: usize,
 }
@@ -136,7 +136,11 @@ impl Journal {
     /// Opens `dir/runs.csv`: a new one with its header, or (`resume`) the one there,
     /// whose runs are returned so they are not run again. A last line cut short by a
     /// kill is dropped.
-    pub fn open(dir: &Path, grid: &Grid, resume: bool) -> Result<(Journal, HashSet<(u32, u64)>)> {
+    pub fn open(
+        dir: &Path,
+        grid: &RunGrid,
+        resume: bool,
+    ) -> Result<(Journal, HashSet<(u32, u64)>)> {
         let path = dir.join("runs.csv");
         let io = |what: &str, e| Error::io(format!("cannot {what} '{}'", path.display()), e);
         let mut done = HashSet::new();
@@ -193,11 +197,11 @@ impl Journal {
 
 /// Reads every complete row of a journal in file order; returns the byte length of
 /// the complete part (a last line without its newline is not counted).
-pub fn scan(path: &Path, grid: &Grid, mut each: impl FnMut(Row)) -> Result<u64> {
+pub fn scan(path: &Path, grid: &RunGrid, mut each: impl FnMut(Row)) -> Result<u64> {
     scan_positions(path, grid, |row, _| each(row))
 }
 
-fn open_reader(path: &Path, grid: &Grid) -> Result<csv::Reader<fs::File>> {
+fn open_reader(path: &Path, grid: &RunGrid) -> Result<csv::Reader<fs::File>> {
     let bad = |why: String| Error::Usage(format!("'{}': {why}", path.display()));
     let mut rdr = csv::ReaderBuilder::new()
         .flexible(true)
@@ -220,7 +224,7 @@ fn open_reader(path: &Path, grid: &Grid) -> Result<csv::Reader<fs::File>> {
     Ok(rdr)
 }
 
-fn scan_positions(path: &Path, grid: &Grid, mut each: impl FnMut(Row, u64)) -> Result<u64> {
+fn scan_positions(path: &Path, grid: &RunGrid, mut each: impl FnMut(Row, u64)) -> Result<u64> {
     let bad = |why: String| Error::Usage(format!("'{}': {why}", path.display()));
     let len = fs::metadata(path)
         .map_err(|e| Error::io(format!("cannot read '{}'", path.display()), e))?
@@ -314,7 +318,7 @@ pub struct Finished {
 /// are streamed; otherwise an index of (key, offset) is sorted — 24 bytes a run.
 pub fn finish(
     dir: &Path,
-    grid: &Grid,
+    grid: &RunGrid,
     shard: Option<Shard>,
     title: &str,
     reproduce: &str,
@@ -420,7 +424,7 @@ pub fn finish(
 /// The per-point statistics of a runs table sorted by point (`runs.csv` as written):
 /// one pass, then a few more over the rows of any point with more values than
 /// [`stats::KEPT`], so memory does not grow with the run count.
-pub fn stats_of(path: &Path, grid: &Grid) -> Result<Vec<PointStats>> {
+pub fn stats_of(path: &Path, grid: &RunGrid) -> Result<Vec<PointStats>> {
     let mut st = StatsBuilder::new(grid);
     // Byte range of each point's rows.
     let mut ranges: Vec<(u64, u64)> = vec![(0, 0); grid.point_count()];
@@ -483,14 +487,14 @@ pub fn stats_of(path: &Path, grid: &Grid) -> Result<Vec<PointStats>> {
 }
 
 /// Rows of a finished `runs.csv`, in file order (for plots and tests).
-pub fn read_rows(dir: &Path, grid: &Grid) -> Result<Vec<Row>> {
+pub fn read_rows(dir: &Path, grid: &RunGrid) -> Result<Vec<Row>> {
     let mut rows = Vec::new();
     scan(&dir.join("runs.csv"), grid, |r| rows.push(r))?;
     Ok(rows)
 }
 
 /// Appends the rows of another folder's journal to this journal (for `merge`).
-pub fn append_from(journal: &mut Journal, dir: &Path, grid: &Grid) -> Result<u64> {
+pub fn append_from(journal: &mut Journal, dir: &Path, grid: &RunGrid) -> Result<u64> {
     let mut n = 0;
     let mut err = Ok(());
     scan(&dir.join("runs.csv"), grid, |row| {

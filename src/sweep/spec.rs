@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::scenario::{self, Scenario};
 
-use super::grid::{Grid, GridKey};
+use super::grid::{GridKey, RunGrid};
 use super::key;
 
 /// Most runs one sweep may hold (its run list is walked lazily, but the counts and
@@ -59,7 +59,7 @@ pub struct Sweep {
     /// The base scenario file, resolved against the sweep file's folder.
     pub base: PathBuf,
     /// Keys (in alphabetical order), replicates and master seed.
-    pub grid: Grid,
+    pub grid: RunGrid,
     pub criteria: Criteria,
     pub points: Vec<Point>,
     /// FNV-1a of the sweep file's and the base scenario's bytes: two shards or a
@@ -236,7 +236,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
     let base_table: toml::Table =
         toml::from_str(&base_text).map_err(|e| invalid(vec![format!("base: {}", e.message())]))?;
 
-    let grid = Grid {
+    let grid = RunGrid {
         keys: grid,
         replicates,
         master_seed,

@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::grid::Grid;
+use super::grid::RunGrid;
 use super::table::{Failure, Row};
 
 /// z for a two-sided 95 % interval.
@@ -76,7 +76,7 @@ pub struct FailureKind {
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct PointStats {
     pub point: usize,
-    /// Grid key → value at this point.
+    /// RunGrid key → value at this point.
     pub values: serde_json::Map<String, serde_json::Value>,
     pub n: u64,
     pub converged: u64,
@@ -154,7 +154,7 @@ impl Acc {
         }
     }
 
-    fn finish(mut self, grid: &Grid, point: usize, pending: &mut Vec<Pending>) -> PointStats {
+    fn finish(mut self, grid: &RunGrid, point: usize, pending: &mut Vec<Pending>) -> PointStats {
         let (low, high) = wilson(self.converged, self.n);
         let mut values = serde_json::Map::new();
         for (k, g) in grid.keys.iter().enumerate() {
@@ -216,7 +216,7 @@ impl Acc {
 
 /// Folds rows in point order into per-point statistics (every point, n = 0 included).
 pub struct StatsBuilder<'g> {
-    grid: &'g Grid,
+    grid: &'g RunGrid,
     current: usize,
     acc: Acc,
     out: Vec<PointStats>,
@@ -224,7 +224,7 @@ pub struct StatsBuilder<'g> {
 }
 
 impl<'g> StatsBuilder<'g> {
-    pub fn new(grid: &'g Grid) -> Self {
+    pub fn new(grid: &'g RunGrid) -> Self {
         StatsBuilder {
             grid,
             current: 0,
@@ -450,7 +450,7 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
 }
 
 /// `stats.md`: one table row per grid point, then each failure kind with an example.
-pub fn markdown(title: &str, grid: &Grid, stats: &[PointStats], reproduce: &str) -> String {
+pub fn markdown(title: &str, grid: &RunGrid, stats: &[PointStats], reproduce: &str) -> String {
     use std::fmt::Write;
     let mut s = format!("# {title}\n\n");
     let keys: Vec<&str> = grid.keys.iter().map(|k| k.key.as_str()).collect();

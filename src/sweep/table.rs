@@ -14,7 +14,7 @@ use arrow_schema::{DataType, Field, Schema};
 
 use crate::error::{Error, Result};
 
-use super::grid::Grid;
+use super::grid::RunGrid;
 
 /// Why a run did not converge (the first that applies; see `run::judge`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -135,7 +135,7 @@ fn tail() -> &'static [&'static str] {
 }
 
 /// The header of `runs.csv` for this grid.
-pub fn header(grid: &Grid) -> Vec<String> {
+pub fn header(grid: &RunGrid) -> Vec<String> {
     let mut h = vec!["point".to_string()];
     h.extend(grid.keys.iter().map(|k| k.key.clone()));
     h.extend(tail().iter().map(|s| s.to_string()));
@@ -148,7 +148,7 @@ fn opt(v: Option<f64>) -> String {
 
 /// The CSV fields of a row (floats in Rust's shortest round-trip form, so the text
 /// reads back to the same bits).
-pub fn fields(grid: &Grid, row: &Row) -> Vec<String> {
+pub fn fields(grid: &RunGrid, row: &Row) -> Vec<String> {
     let mut f = vec![row.point.to_string()];
     f.extend(grid.cells(row.point as usize));
     f.push(row.replicate.to_string());
@@ -236,7 +236,7 @@ const BATCH: usize = 1024;
 
 /// Writes `runs.parquet` from rows in order, `ROW_GROUP` at a time.
 pub struct ParquetRuns {
-    grid: Grid,
+    grid: RunGrid,
     schema: Arc<Schema>,
     writer: parquet::arrow::ArrowWriter<std::fs::File>,
     pending: Vec<Row>,
@@ -248,7 +248,7 @@ fn pq_err(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 impl ParquetRuns {
-    pub fn create(path: &Path, grid: &Grid) -> Result<ParquetRuns> {
+    pub fn create(path: &Path, grid: &RunGrid) -> Result<ParquetRuns> {
         let mut fields = vec![Field::new("point", DataType::UInt64, false)];
         for (k, g) in grid.keys.iter().enumerate() {
             fields.push(Field::new(&g.key, grid.column_type(k).arrow(), false));
@@ -412,7 +412,7 @@ mod tests {
 
     #[test]
     fn a_row_reads_back_from_its_csv_fields_bit_for_bit() {
-        let grid = Grid {
+        let grid = RunGrid {
             keys: vec![GridKey {
                 key: "avoidance.law".into(),
                 values: vec!["sliding".into(), "angle".into()],

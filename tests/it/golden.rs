@@ -27,7 +27,7 @@ use std::path::PathBuf;
 use formation_sim::compare::{self, Tolerance};
 use formation_sim::frame::Frame;
 use formation_sim::output::png_file::{encode_png, read_png, Rgb};
-use formation_sim::pipeline::{FramePainter, FrameRange, FrameSink, PaintSpec};
+use formation_sim::paint::{FramePainter, FrameRange, FrameSink, PaintSpec};
 use formation_sim::render::camera::View;
 use formation_sim::render::settings::{Layer, LayerSet};
 use formation_sim::render::style::{srgb, Style};

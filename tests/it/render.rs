@@ -369,7 +369,7 @@ fn render_rejects_bad_input_without_writing() {
 /// renderer cannot reuse a staging buffer it still holds.
 #[test]
 fn a_sink_keeping_undeclared_frames_is_an_error_not_a_hang() {
-    use formation_sim::pipeline::{paint_scenario, FrameRange, FrameSink};
+    use formation_sim::paint::{paint_scenario, FrameRange, FrameSink};
     use formation_sim::render::FramePixels;
     struct Hoarder(Vec<FramePixels>);
     impl FrameSink for Hoarder {

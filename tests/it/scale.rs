@@ -38,7 +38,7 @@ fn one_two_and_four_threads_give_the_same_bits() {
     );
     s.sim.obstacles = (0..12)
         .map(|k| {
-            formation_sim::sim::Shape::Disc(formation_sim::sim::Disc {
+            formation_sim::obstacle::Shape::Disc(formation_sim::obstacle::Disc {
                 center: glam::DVec2::new(5.0 + 5.0 * k as f64, 31.0),
                 radius: 1.0,
             })

@@ -1,4 +1,4 @@
-//! The metre grid a scene asks for ([`Grid`]: spacing and colours, chosen from the
+//! The metre grid a scene asks for ([`MetreGrid`]: spacing and colours, chosen from the
 //! view) and its axis labels. How the grid is drawn is the renderer's business
 //! (`render/grid.rs`).
 
@@ -12,7 +12,7 @@ use glam::DVec2;
 /// brighter (major) where they fall on a multiple of `major` metres, where the axis
 /// labels are. Its pattern is the same from frame to frame; only the view moves it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Grid {
+pub struct MetreGrid {
     pub view: View,
     /// Metres between lines, and between labels (at least `step`).
     pub step: f64,
@@ -23,7 +23,7 @@ pub struct Grid {
     pub major_color: [f32; 4],
 }
 
-impl Grid {
+impl MetreGrid {
     /// Whether the line at `v` metres (along either axis) is a major one.
     pub fn is_major(&self, v: f64) -> bool {
         let m = self.major;
@@ -42,12 +42,12 @@ impl Grid {
 
 /// The grid of this view, with its axis labels appended to `glyphs`, clear of the status
 /// panel, whose bottom edge is `top`.
-pub(super) fn grid(c: &Ctx, atlas: &Atlas, top: f32, glyphs: &mut Vec<GlyphInstance>) -> Grid {
+pub(super) fn grid(c: &Ctx, atlas: &Atlas, top: f32, glyphs: &mut Vec<GlyphInstance>) -> MetreGrid {
     let (view, style) = (c.view, c.style);
     // Lines every metre unless that is under 12 px apart; labels at least 70 px apart.
     let step = nice_step(12.0 / view.scale);
     let label_step = nice_step(70.0 * c.k as f64 / view.scale).max(step);
-    let grid = Grid {
+    let grid = MetreGrid {
         view: *view,
         step,
         major: label_step,

@@ -3,7 +3,8 @@
 //! trails are in `trails.rs`).
 
 use super::{Ctx, EDGE_BUDGET};
-use crate::frame::{Mode, Shape};
+use crate::frame::Mode;
+use crate::obstacle::Shape;
 use crate::render::primitives::ShapeInstance;
 use crate::render::settings::SensorFill;
 use glam::DVec2;

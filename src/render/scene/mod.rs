@@ -9,7 +9,7 @@ mod layers;
 mod outlines;
 mod trails;
 
-pub use grid::Grid;
+pub use grid::MetreGrid;
 pub use hud::{Hud, HudInfo, StaticLayer};
 pub use outlines::{Outline, Outlines};
 pub use trails::Trails;
@@ -35,7 +35,7 @@ pub const EDGE_BUDGET: usize = 20_000;
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
     /// The metre grid under everything, if drawn.
-    pub grid: Option<Grid>,
+    pub grid: Option<MetreGrid>,
     /// The world layers' shapes, back to front.
     pub shapes: Vec<ShapeInstance>,
     /// Text over the shapes: the grid's axis labels.

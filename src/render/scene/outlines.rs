@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
-use crate::frame::Shape;
+use crate::obstacle::Shape;
 
 /// An outline: polylines (see [`Shape::outline`]), shared with the cache.
 pub type Outline = Arc<Vec<Vec<DVec2>>>;

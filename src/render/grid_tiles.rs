@@ -1,4 +1,4 @@
-//! How a scene's metre [`Grid`] is drawn: where its lines are a whole number of pixels
+//! How a scene's metre [`MetreGrid`] is drawn: where its lines are a whole number of pixels
 //! apart, as a window of one periodic tile texture (drawn once, copied into each frame);
 //! otherwise, or where the adapter cannot hold the tile, as 1-px lines from
 //! [`grid_lines`], the one generator of grid lines.
@@ -8,12 +8,12 @@ use wgpu::util::DeviceExt;
 use super::gpu::Gpu;
 use super::pipelines::FORMAT;
 use super::primitives::ShapeInstance;
-use super::scene::Grid;
+use super::scene::MetreGrid;
 use super::style::to_srgb8;
 use crate::error::Result;
 
 /// The grid as one opaque 1-px rectangle per line within the view: columns, then rows.
-pub(super) fn grid_lines(grid: &Grid, out: &mut Vec<ShapeInstance>) {
+pub(super) fn grid_lines(grid: &MetreGrid, out: &mut Vec<ShapeInstance>) {
     let (view, step) = (&grid.view, grid.step);
     let (lo, hi) = view.world_rect();
     let (w, h) = (view.width as f32, view.height as f32);
@@ -67,7 +67,7 @@ const MAX_TILE_PERIOD: u32 = 1024;
 impl GridTile {
     /// The tile of `grid`, when its view's scale makes both its line spacings whole
     /// pixels (whole metres at whole pixels per metre) and the pattern is short enough.
-    fn for_grid(grid: &Grid) -> Option<GridTile> {
+    fn for_grid(grid: &MetreGrid) -> Option<GridTile> {
         let view = &grid.view;
         let whole = |m: f64| {
             let px = m * view.scale;
@@ -171,7 +171,7 @@ impl TileCache {
     pub(super) fn window(
         &mut self,
         gpu: &Gpu,
-        grid: &Grid,
+        grid: &MetreGrid,
         width: u32,
         height: u32,
     ) -> Result<Option<TileWindow<'_>>> {
@@ -241,10 +241,10 @@ mod tests {
 
     /// A grid with lines every `step` m, majors every `major` m, at `scale` px/m, whose
     /// world (0, 0) lies a quarter pixel into pixel `origin`.
-    fn grid(scale: f64, step: f64, major: f64, (w, h): (u32, u32), origin: [i64; 2]) -> Grid {
+    fn grid(scale: f64, step: f64, major: f64, (w, h): (u32, u32), origin: [i64; 2]) -> MetreGrid {
         let st = Style::default();
         let at = |o: i64, half: u32| (o as f64 + 0.25 - half as f64 / 2.0) / scale;
-        Grid {
+        MetreGrid {
             view: View {
                 center: DVec2::new(-at(origin[0], w), at(origin[1], h)),
                 scale,
