@@ -347,8 +347,20 @@ fn stream(job: &Job, out: &mut Outputs) -> Result<(Summary, usize)> {
             // telemetry are dropped with their temporary files.
             let _ = painter.map(|p| p.finish());
             out.progress.finish();
-            let written = out.pngs.take().and_then(|p| p.finish().ok());
-            let written = written.map_or(0, |(n, _)| n);
+            let written = match out.pngs.take().map(PngSequence::finish) {
+                None => 0,
+                Some(Ok((n, _))) => n,
+                // The frames on disk cannot be vouched for: say so, not "nothing kept".
+                Some(Err(e)) => {
+                    return Err(Error::Interrupted {
+                        signal,
+                        kept: format!(
+                            "the PNG writers failed while stopping ({e}); the frames in {} may be incomplete. Run again with --force",
+                            out.frames_dir.as_deref().map_or("the frames folder".into(), |d| d.display().to_string())
+                        ),
+                    })
+                }
+            };
             Err(interrupted(
                 signal,
                 out.frames_dir.as_deref(),

@@ -267,7 +267,7 @@ fn print_scenario(sweep: &Sweep, which: RunRef) -> Result<()> {
     let point = &sweep.points[p];
     let seed = sweep.grid.seed(p, r);
     let name = format!("{}_p{p}_r{r}", sweep.name);
-    let text = sweep.scenario_text(point, seed, Some(&name));
+    let text = sweep.scenario_text(point, seed, Some(&name))?;
     println!(
         "# Run {p}:{r} of sweep {} ({}): point {p} = {}, replicate {r}, seed {seed}.\n# `formation-sim simulate` on this file gives the run's digest (runs.csv).\n{text}",
         sweep.name,

@@ -62,29 +62,32 @@ fn pack2(x: u64) -> u64 {
     (x & 0x00ff_ffff) | ((x >> 8) & 0x0000_ffff_ff00_0000)
 }
 
-fn word(b: &[u8]) -> u64 {
-    u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))
+/// Four RGBA pixels as two little-endian words (pixels 0–1, pixels 2–3).
+fn words(b: &[u8; 16]) -> (u64, u64) {
+    let x = u128::from_le_bytes(*b);
+    (x as u64, (x >> 64) as u64)
 }
 
 /// Writes the RGB residuals `cur − reference` of a row of RGBA pixels into `dst`
 /// (3 bytes a pixel), four pixels per step.
 fn residual_rgb(cur: &[u8], reference: &[u8], dst: &mut [u8]) {
-    let (mut out, mut c, mut r) = (
+    let (mut out, (c4, c_rest), (r4, r_rest)) = (
         dst.chunks_exact_mut(12),
-        cur.chunks_exact(16),
-        reference.chunks_exact(16),
+        cur.as_chunks::<16>(),
+        reference.as_chunks::<16>(),
     );
-    for ((o, c), r) in (&mut out).zip(&mut c).zip(&mut r) {
-        let a = pack2(sub_bytes(word(&c[..8]), word(&r[..8])));
-        let b = pack2(sub_bytes(word(&c[8..]), word(&r[8..])));
+    for ((o, c), r) in (&mut out).zip(c4).zip(r4) {
+        let ((c0, c1), (r0, r1)) = (words(c), words(r));
+        let a = pack2(sub_bytes(c0, r0));
+        let b = pack2(sub_bytes(c1, r1));
         o[..8].copy_from_slice(&(a | (b << 48)).to_le_bytes());
         o[8..].copy_from_slice(&((b >> 16) as u32).to_le_bytes());
     }
     for ((o, c), r) in out
         .into_remainder()
         .chunks_exact_mut(3)
-        .zip(c.remainder().chunks_exact(4))
-        .zip(r.remainder().chunks_exact(4))
+        .zip(c_rest.chunks_exact(4))
+        .zip(r_rest.chunks_exact(4))
     {
         for i in 0..3 {
             o[i] = c[i].wrapping_sub(r[i]);

@@ -148,7 +148,11 @@ impl PngSequence {
                 .map_err(|_| Error::Runtime("a PNG writer thread panicked".into()))?;
         }
         self.check()?;
-        self.bytes = self.bytes_acc.lock().map(|b| *b).unwrap_or(0);
+        // A writer that panicked was reported above; a poisoned count is still a count.
+        self.bytes = match self.bytes_acc.lock() {
+            Ok(b) => *b,
+            Err(poisoned) => *poisoned.into_inner(),
+        };
         Ok((self.written, self.bytes))
     }
 }

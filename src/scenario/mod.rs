@@ -7,6 +7,7 @@
 
 mod file;
 mod initial;
+mod limits;
 mod overrides;
 mod problems;
 mod schema;
@@ -16,10 +17,14 @@ mod warnings;
 
 use std::path::Path;
 
+pub use limits::{
+    folder_name_problem, MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_NAME_BYTES, MAX_ROBOTS, MAX_SIDE,
+    MAX_STEPS, MAX_VERTICES,
+};
 pub use overrides::Override;
 pub use schema::{leaf as key_at, line_col, set as set_key, Leaf};
 pub use shapes::shape_offsets;
-pub use validate::{from_toml_str, from_toml_with, MAX_NAME_BYTES, MAX_ROBOTS, MAX_SIDE};
+pub use validate::{from_toml_str, from_toml_with};
 pub use warnings::warnings;
 
 use crate::error::{Error, Result};
@@ -64,9 +69,6 @@ impl Scenario {
         )
     }
 }
-
-/// Largest scenario file read, bytes (explicit poses for 10^5 robots take about 4 MB).
-pub const MAX_FILE_BYTES: u64 = 32 << 20;
 
 /// Reads and validates a scenario file: a regular file (not a FIFO or device, which
 /// could block or never end) of at most [`MAX_FILE_BYTES`], in UTF-8.

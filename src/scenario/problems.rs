@@ -1,12 +1,8 @@
 //! The [`Problems`] collector: every problem of a scenario file as "key: message", in
 //! the order the keys are read, with helpers that check a value and name its key path.
 
+use super::limits::MAX_MAGNITUDE;
 use glam::DVec2;
-
-/// Largest magnitude any number of a scenario may have (m, s, m/s, rad/s, …). Far
-/// beyond any robot, and small enough that no product or sum the simulation forms from
-/// such numbers can overflow to infinity.
-pub const MAX_MAGNITUDE: f64 = 1e9;
 
 /// A number as messages show it: huge and tiny ones in exponent form.
 pub(super) fn show(x: f64) -> String {

@@ -4,8 +4,8 @@
 use std::f64::consts::PI;
 
 use super::file::{FormationSection, InitialSection};
+use super::limits::MAX_ROBOTS;
 use super::problems::Problems;
-use super::validate::MAX_ROBOTS;
 use crate::sim::TravelMode;
 use glam::DVec2;
 

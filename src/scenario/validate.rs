@@ -9,8 +9,9 @@ use super::file::{
     SimSection,
 };
 use super::initial::{self, initial_poses};
+use super::limits::{folder_name_problem, MAX_MAGNITUDE, MAX_SIDE, MAX_STEPS, MAX_VERTICES};
 use super::overrides::Override;
-use super::problems::{Problems, MAX_MAGNITUDE};
+use super::problems::Problems;
 use super::schema;
 use super::shapes::formation;
 use super::Scenario;
@@ -24,13 +25,6 @@ use crate::render::settings::{
 };
 use crate::sim::{AvoidConfig, AvoidLaw, RobotParams, SensorSpec, SimConfig};
 use glam::DVec2;
-
-/// Most robots a scenario may have (checked before anything is allocated).
-pub const MAX_ROBOTS: usize = 10_000_000;
-/// Most pixels on a side of a rendered frame.
-pub const MAX_SIDE: i64 = 16384;
-/// Most integration steps in one run.
-pub const MAX_STEPS: f64 = 1e9;
 
 /// A TOML syntax error as a problem line: where, what, and for a duplicate key (whose
 /// message names neither) the key as written and the table it is in.
@@ -205,41 +199,15 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
 }
 
 /// `name`, or the file stem.
-/// Longest scenario name: it becomes a folder name (most file systems allow 255 bytes).
-pub const MAX_NAME_BYTES: usize = 200;
 
 fn name(p: &mut Problems, name: Option<String>, path: &Path) -> String {
     match name {
-        Some(n) if n.trim().is_empty() => {
-            p.add("name", "must not be empty");
-            String::new()
-        }
-        Some(n) if n.contains(['/', '\\']) || n == "." || n == ".." => {
-            p.add(
-                "name",
-                format!("must not contain path separators (got {n:?})"),
-            );
+        Some(n) => {
+            if let Some(why) = folder_name_problem(&n) {
+                p.add("name", why);
+            }
             n
         }
-        // It names the output folder: a file name every file system takes.
-        Some(n) if n.chars().any(char::is_control) => {
-            p.add(
-                "name",
-                format!("must not contain control characters such as NUL (got {n:?})"),
-            );
-            n
-        }
-        Some(n) if n.len() > MAX_NAME_BYTES => {
-            p.add(
-                "name",
-                format!(
-                    "must be at most {MAX_NAME_BYTES} bytes, as it names the output folder (got {})",
-                    n.len()
-                ),
-            );
-            n
-        }
-        Some(n) => n,
         None => path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -405,9 +373,6 @@ fn sensing(
     };
     (sensor, avoidance)
 }
-
-/// Vertices a polygon or wall may have (its simplicity check is quadratic in them).
-pub const MAX_VERTICES: usize = 4096;
 
 /// The `[[obstacles]]` tables: each a disc (`center`, `radius`), a `polygon` or a `wall`
 /// with `thickness`. One that is not valid is left out (with its problems).

@@ -42,8 +42,8 @@ use glam::DVec2;
 use graph::{ComponentCounter, NeighbourSearch, Neighbours};
 use obstacle_index::ObstacleIndex;
 use robot::Turn;
-pub use state::NonFinite;
 use state::{Kin, Robot, StepTotals};
+pub use state::{NonFinite, Quantity};
 
 /// Formation error under which the formation counts as converged, m.
 pub const CONVERGED_ERROR: f64 = 0.05;
@@ -105,6 +105,9 @@ impl Sim {
     /// As [`Sim::new`] with a dedicated pool of `threads` threads, used for every
     /// parallel part of a step (results are identical for any count).
     pub fn with_threads(cfg: &SimConfig, threads: usize) -> Sim {
+        // A pool that cannot be built (the system refuses threads) leaves the work on
+        // the global pool: the same bits (they do not depend on the thread count), on
+        // other threads.
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
             .build()

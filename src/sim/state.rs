@@ -132,7 +132,7 @@ pub(super) struct StepTotals {
     pub sum_offset: DVec2,
     /// The first robot of the chunk whose state stopped being finite, and which
     /// quantity.
-    pub nonfinite: Option<(usize, &'static str)>,
+    pub nonfinite: Option<(usize, Quantity)>,
 }
 
 impl Default for StepTotals {
@@ -149,6 +149,37 @@ impl Default for StepTotals {
     }
 }
 
+/// A robot's state quantity, named as telemetry names its column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    X,
+    Y,
+    Theta,
+    V,
+    W,
+    ThetaC,
+    VC,
+    RefX,
+    RefY,
+}
+
+impl Quantity {
+    /// The telemetry column name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::X => "x",
+            Quantity::Y => "y",
+            Quantity::Theta => "theta",
+            Quantity::V => "v",
+            Quantity::W => "w",
+            Quantity::ThetaC => "theta_c",
+            Quantity::VC => "v_c",
+            Quantity::RefX => "ref_x",
+            Quantity::RefY => "ref_y",
+        }
+    }
+}
+
 /// A run stopped because a robot's state stopped being a finite number (an overflow, or
 /// a NaN from values the scenario let through): which robot, where, what.
 #[derive(Clone, Debug, PartialEq)]
@@ -157,8 +188,8 @@ pub struct NonFinite {
     pub robot: usize,
     pub step: u64,
     pub t: f64,
-    /// The quantity, as telemetry names it (x, y, theta, v, w, theta_c, v_c, ref_x, ref_y).
-    pub quantity: &'static str,
+    /// The quantity that stopped being finite.
+    pub quantity: Quantity,
     pub value: f64,
 }
 
@@ -170,7 +201,7 @@ impl std::fmt::Display for NonFinite {
             self.step,
             self.t,
             self.robot + 1,
-            self.quantity,
+            self.quantity.name(),
             self.value
         )
     }

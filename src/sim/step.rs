@@ -9,7 +9,7 @@ use super::avoidance::{self, Behaviour};
 use super::consensus::Consensus;
 use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
-use super::state::{NonFinite, Robot, StepTotals};
+use super::state::{NonFinite, Quantity, Robot, StepTotals};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
 use glam::DVec2;
 
@@ -102,19 +102,19 @@ impl Sim {
         }
     }
 
-    /// Robot i's `quantity` (a telemetry column name) now.
-    fn quantity(&self, i: usize, quantity: &str) -> f64 {
+    /// Robot i's `quantity` now.
+    fn quantity(&self, i: usize, quantity: Quantity) -> f64 {
         let r = &self.robots[i];
         match quantity {
-            "x" => self.kin.x[i],
-            "y" => self.kin.y[i],
-            "theta" => self.kin.th[i],
-            "v" => r.v,
-            "w" => r.w,
-            "theta_c" => self.cons.theta_c[i],
-            "v_c" => self.cons.v_c[i],
-            "ref_x" => self.cons.ref_x[i],
-            _ => self.cons.ref_y[i],
+            Quantity::X => self.kin.x[i],
+            Quantity::Y => self.kin.y[i],
+            Quantity::Theta => self.kin.th[i],
+            Quantity::V => r.v,
+            Quantity::W => r.w,
+            Quantity::ThetaC => self.cons.theta_c[i],
+            Quantity::VC => self.cons.v_c[i],
+            Quantity::RefX => self.cons.ref_x[i],
+            Quantity::RefY => self.cons.ref_y[i],
         }
     }
 
@@ -284,15 +284,15 @@ fn decide_chunk(
         if out.nonfinite.is_none() && !(z.x + z.y + th + r.v + r.w + tc + vc + rx + ry).is_finite()
         {
             let state = [
-                ("x", z.x),
-                ("y", z.y),
-                ("theta", th),
-                ("v", r.v),
-                ("w", r.w),
-                ("theta_c", tc),
-                ("v_c", vc),
-                ("ref_x", rx),
-                ("ref_y", ry),
+                (Quantity::X, z.x),
+                (Quantity::Y, z.y),
+                (Quantity::Theta, th),
+                (Quantity::V, r.v),
+                (Quantity::W, r.w),
+                (Quantity::ThetaC, tc),
+                (Quantity::VC, vc),
+                (Quantity::RefX, rx),
+                (Quantity::RefY, ry),
             ];
             out.nonfinite = state.iter().find(|q| !q.1.is_finite()).map(|q| (i, q.0));
         }

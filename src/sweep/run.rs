@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::sim::Sim;
 
 use super::spec::{Criteria, Point, Sweep};
@@ -25,11 +25,18 @@ pub fn run(sweep: &Sweep, point: &Point, r: u64) -> Result<Row> {
         failure: Failure::NoStart,
         wall_ms: 0.0,
     };
-    // A random start that cannot be drawn for this seed (say, no connected start in the
-    // tries allowed) is a failed run, not a failed sweep.
-    let Ok(scn) = sweep.scenario(point, seed) else {
-        row.wall_ms = start.elapsed().as_secs_f64() * 1e3;
-        return Ok(row);
+    let scn = match sweep.scenario(point, seed) {
+        Ok(s) => s,
+        // A random start that cannot be drawn for this seed (say, no connected start in
+        // the tries allowed: only `initial.*` problems, as every other value was checked
+        // at every point before the sweep began) is a failed run, not a failed sweep.
+        Err(Error::Invalid { problems, .. })
+            if problems.iter().all(|p| p.starts_with("initial.")) =>
+        {
+            row.wall_ms = start.elapsed().as_secs_f64() * 1e3;
+            return Ok(row);
+        }
+        Err(e) => return Err(e),
     };
     let mut cfg = scn.sim;
     cfg.converged_error = sweep.criteria.formation_error;

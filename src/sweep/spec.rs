@@ -79,21 +79,25 @@ impl Sweep {
     /// The scenario of one run: the point's table with `sim.seed` set to the run's
     /// seed, validated exactly as `simulate` validates a file.
     pub fn scenario(&self, point: &Point, seed: u64) -> Result<Scenario> {
-        let text = self.scenario_text(point, seed, None);
+        let text = self.scenario_text(point, seed, None)?;
         scenario::from_toml_str(&text, &self.base)
     }
 
     /// The TOML text of one run's scenario (`--print-scenario`); `simulate` on it gives
     /// the run's digest.
-    pub fn scenario_text(&self, point: &Point, seed: u64, name: Option<&str>) -> String {
+    pub fn scenario_text(&self, point: &Point, seed: u64, name: Option<&str>) -> Result<String> {
         let mut t = point.table.clone();
         if let Some(n) = name {
             t.insert("name".into(), toml::Value::String(n.into()));
         }
-        let seed = i64::try_from(seed).unwrap_or(i64::MAX);
-        // The base was validated, so `sim` is a table when present.
-        let _ = scenario::set_key(&mut t, "sim.seed", toml::Value::Integer(seed));
-        toml::to_string(&t).unwrap_or_default()
+        // Run seeds are 63-bit (key::run_seed), so they fit TOML's signed integers.
+        let seed = i64::try_from(seed)
+            .map_err(|_| Error::Runtime(format!("run seed {seed} does not fit a TOML integer")))?;
+        let base = || self.base.display();
+        scenario::set_key(&mut t, "sim.seed", toml::Value::Integer(seed))
+            .map_err(|why| Error::Runtime(format!("{}: cannot set sim.seed: {why}", base())))?;
+        toml::to_string(&t)
+            .map_err(|e| Error::Runtime(format!("{}: cannot write a run's scenario: {e}", base())))
     }
 }
 
@@ -118,6 +122,8 @@ const TOP_KEYS: [&str; 6] = [
 ];
 
 /// Parses and validates sweep text; `path` is used in messages and to find the base.
+/// Every problem of the sweep file is reported at once, then the base scenario's, then
+/// every grid point's.
 pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
     let invalid = |problems: Vec<String>| Error::InvalidSweep {
         path: path.to_path_buf(),
@@ -132,92 +138,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         }])
     })?;
     let mut p: Vec<String> = Vec::new();
-    for k in doc.keys() {
-        if !TOP_KEYS.contains(&k.as_str()) {
-            p.push(format!(
-                "{k}: unknown key; a sweep file takes {}",
-                TOP_KEYS.join(", ")
-            ));
-        }
-    }
-    let name = match doc.get("name") {
-        None => path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "sweep".into()),
-        Some(toml::Value::String(s))
-            if !s.trim().is_empty()
-                && !s.contains(['/', '\\'])
-                && s != "."
-                && s != ".."
-                && !s.chars().any(char::is_control)
-                && s.len() <= scenario::MAX_NAME_BYTES =>
-        {
-            s.clone()
-        }
-        Some(v) => {
-            p.push(format!(
-                "name: must be a folder name: non-empty text of at most {} bytes without path separators or control characters (got {v})",
-                scenario::MAX_NAME_BYTES
-            ));
-            String::new()
-        }
-    };
-    let base = match doc.get("base") {
-        Some(toml::Value::String(s)) if !s.is_empty() => {
-            let dir = path.parent().unwrap_or(Path::new(""));
-            Some(dir.join(s))
-        }
-        Some(v) => {
-            p.push(format!(
-                "base: must be the path of the base scenario, relative to the sweep file (got {v})"
-            ));
-            None
-        }
-        None => {
-            p.push("base: is required: the scenario file the runs start from, relative to the sweep file".into());
-            None
-        }
-    };
-    let whole = |p: &mut Vec<String>, key: &str, min: i64, default: Option<i64>| match doc.get(key)
-    {
-        None => match default {
-            Some(d) => d as u64,
-            None => {
-                p.push(format!("{key}: is required (a whole number ≥ {min})"));
-                0
-            }
-        },
-        Some(toml::Value::Integer(n)) if *n >= min => *n as u64,
-        Some(v) => {
-            p.push(format!("{key}: must be a whole number ≥ {min} (got {v})"));
-            0
-        }
-    };
-    let replicates = whole(&mut p, "replicates", 1, None);
-    let master_seed = whole(&mut p, "master_seed", 0, Some(1));
-    let criteria = criteria(&mut p, doc.get("criteria"));
-    let mut grid = grid(&mut p, doc.get("grid"));
-    grid.sort_by(|a, b| a.key.cmp(&b.key));
-
-    let npoints = grid
-        .iter()
-        .try_fold(1usize, |acc, g| acc.checked_mul(g.values.len()));
-    let npoints = match npoints {
-        Some(n) if n <= MAX_POINTS => n,
-        _ => {
-            p.push(format!(
-                "grid: more than {MAX_POINTS} grid points (the product of the value counts)"
-            ));
-            0
-        }
-    };
-    if (npoints as u64).saturating_mul(replicates) > MAX_RUNS {
-        p.push(format!(
-            "replicates: {npoints} grid points × {replicates} replicates is more than {MAX_RUNS} runs"
-        ));
-    }
-    let Some(base) = base else {
+    let head = header(&doc, path, &mut p);
+    let npoints = point_count(&head.keys, head.replicates, &mut p);
+    let Some(base) = head.base else {
         return Err(invalid(p));
     };
     if !p.is_empty() {
@@ -235,20 +158,144 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
     let base_scenario = scenario::from_toml_str(&base_text, &base)?;
     let base_table: toml::Table =
         toml::from_str(&base_text).map_err(|e| invalid(vec![format!("base: {}", e.message())]))?;
-
     let grid = RunGrid {
-        keys: grid,
-        replicates,
-        master_seed,
+        keys: head.keys,
+        replicates: head.replicates,
+        master_seed: head.master_seed,
     };
-    let mut points = Vec::with_capacity(npoints);
-    for index in 0..npoints {
-        let mut table = base_table.clone();
-        for (g, c) in grid.keys.iter().zip(grid.choice(index)) {
-            if let Err(why) = scenario::set_key(&mut table, &g.key, g.values[c].clone()) {
-                // A key that cannot be set fails the same way at every point.
-                return Err(invalid(vec![format!("grid.\"{}\": {why}", g.key)]));
+    let points = points(&base_table, &grid, npoints).map_err(|why| invalid(vec![why]))?;
+    let mut sweep = Sweep {
+        path: path.to_path_buf(),
+        name: head.name,
+        base: base.clone(),
+        grid,
+        criteria: head.criteria,
+        points,
+        hash: key::fnv1a(&[text.as_bytes(), b"\0", base_text.as_bytes()]),
+        duration: base_scenario.sim.duration,
+        base_scenario,
+    };
+    sweep.duration = check_points(&sweep, &mut p);
+    if !p.is_empty() {
+        return Err(invalid(p));
+    }
+    Ok(sweep)
+}
+
+/// What the sweep file itself says, before its base is read.
+struct Header {
+    name: String,
+    base: Option<PathBuf>,
+    replicates: u64,
+    master_seed: u64,
+    criteria: Criteria,
+    /// The grid's keys, sorted by name.
+    keys: Vec<GridKey>,
+}
+
+/// The sweep file's keys, each checked, with every problem added to `p`.
+fn header(doc: &toml::Table, path: &Path, p: &mut Vec<String>) -> Header {
+    for k in doc.keys() {
+        if !TOP_KEYS.contains(&k.as_str()) {
+            p.push(format!(
+                "{k}: unknown key; a sweep file takes {}",
+                TOP_KEYS.join(", ")
+            ));
+        }
+    }
+    let name = match doc.get("name") {
+        None => path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "sweep".into()),
+        Some(toml::Value::String(s)) => {
+            if let Some(why) = scenario::folder_name_problem(s) {
+                p.push(format!("name: {why}"));
             }
+            s.clone()
+        }
+        Some(v) => {
+            p.push(format!("name: must be text, a folder name (got {v})"));
+            String::new()
+        }
+    };
+    let base = match doc.get("base") {
+        Some(toml::Value::String(s)) if !s.is_empty() => {
+            Some(path.parent().unwrap_or(Path::new("")).join(s))
+        }
+        Some(v) => {
+            p.push(format!(
+                "base: must be the path of the base scenario, relative to the sweep file (got {v})"
+            ));
+            None
+        }
+        None => {
+            p.push("base: is required: the scenario file the runs start from, relative to the sweep file".into());
+            None
+        }
+    };
+    let mut keys = grid(p, doc.get("grid"));
+    keys.sort_by(|a, b| a.key.cmp(&b.key));
+    Header {
+        name,
+        base,
+        replicates: whole(doc, p, "replicates", 1, None),
+        master_seed: whole(doc, p, "master_seed", 0, Some(1)),
+        criteria: criteria(p, doc.get("criteria")),
+        keys,
+    }
+}
+
+/// The whole number ≥ `min` at `key` (or `default`), with a problem if it is not one.
+fn whole(doc: &toml::Table, p: &mut Vec<String>, key: &str, min: i64, default: Option<i64>) -> u64 {
+    match doc.get(key) {
+        None => match default {
+            Some(d) => d as u64,
+            None => {
+                p.push(format!("{key}: is required (a whole number ≥ {min})"));
+                0
+            }
+        },
+        Some(toml::Value::Integer(n)) if *n >= min => *n as u64,
+        Some(v) => {
+            p.push(format!("{key}: must be a whole number ≥ {min} (got {v})"));
+            0
+        }
+    }
+}
+
+/// How many grid points the keys make, within [`MAX_POINTS`] and, with the replicates,
+/// [`MAX_RUNS`] (0 with a problem otherwise).
+fn point_count(keys: &[GridKey], replicates: u64, p: &mut Vec<String>) -> usize {
+    let n = keys
+        .iter()
+        .try_fold(1usize, |acc, g| acc.checked_mul(g.values.len()));
+    let n = match n {
+        Some(n) if n <= MAX_POINTS => n,
+        _ => {
+            p.push(format!(
+                "grid: more than {MAX_POINTS} grid points (the product of the value counts)"
+            ));
+            0
+        }
+    };
+    if (n as u64).saturating_mul(replicates) > MAX_RUNS {
+        p.push(format!(
+            "replicates: {n} grid points × {replicates} replicates is more than {MAX_RUNS} runs"
+        ));
+    }
+    n
+}
+
+/// Every grid point's scenario table: the base with the point's values set. A key that
+/// cannot be set fails the same way at every point: the first failure is the answer.
+fn points(base: &toml::Table, grid: &RunGrid, n: usize) -> std::result::Result<Vec<Point>, String> {
+    let mut points = Vec::with_capacity(n);
+    for index in 0..n {
+        let mut table = base.clone();
+        for (g, c) in grid.keys.iter().zip(grid.choice(index)) {
+            scenario::set_key(&mut table, &g.key, g.values[c].clone())
+                .map_err(|why| format!("grid.\"{}\": {why}", g.key))?;
         }
         points.push(Point {
             index,
@@ -256,45 +303,33 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
             table,
         });
     }
+    Ok(points)
+}
 
-    let mut sweep = Sweep {
-        path: path.to_path_buf(),
-        name,
-        base: base.clone(),
-        grid,
-        criteria,
-        points,
-        hash: key::fnv1a(&[text.as_bytes(), b"\0", base_text.as_bytes()]),
-        duration: base_scenario.sim.duration,
-        base_scenario,
-    };
-    // Every point's scenario, before any run.
+/// Validates every point's scenario before any run, adding each problem (named by its
+/// point) to `p`; returns the longest duration among them.
+fn check_points(sweep: &Sweep, p: &mut Vec<String>) -> f64 {
     let mut longest: f64 = 0.0;
     for pt in &sweep.points {
         let seed = key::run_seed(sweep.grid.master_seed, &pt.canonical, 0);
-        let scn = sweep.scenario(pt, seed);
-        if let Ok(s) = &scn {
-            longest = longest.max(s.sim.duration);
-        }
-        if let Err(e) = scn {
-            let why = match e {
-                Error::Invalid { problems, .. } => problems,
-                other => vec![other.to_string()],
-            };
-            for w in why {
-                p.push(format!(
-                    "grid point {} ({}): {w}",
-                    pt.index,
-                    sweep.grid.describe(pt.index)
-                ));
+        match sweep.scenario(pt, seed) {
+            Ok(s) => longest = longest.max(s.sim.duration),
+            Err(e) => {
+                let why = match e {
+                    Error::Invalid { problems, .. } => problems,
+                    other => vec![other.to_string()],
+                };
+                for w in why {
+                    p.push(format!(
+                        "grid point {} ({}): {w}",
+                        pt.index,
+                        sweep.grid.describe(pt.index)
+                    ));
+                }
             }
         }
     }
-    if !p.is_empty() {
-        return Err(invalid(p));
-    }
-    sweep.duration = longest;
-    Ok(sweep)
+    longest
 }
 
 fn criteria(p: &mut Vec<String>, v: Option<&toml::Value>) -> Criteria {
