@@ -71,7 +71,7 @@ pub(super) fn run(req: PlotRequest) -> Result<()> {
 
 /// `plot SWEEP_DIR`: the sweep's figures from its runs table.
 fn sweep_plots(req: &PlotRequest) -> Result<()> {
-    use crate::sweep::out::Manifest;
+    use crate::sweep::manifest::Manifest;
     let dir = &req.scenario;
     check_plot_size(req.width, req.height)?;
     let m = Manifest::read(dir).map_err(|e| {
@@ -104,11 +104,12 @@ pub const PLOTTED_RUNS: u64 = 4096;
 /// and the number of runs in the table.
 pub(super) fn sweep_figures(
     dir: &Path,
-    m: &crate::sweep::out::Manifest,
+    m: &crate::sweep::manifest::Manifest,
     plots: &Path,
     (width, height): (u32, u32),
 ) -> Result<(Vec<PathBuf>, u64)> {
-    use crate::sweep::out::{scan, stats_of};
+    use crate::sweep::finish::stats_of;
+    use crate::sweep::journal::scan;
     let table = dir.join("runs.csv");
     // The statistics as `sweep` wrote them (recomputed: the table is the record).
     let stats = stats_of(&table, &m.grid)?;

@@ -7,8 +7,10 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::output::{OutputDir, Owned};
 use crate::sweep::exec::{self, Progress};
-use crate::sweep::out::{self, Finished, Journal, Manifest};
-use crate::sweep::table::Row;
+use crate::sweep::finish::{self, Finished};
+use crate::sweep::journal::{self, Journal};
+use crate::sweep::manifest::{self, Manifest};
+use crate::sweep::row::Row;
 use crate::sweep::{self as sw, Shard, Sweep};
 
 /// What `sweep` was asked to do.
@@ -102,7 +104,7 @@ fn command_line(req: &SweepRequest, shard: Option<Shard>, dir: &Path) -> String 
 
 fn manifest_for(sweep: &Sweep, shard: Option<Shard>, total: u64, done: u64) -> Manifest {
     Manifest {
-        format: out::FORMAT.into(),
+        format: manifest::FORMAT.into(),
         program_version: version(),
         sweep: sweep.name.clone(),
         sweep_file: sweep.path.display().to_string(),
@@ -157,7 +159,11 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
         )));
     }
     // Resuming keeps every file; starting over removes the earlier sweep's files only.
-    let owned = if resume { &[][..] } else { &out::OWNED[..] };
+    let owned = if resume {
+        &[][..]
+    } else {
+        &manifest::OWNED[..]
+    };
     OutputDir::check(&dir, true, Owned::Names(owned))?.create()?;
     let (mut journal, done) = Journal::open(&dir, &sweep.grid, resume)?;
     let total = sweep.grid.runs(shard).count() as u64;
@@ -184,7 +190,7 @@ pub(super) fn run(req: SweepRequest) -> Result<()> {
     let secs = start.elapsed().as_secs_f64();
     let again = command_line(&req, shard, &dir);
     let reproduce = format!("formation-sim sweep {}", req.sweep.display());
-    let fin = out::finish(&dir, &sweep.grid, shard, &sweep.name, &reproduce)?;
+    let fin = finish::finish(&dir, &sweep.grid, shard, &sweep.name, &reproduce)?;
     let mut m = manifest_for(&sweep, shard, total, fin.rows);
     m.complete = fin.rows == total && fin.missing.count == 0;
     m.write(&dir)?;
@@ -278,15 +284,61 @@ fn print_scenario(sweep: &Sweep, which: RunRef) -> Result<()> {
 }
 
 pub(super) fn merge(req: MergeRequest) -> Result<()> {
+    let manifests = shards_of_one_sweep(&req)?;
+    let first = &manifests[0];
+    OutputDir::check(&req.out, req.force, Owned::Names(&manifest::OWNED))?.create()?;
+    let grid = first.grid.clone();
+    let (mut journal, _) = Journal::open(&req.out, &grid, false)?;
+    let mut read = 0;
+    for d in &req.dirs {
+        read += journal::append_from(&mut journal, d, &grid)?;
+    }
+    drop(journal);
+    let total = grid.run_count();
+    let mut m = first.clone();
+    m.shard = None;
+    m.merged_from = manifests.iter().map(|m| m.shard).collect();
+    m.runs_total = total;
+    m.runs_done = 0;
+    m.complete = false;
+    m.write(&req.out)?;
+    let again = format!("formation-sim sweep {}", first.sweep_file);
+    let fin = finish::finish(&req.out, &grid, None, &first.sweep, &again)?;
+    m.runs_done = fin.rows;
+    m.complete = fin.missing.count == 0 && fin.duplicated.count == 0;
+    m.write(&req.out)?;
+    figures(&req.out, &m)?;
+    eprintln!(
+        "Merged {} folders ({read} rows) into {}: {} of {total} runs",
+        req.dirs.len(),
+        req.out.display(),
+        fin.rows
+    );
+    print_points(&grid, &fin);
+    let wrong = what_is_wrong(&fin);
+    if !wrong.is_empty() {
+        return Err(Error::Runtime(format!(
+            "merge wrote {} but the shards do not make the whole sweep: {}. Run the missing shards (or `formation-sim sweep … --resume` on them) and merge again",
+            req.out.display(),
+            wrong.join("; ")
+        )));
+    }
+    Ok(())
+}
+
+/// The manifests of `merge`'s folders, refused unless they are shards of one sweep
+/// file and base scenario, written by this version, and `--out` is none of them.
+fn shards_of_one_sweep(req: &MergeRequest) -> Result<Vec<Manifest>> {
     if req.dirs.is_empty() {
         return Err(Error::Usage(
             "merge: name the shard folders to merge".into(),
         ));
     }
-    let mut manifests = Vec::new();
-    for d in &req.dirs {
-        manifests.push(Manifest::read(d)?);
-    }
+    let manifests = req
+        .dirs
+        .iter()
+        .map(|d| Manifest::read(d))
+        .collect::<Result<Vec<_>>>()?;
     let first = &manifests[0];
     for (d, m) in req.dirs.iter().zip(&manifests).skip(1) {
         if m.sweep_hash != first.sweep_hash || m.grid != first.grid || m.criteria != first.criteria
@@ -311,43 +363,22 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
         )));
     }
     let out_abs = std::fs::canonicalize(&req.out).ok();
-    for d in &req.dirs {
-        if out_abs.is_some() && std::fs::canonicalize(d).ok() == out_abs {
-            return Err(Error::Usage(format!(
-                "merge: --out '{}' is one of the folders being merged; choose a new folder",
-                req.out.display()
-            )));
-        }
+    if out_abs.is_some()
+        && req
+            .dirs
+            .iter()
+            .any(|d| std::fs::canonicalize(d).ok() == out_abs)
+    {
+        return Err(Error::Usage(format!(
+            "merge: --out '{}' is one of the folders being merged; choose a new folder",
+            req.out.display()
+        )));
     }
-    OutputDir::check(&req.out, req.force, Owned::Names(&out::OWNED))?.create()?;
-    let grid = first.grid.clone();
-    let (mut journal, _) = Journal::open(&req.out, &grid, false)?;
-    let mut read = 0;
-    for d in &req.dirs {
-        read += out::append_from(&mut journal, d, &grid)?;
-    }
-    drop(journal);
-    let total = grid.run_count();
-    let mut m = first.clone();
-    m.shard = None;
-    m.merged_from = manifests.iter().map(|m| m.shard).collect();
-    m.runs_total = total;
-    m.runs_done = 0;
-    m.complete = false;
-    m.write(&req.out)?;
-    let again = format!("formation-sim sweep {}", first.sweep_file);
-    let fin = out::finish(&req.out, &grid, None, &first.sweep, &again)?;
-    m.runs_done = fin.rows;
-    m.complete = fin.missing.count == 0 && fin.duplicated.count == 0;
-    m.write(&req.out)?;
-    figures(&req.out, &m)?;
-    eprintln!(
-        "Merged {} folders ({read} rows) into {}: {} of {total} runs",
-        req.dirs.len(),
-        req.out.display(),
-        fin.rows
-    );
-    print_points(&grid, &fin);
+    Ok(manifests)
+}
+
+/// The runs a merge found missing, repeated or foreign, one sentence each.
+fn what_is_wrong(fin: &Finished) -> Vec<String> {
     let mut wrong = Vec::new();
     for (list, one, many, what) in [
         (&fin.missing, "run is", "runs are", "missing"),
@@ -369,14 +400,7 @@ pub(super) fn merge(req: MergeRequest) -> Result<()> {
             wrong.push(format!("{} {noun} {what}: {}", list.count, list.describe()));
         }
     }
-    if !wrong.is_empty() {
-        return Err(Error::Runtime(format!(
-            "merge wrote {} but the shards do not make the whole sweep: {}. Run the missing shards (or `formation-sim sweep … --resume` on them) and merge again",
-            req.out.display(),
-            wrong.join("; ")
-        )));
-    }
-    Ok(())
+    wrong
 }
 
 /// A progress bar on a terminal; otherwise one line every 10 s.

@@ -11,10 +11,10 @@ use std::sync::Mutex;
 
 use crate::error::{Error, Result};
 
+use super::journal::Journal;
 use super::key::Shard;
-use super::out::Journal;
+use super::row::Row;
 use super::spec::Sweep;
-use super::table::Row;
 
 /// What a sweep's progress display is told.
 pub trait Progress {
@@ -47,8 +47,9 @@ pub fn execute(
     done: &HashSet<(u32, u64)>,
     progress: &mut dyn Progress,
 ) -> Result<Executed> {
-    let total = sweep.grid.runs(shard).count() as u64;
-    let resumed = sweep.grid.runs(shard).filter(|k| done.contains(k)).count() as u64;
+    let (total, resumed) = sweep.grid.runs(shard).fold((0u64, 0u64), |(t, d), k| {
+        (t + 1, d + u64::from(done.contains(&k)))
+    });
     progress.begin(total, resumed);
     let todo = Mutex::new(
         sweep
@@ -59,92 +60,41 @@ pub fn execute(
     );
     // Bounded: workers wait rather than pile finished rows up in memory.
     let (tx, rx) = crossbeam_channel::bounded::<(usize, Result<Row>)>(64 * jobs.max(1));
-    let mut written = 0u64;
-    let mut interrupted = None;
-    let mut failure: Option<Error> = None;
+    let mut out = InOrder {
+        journal,
+        progress,
+        waiting: BTreeMap::new(),
+        next_seq: 0,
+        written: 0,
+        interrupted: None,
+        failure: None,
+    };
     std::thread::scope(|scope| {
         for _ in 0..jobs.max(1) {
-            let tx = tx.clone();
-            let todo = &todo;
-            scope.spawn(move || loop {
-                if crate::interrupt::check().is_err() {
-                    break;
-                }
-                let next = match todo.lock() {
-                    Ok(mut it) => it.next(),
-                    Err(_) => None,
-                };
-                let Some((seq, (p, r))) = next else { break };
-                let res = super::run::run(sweep, &sweep.points[p as usize], r);
-                let stop = res.is_err();
-                if tx.send((seq, res)).is_err() || stop {
-                    break;
-                }
-            });
+            let (tx, todo) = (tx.clone(), &todo);
+            scope.spawn(move || work(sweep, todo, &tx));
         }
         drop(tx);
-        // Rows wait here until every row before them is written.
-        let mut waiting: BTreeMap<usize, Row> = BTreeMap::new();
-        let mut next_seq = 0usize;
-        let mut write = |row: &Row, journal: &mut Journal| -> Result<()> {
-            journal.append(row)?;
-            written += 1;
-            progress.advance(row);
-            Ok(())
-        };
         loop {
             let msg = match rx.try_recv() {
                 Ok(m) => Some(m),
                 Err(_) => {
                     // Nothing waiting: hand what is written to the OS, then block.
-                    if let Err(e) = journal.flush() {
-                        failure.get_or_insert(e);
-                    }
+                    out.flush();
                     rx.recv().ok()
                 }
             };
             let Some((seq, res)) = msg else { break };
-            match res {
-                Ok(row) => {
-                    waiting.insert(seq, row);
-                }
-                Err(Error::Interrupted { signal, .. }) => {
-                    interrupted = Some(signal);
-                    continue;
-                }
-                Err(e) => {
-                    failure.get_or_insert(e);
-                    continue;
-                }
-            }
-            while let Some(row) = waiting.remove(&next_seq) {
-                if failure.is_none() {
-                    if let Err(e) = write(&row, journal) {
-                        failure = Some(e);
-                    }
-                }
-                next_seq += 1;
-            }
+            out.receive(seq, res);
         }
-        // After an interrupt, runs that finished behind one that was stopped: they are
-        // complete, so they are kept (the journal is then out of order, which the
-        // finishing pass sorts).
-        for row in waiting.into_values() {
-            if failure.is_none() {
-                if let Err(e) = write(&row, journal) {
-                    failure = Some(e);
-                }
-            }
-        }
-        if let Err(e) = journal.flush() {
-            failure.get_or_insert(e);
-        }
+        out.write_the_rest();
     });
-    progress.end();
-    if let Some(e) = failure {
+    out.progress.end();
+    if let Some(e) = out.failure {
         return Err(e);
     }
-    if interrupted.is_none() && resumed + written < total {
+    let mut interrupted = out.interrupted;
+    if interrupted.is_none() && resumed + out.written < total {
         if let Err(Error::Interrupted { signal, .. }) = crate::interrupt::check() {
             interrupted = Some(signal);
         }
@@ -152,7 +102,95 @@ pub fn execute(
     Ok(Executed {
         total,
         resumed,
-        written,
+        written: out.written,
         interrupted,
     })
+}
+
+/// One worker: takes the next run, simulates it, sends its row (numbered), until the
+/// list is empty, an interrupt comes, a run fails or the writer is gone.
+fn work<I: Iterator<Item = (usize, (u32, u64))>>(
+    sweep: &Sweep,
+    todo: &Mutex<I>,
+    tx: &crossbeam_channel::Sender<(usize, Result<Row>)>,
+) {
+    loop {
+        if crate::interrupt::check().is_err() {
+            break;
+        }
+        let next = match todo.lock() {
+            Ok(mut it) => it.next(),
+            Err(_) => None,
+        };
+        let Some((seq, (p, r))) = next else { break };
+        let res = super::run::run(sweep, &sweep.points[p as usize], r);
+        let stop = res.is_err();
+        if tx.send((seq, res)).is_err() || stop {
+            break;
+        }
+    }
+}
+
+/// The writing side: rows wait until every row before them is written, then go to the
+/// journal in run-key order; the first failure stops the writing and is kept.
+struct InOrder<'a> {
+    journal: &'a mut Journal,
+    progress: &'a mut dyn Progress,
+    waiting: BTreeMap<usize, Row>,
+    next_seq: usize,
+    written: u64,
+    interrupted: Option<i32>,
+    failure: Option<Error>,
+}
+
+impl InOrder<'_> {
+    /// Run `seq`'s result: a row to write in turn, an interrupt, or a failure.
+    fn receive(&mut self, seq: usize, res: Result<Row>) {
+        match res {
+            Ok(row) => {
+                self.waiting.insert(seq, row);
+            }
+            Err(Error::Interrupted { signal, .. }) => {
+                self.interrupted = Some(signal);
+                return;
+            }
+            Err(e) => {
+                self.failure.get_or_insert(e);
+                return;
+            }
+        }
+        while let Some(row) = self.waiting.remove(&self.next_seq) {
+            self.write(&row);
+            self.next_seq += 1;
+        }
+    }
+
+    /// After an interrupt, the runs that finished behind one that was stopped: they are
+    /// complete, so they are kept (the journal is then out of order, which the
+    /// finishing pass sorts). Then everything goes to the OS.
+    fn write_the_rest(&mut self) {
+        for row in std::mem::take(&mut self.waiting).into_values() {
+            self.write(&row);
+        }
+        self.flush();
+    }
+
+    fn write(&mut self, row: &Row) {
+        if self.failure.is_some() {
+            return;
+        }
+        match self.journal.append(row) {
+            Ok(()) => {
+                self.written += 1;
+                self.progress.advance(row);
+            }
+            Err(e) => self.failure = Some(e),
+        }
+    }
+
+    fn flush(&mut self) {
+        if let Err(e) = self.journal.flush() {
+            self.failure.get_or_insert(e);
+        }
+    }
 }

@@ -6,8 +6,8 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::sim::Sim;
 
+use super::row::{Failure, Outcome, Row};
 use super::spec::{Criteria, Point, Sweep};
-use super::table::{Failure, Outcome, Row};
 
 /// Steps between checks for an interrupt (a 5-robot step takes about a microsecond).
 const CHECK_EVERY: u64 = 4096;

@@ -12,7 +12,7 @@
 use serde::Serialize;
 
 use super::grid::RunGrid;
-use super::table::{Failure, Row};
+use super::row::{Failure, Row};
 
 /// z for a two-sided 95 % interval.
 const Z95: f64 = 1.959_963_984_540_054;
