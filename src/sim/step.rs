@@ -223,41 +223,7 @@ fn decide_chunk(
             (r.v, r.w) = (law.v, law.w);
             f64::INFINITY
         } else {
-            // Sense: the nearest boundary, and whether any is in the sensor's view.
-            let mut seen = false;
-            let mut least = f64::INFINITY;
-            for &k in near {
-                let o = &p.obstacles[k as usize];
-                least = least.min(o.clearance(z));
-                seen = seen || p.avoid.sensor.sees(z, u, o);
-            }
-            r.sensing = seen;
-            r.clearance = least;
-            let (behaviour, entered) = avoidance::switch(
-                &p.avoid,
-                r.behaviour,
-                seen,
-                (z, u, law.target),
-                near,
-                &p.obstacles,
-            );
-            if entered {
-                r.avoid_since = u32::try_from(s.step).unwrap_or(u32::MAX);
-            } else if behaviour == Behaviour::Form && r.behaviour != Behaviour::Form {
-                let long = s.step.saturating_sub(u64::from(r.avoid_since)) as f64 * p.dt;
-                if out.longest_avoid.is_none_or(|(l, _)| long > l) {
-                    out.longest_avoid = Some((long, i));
-                }
-            }
-            r.behaviour = behaviour;
-            out.episodes += usize::from(entered);
-            (r.v, r.w) = match behaviour {
-                Behaviour::Form => (law.v, law.w),
-                Behaviour::Avoid { obstacle, side } => {
-                    avoidance::avoid_controls(&p.avoid, z, u, side, &p.obstacles[obstacle as usize])
-                }
-            };
-            least
+            sense_and_switch(s, i, (z, u), &law, near, r, &mut out)
         };
         // Statistics.
         if s.in_window {
@@ -275,27 +241,71 @@ fn decide_chunk(
         out.sum_offset = out.sum_offset + rc;
         // One sum tells whether anything is NaN or infinite (or overflows together);
         // only then look at which.
-        let (tc, vc, rx, ry) = (
-            s.cons.theta_c[i],
-            s.cons.v_c[i],
-            s.cons.ref_x[i],
-            s.cons.ref_y[i],
-        );
-        if out.nonfinite.is_none() && !(z.x + z.y + th + r.v + r.w + tc + vc + rx + ry).is_finite()
-        {
-            let state = [
-                (Quantity::X, z.x),
-                (Quantity::Y, z.y),
-                (Quantity::Theta, th),
-                (Quantity::V, r.v),
-                (Quantity::W, r.w),
-                (Quantity::ThetaC, tc),
-                (Quantity::VC, vc),
-                (Quantity::RefX, rx),
-                (Quantity::RefY, ry),
-            ];
+        let state = [
+            (Quantity::X, z.x),
+            (Quantity::Y, z.y),
+            (Quantity::Theta, th),
+            (Quantity::V, r.v),
+            (Quantity::W, r.w),
+            (Quantity::ThetaC, s.cons.theta_c[i]),
+            (Quantity::VC, s.cons.v_c[i]),
+            (Quantity::RefX, s.cons.ref_x[i]),
+            (Quantity::RefY, s.cons.ref_y[i]),
+        ];
+        if out.nonfinite.is_none() && !state.iter().map(|q| q.1).sum::<f64>().is_finite() {
             out.nonfinite = state.iter().find(|q| !q.1.is_finite()).map(|q| (i, q.0));
         }
     }
     out
+}
+
+/// Robot `i` with obstacles within reach (or leaving AVOID): sense (the nearest
+/// boundary, and whether any is in the sensor's view), switch FORM/AVOID, and set the
+/// controls of the mode it is in. Returns its clearance. Inlined: as a call it cost 2 %
+/// more instructions with 100 obstacles (callgrind, 10^4 robots).
+#[inline(always)]
+fn sense_and_switch(
+    s: &Shared,
+    i: usize,
+    (z, u): (DVec2, DVec2),
+    law: &formation::LawOutput,
+    near: &[u32],
+    r: &mut Robot,
+    out: &mut StepTotals,
+) -> f64 {
+    let p = s.p;
+    let mut seen = false;
+    let mut least = f64::INFINITY;
+    for &o in near {
+        let o = &p.obstacles[o as usize];
+        least = least.min(o.clearance(z));
+        seen = seen || p.avoid.sensor.sees(z, u, o);
+    }
+    r.sensing = seen;
+    r.clearance = least;
+    let (behaviour, entered) = avoidance::switch(
+        &p.avoid,
+        r.behaviour,
+        seen,
+        (z, u, law.target),
+        near,
+        &p.obstacles,
+    );
+    if entered {
+        r.avoid_since = u32::try_from(s.step).unwrap_or(u32::MAX);
+    } else if behaviour == Behaviour::Form && r.behaviour != Behaviour::Form {
+        let long = s.step.saturating_sub(u64::from(r.avoid_since)) as f64 * p.dt;
+        if out.longest_avoid.is_none_or(|(l, _)| long > l) {
+            out.longest_avoid = Some((long, i));
+        }
+    }
+    r.behaviour = behaviour;
+    out.episodes += usize::from(entered);
+    (r.v, r.w) = match behaviour {
+        Behaviour::Form => (law.v, law.w),
+        Behaviour::Avoid { obstacle, side } => {
+            avoidance::avoid_controls(&p.avoid, z, u, side, &p.obstacles[obstacle as usize])
+        }
+    };
+    least
 }
