@@ -4,11 +4,9 @@
 use crate::obstacle::Shape;
 
 /// Robot behaviour mode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
-    #[serde(rename = "FORM")]
     Form,
-    #[serde(rename = "AVOID")]
     Avoid,
 }
 

@@ -75,7 +75,7 @@ impl FrameStream {
                     .filter(|f| f.step == step)
                     .unwrap_or_else(|| sim.frame())
             };
-            if talks && step % talk_every == 0 {
+            if talks && step.is_multiple_of(talk_every) {
                 let f = frame(&mut built, &self.sim);
                 for o in observers.iter_mut().filter(|o| o.wants_talks()) {
                     o.talk(step / talk_every, &f)?;

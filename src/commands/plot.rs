@@ -130,7 +130,7 @@ pub(super) fn sweep_figures(
             return;
         }
         seen[p] += 1;
-        if (seen[p] - 1) % stride[p] != 0 {
+        if !(seen[p] - 1).is_multiple_of(stride[p]) {
             return;
         }
         sampled[p] += 1;

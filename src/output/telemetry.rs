@@ -293,7 +293,7 @@ impl ParquetRows {
 
 impl Observer for Telemetry {
     fn wants_frame(&self, k: usize) -> bool {
-        self.every > 0 && k % self.every == 0
+        self.every > 0 && k.is_multiple_of(self.every)
     }
     fn frame(&mut self, _k: usize, frame: &Frame) -> Result<()> {
         if self.last_step == Some(frame.step) {

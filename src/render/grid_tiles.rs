@@ -114,9 +114,9 @@ impl GridTile {
     /// on a multiple of `major` (as a 2 m grid with labels every 5 m has major lines
     /// every 10 m).
     fn line_at(&self, u: u32) -> u8 {
-        if u % self.minor != 0 {
+        if !u.is_multiple_of(self.minor) {
             0
-        } else if u % self.major == 0 {
+        } else if u.is_multiple_of(self.major) {
             2
         } else {
             1

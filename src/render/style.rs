@@ -52,7 +52,8 @@ pub const ROBOT_HEX: [u32; 7] = [
     0xCC79A7, // reddish purple
 ];
 
-/// Every colour and width of a frame.
+/// The colours and the main widths of a frame (the finer strokes of the HUD and the
+/// obstacle dashes are sized in `scene/`, scaled with the frame).
 #[derive(Clone, Debug)]
 pub struct Style {
     pub background: [f32; 4],

@@ -199,7 +199,6 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
 }
 
 /// `name`, or the file stem.
-
 fn name(p: &mut Problems, name: Option<String>, path: &Path) -> String {
     match name {
         Some(n) => {

@@ -8,8 +8,7 @@ use crate::obstacle::Shape;
 use glam::DVec2;
 
 /// Which avoidance law drives a robot in AVOID.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AvoidLaw {
     /// Sliding-mode boundary follower (Matveev, Teimoori, Savkin 2011): the default.
     Sliding,

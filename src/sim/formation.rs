@@ -5,8 +5,7 @@ use crate::geometry::unit;
 use glam::DVec2;
 
 /// Which way the formation travels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TravelMode {
     /// Along +x, as in the review's theorem (headings → 0).
     XAxis,

@@ -334,7 +334,7 @@ fn filter(xs: &[f64], ys: &[f64], r: f64, candidates: &Neighbours, out: &mut Nei
     });
 }
 
-/// The O(n²) reference search; used in tests and for tiny groups.
+/// The O(n²) reference search the grid search is tested against.
 pub fn neighbours_brute(xs: &[f64], ys: &[f64], r: f64) -> Neighbours {
     let n = xs.len();
     let mut out = Neighbours {

@@ -82,7 +82,7 @@ pub struct Sim {
     cons: Consensus,
     /// Mean of θ̃ over robots, refreshed at each talk: the heading of the frame of
     /// travel that the formation error and the expected offsets use
-    /// ([`formation::expected_offset`]).
+    /// ([`formation::TravelFrame::expected_offset`]).
     mean_theta_c: f64,
     nb: Neighbours,
     search: NeighbourSearch,
@@ -216,7 +216,7 @@ impl Sim {
             return;
         }
         self.step += 1;
-        if self.step % self.talk_every == 0 {
+        if self.step.is_multiple_of(self.talk_every) {
             // The talk reads every robot's new position: integrate all of them first.
             self.integrate();
             self.talk();

@@ -80,8 +80,8 @@ impl Sim {
                     value: self.quantity(robot, quantity),
                 });
             }
-            sum_z = sum_z + o.sum_position;
-            sum_c = sum_c + o.sum_offset;
+            sum_z += o.sum_position;
+            sum_c += o.sum_offset;
             self.stats.avoid_episodes += o.episodes;
             if let Some((long, i)) = o.longest_avoid {
                 self.stats.longest_avoid(long, i);
@@ -237,8 +237,8 @@ fn decide_chunk(
         }
         r.touching = touch;
         let rc = formation_frame.expected_offset(s.offsets[i]);
-        out.sum_position = out.sum_position + z;
-        out.sum_offset = out.sum_offset + rc;
+        out.sum_position += z;
+        out.sum_offset += rc;
         // One sum tells whether anything is NaN or infinite (or overflows together);
         // only then look at which.
         let state = [

@@ -5,9 +5,8 @@
 //! when a channel differs by more than 6/255; at most 8 such pixels):
 //!
 //! - lavapipe (Vulkan) vs llvmpipe through GL (`WGPU_BACKEND=gl`), Mesa with LLVM 15,
-//!   on the 2-core development machine, all 17 references: 0–3 pixels differ at all,
-//!   by at most 1/255 (measured with `compare --threshold 0`, re-measured after the
-//!   grid and HUD became texture copies). Text is rasterised on
+//!   on the 2-core development machine, the references measured (17 of them then): 0–3
+//!   pixels differ at all, by at most 1/255 (`compare --threshold 0`). Text is rasterised on
 //!   the CPU, so it is identical everywhere.
 //! - No hardware GPU was available to these sessions; SDF coverage is analytic, so a GPU
 //!   differs by float rounding at anti-aliased edges (typically 1–2 levels), well

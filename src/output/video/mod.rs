@@ -126,7 +126,7 @@ impl Video {
 
     /// Feeds the next rendered frame (RGB rows); GIFs keep every stride-th.
     pub fn push(&mut self, rgb: &[u8]) -> Result<()> {
-        let keep = self.fed % self.stride == 0;
+        let keep = self.fed.is_multiple_of(self.stride);
         self.fed += 1;
         if !keep {
             return Ok(());
