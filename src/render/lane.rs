@@ -8,7 +8,7 @@ use std::sync::Arc;
 use super::gpu::Gpu;
 use super::grid_tiles::{grid_lines, TileCache, TileWindow};
 use super::panels::{copy_rects, PanelCache};
-use super::pipelines::{begin_pass, Painter, FORMAT};
+use super::pipelines::{begin_pass, draw_target, Painter};
 use super::primitives::ShapeInstance;
 use super::readback::RowPadding;
 use super::ring::{FramePixels, Ring};
@@ -60,22 +60,12 @@ impl Lane {
         }
         let pad = RowPadding::new(width, height);
         let (target, painter) = gpu.scoped("creating the pipelines", |device| {
-            let target = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("frame"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::COPY_SRC
-                    | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
+            let target = draw_target(
+                device,
+                "frame",
+                (width, height),
+                wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+            );
             (target, Painter::new(&gpu, width, height, atlas))
         })?;
         let target_view = target.create_view(&wgpu::TextureViewDescriptor::default());

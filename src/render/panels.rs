@@ -3,7 +3,7 @@
 //! copy costs far less than shading the same pixels again on a software rasteriser.
 
 use super::gpu::Gpu;
-use super::pipelines::{begin_pass, Painter, FORMAT};
+use super::pipelines::{begin_pass, draw_target, Painter};
 use super::scene::StaticLayer;
 use crate::error::Result;
 
@@ -43,20 +43,12 @@ impl PanelCache {
         }
         if self.texture.is_none() {
             let texture = gpu.scoped("creating the HUD texture", |device| {
-                device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("hud"),
-                    size: wgpu::Extent3d {
-                        width,
-                        height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: FORMAT,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                })
+                draw_target(
+                    device,
+                    "hud",
+                    (width, height),
+                    wgpu::TextureUsages::COPY_SRC,
+                )
             })?;
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
             self.texture = Some((texture, view));

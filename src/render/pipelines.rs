@@ -13,6 +13,30 @@ use super::text::Atlas;
 /// The format of every render target: the frame, the HUD panels' texture, the grid tile.
 pub(super) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
+/// A `width` × `height` texture in [`FORMAT`] to draw into (and copy out of, as `usage`
+/// adds): the frame target, the HUD panels.
+pub(super) fn draw_target(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
+        view_formats: &[],
+    })
+}
+
 /// One pipeline per shape [`Kind`] (indexed by its number) and the text pipeline, with
 /// the bind groups they read: the viewport size and the glyph atlas.
 struct Pipelines {

@@ -69,13 +69,7 @@ pub(super) fn line_plot(p: &LinePlot, w: u32, h: u32) -> Result<Vec<u8>> {
         let (x0, x1) = range(&[p.xs], &[]);
         let x0 = x0.max(p.xs.first().copied().unwrap_or(0.0));
         let x1 = x1.min(p.xs.last().copied().unwrap_or(1.0)).max(x0 + 1e-6);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&p.title, ("sans-serif", (h as f64 * 0.04).max(14.0) as u32))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(&e)?;
+        let mut chart = chart_on(&root, &p.title, h, [x0, x1], [y0, y1]).map_err(&e)?;
         draw_mesh(&mut chart, p.x_label, p.y_label).map_err(&e)?;
         for (i, y) in p.ys.iter().enumerate() {
             let c = if p.per_robot { colour(i) } else { BLACK };
@@ -112,19 +106,7 @@ pub(super) fn line_plot(p: &LinePlot, w: u32, h: u32) -> Result<Vec<u8>> {
             }
         }
         if let Some((m, label)) = p.mark {
-            let red = RGBColor(200, 30, 45);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(x0, m), (x1, m)],
-                    10,
-                    6,
-                    red.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], red.stroke_width(2))
-                });
+            draw_mark(&mut chart, [(x0, m), (x1, m)], label).map_err(&e)?;
         }
         if p.per_robot || p.mark.is_some() {
             draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(&e)?;
@@ -153,13 +135,7 @@ pub(super) fn trajectory_plot(p: &TrajectoryPlot, w: u32, h: u32) -> Result<Vec<
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
         let ([x0, x1], [y0, y1]) = equal_scale(p, w, h);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&p.title, ("sans-serif", (h as f64 * 0.04).max(14.0) as u32))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(72)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(&e)?;
+        let mut chart = chart_on(&root, &p.title, h, [x0, x1], [y0, y1]).map_err(&e)?;
         draw_mesh(&mut chart, "x (m)", "y (m)").map_err(&e)?;
         for o in p.obstacles {
             draw_obstacle(&mut chart, o, p.standoff).map_err(&e)?;
@@ -203,7 +179,7 @@ fn equal_scale(p: &TrajectoryPlot, w: u32, h: u32) -> ([f64; 2], [f64; 2]) {
 }
 
 /// The coordinate system of every figure.
-type Xy =
+pub(super) type Xy =
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>;
 
 /// What drawing on a chart may fail with.
@@ -292,6 +268,37 @@ fn draw_path<'a, DB: DrawingBackend + 'a>(
     if let (Some(&x), Some(&y)) = (x.last(), y.last()) {
         chart.draw_series(std::iter::once(Circle::new((x, y), 5, c.stroke_width(2))))?;
     }
+    Ok(())
+}
+
+/// A figure's chart: its title, margins and label areas, over x0..x1 × y0..y1.
+pub(super) fn chart_on<'a, DB: DrawingBackend + 'a>(
+    root: &'a DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    h: u32,
+    [x0, x1]: [f64; 2],
+    [y0, y1]: [f64; 2],
+) -> std::result::Result<ChartContext<'a, DB, Xy>, DrawingAreaErrorKind<DB::ErrorType>> {
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", (h as f64 * 0.04).max(14.0) as u32))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x0..x1, y0..y1)
+}
+
+/// The red dashed line that marks a threshold (0.05 m, d_o, a criterion), with its
+/// legend entry.
+pub(super) fn draw_mark<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Xy>,
+    line: [(f64, f64); 2],
+    label: &str,
+) -> DrawResult<DB> {
+    let red = RGBColor(200, 30, 45);
+    chart
+        .draw_series(DashedLineSeries::new(line, 10, 6, red.stroke_width(2)))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], red.stroke_width(2)));
     Ok(())
 }
 

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::draw::register_font;
+use super::draw::{draw_mark, register_font};
 use crate::error::{Error, Result};
 use crate::output::dir::write_atomic;
 use crate::render::style::ROBOT_HEX;
@@ -232,19 +232,7 @@ fn cdf_plot(p: &CdfPlot, w: u32, h: u32) -> Result<Vec<u8>> {
                 });
         }
         if let Some((m, label)) = p.mark {
-            let red = RGBColor(200, 30, 45);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(m, 0.0), (m, 1.02)],
-                    10,
-                    6,
-                    red.stroke_width(2),
-                ))
-                .map_err(&e)?
-                .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], red.stroke_width(2))
-                });
+            draw_mark(&mut chart, [(m, 0.0), (m, 1.02)], label).map_err(&e)?;
         }
         chart
             .configure_series_labels()
