@@ -41,19 +41,23 @@ fn main() {
         ),
         (
             "fullscreen disc a=.5",
-            vec![ShapeInstance::disc([640.0, 360.0], 2000.0, c)],
+            vec![ShapeInstance::disc(
+                glam::Vec2::new(640.0, 360.0),
+                2000.0,
+                c,
+            )],
         ),
         (
             "disc r=360 a=.5",
-            vec![ShapeInstance::disc([640.0, 360.0], 360.0, c)],
+            vec![ShapeInstance::disc(glam::Vec2::new(640.0, 360.0), 360.0, c)],
         ),
         (
             "half sector r=360",
             vec![ShapeInstance::sector(
-                [640.0, 360.0],
+                glam::Vec2::new(640.0, 360.0),
                 0.0,
                 360.0,
-                [1.0, 0.0],
+                glam::Vec2::new(1.0, 0.0),
                 std::f32::consts::FRAC_PI_2,
                 c,
             )],
@@ -63,10 +67,10 @@ fn main() {
             (0..5)
                 .map(|i| {
                     ShapeInstance::sector(
-                        [300.0 + 60.0 * i as f32, 360.0],
+                        glam::Vec2::new(300.0 + 60.0 * i as f32, 360.0),
                         0.0,
                         155.0,
-                        [1.0, 0.0],
+                        glam::Vec2::new(1.0, 0.0),
                         std::f32::consts::FRAC_PI_2,
                         c,
                     )

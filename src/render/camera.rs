@@ -3,7 +3,7 @@
 
 use super::settings::Camera;
 use crate::frame::Frame;
-use glam::DVec2;
+use glam::{DVec2, Vec2};
 
 /// A view: world point at the frame centre and pixels per metre.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,9 +29,11 @@ impl View {
         }
     }
 
-    /// World (m) → pixel (px, y down, origin top-left, pixel centres at .5).
-    pub fn to_px(&self, x: f64, y: f64) -> [f32; 2] {
-        self.to_px_f64(x, y).map(|v| v as f32)
+    /// World (m) → pixel (px, y down, origin top-left, pixel centres at .5): computed in
+    /// f64 and rounded once to f32, the precision of everything drawn in pixel space.
+    pub fn to_px(&self, x: f64, y: f64) -> Vec2 {
+        let [px, py] = self.to_px_f64(x, y);
+        Vec2::new(px as f32, py as f32)
     }
 
     /// [`View::to_px`] in full precision (for positions far outside the frame).
@@ -192,12 +194,12 @@ mod tests {
     fn world_y_points_up_and_x_right() {
         let v = View::fitting(DVec2::new(0.0, 0.0), DVec2::new(16.0, 9.0), 320, 180);
         assert_eq!(v.scale, 20.0);
-        assert_eq!(v.to_px(0.0, 0.0), [0.0, 180.0]); // lower-left world → bottom-left pixel
-        assert_eq!(v.to_px(16.0, 9.0), [320.0, 0.0]);
+        assert_eq!(v.to_px(0.0, 0.0), Vec2::new(0.0, 180.0)); // lower-left world → bottom-left pixel
+        assert_eq!(v.to_px(16.0, 9.0), Vec2::new(320.0, 0.0));
         let up = v.to_px(8.0, 5.0);
         let down = v.to_px(8.0, 4.0);
-        assert!(up[1] < down[1], "larger y must be higher in the image");
-        let w = v.to_world(up[0], up[1]);
+        assert!(up.y < down.y, "larger y must be higher in the image");
+        let w = v.to_world(up.x, up.y);
         assert!((w.x - 8.0).abs() < 1e-9 && (w.y - 5.0).abs() < 1e-9);
     }
 

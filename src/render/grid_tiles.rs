@@ -19,7 +19,7 @@ pub(super) fn grid_lines(grid: &MetreGrid, out: &mut Vec<ShapeInstance>) {
     let (w, h) = (view.width as f32, view.height as f32);
     let mut x = (lo.x / step).ceil() * step;
     while x <= hi.x {
-        let px = view.to_px(x, 0.0)[0].floor();
+        let px = view.to_px(x, 0.0).x.floor();
         out.push(ShapeInstance::fill(
             px,
             0.0,
@@ -31,7 +31,7 @@ pub(super) fn grid_lines(grid: &MetreGrid, out: &mut Vec<ShapeInstance>) {
     }
     let mut y = (lo.y / step).ceil() * step;
     while y <= hi.y {
-        let py = view.to_px(0.0, y)[1].floor();
+        let py = view.to_px(0.0, y).y.floor();
         out.push(ShapeInstance::fill(
             0.0,
             py,

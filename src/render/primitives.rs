@@ -6,6 +6,7 @@
 //! (`GlyphIn`). All coordinates are pixels, y down, origin at the top-left corner.
 
 use bytemuck::{Pod, Zeroable};
+use glam::Vec2;
 
 /// Uniforms shared by both pipelines.
 #[repr(C)]
@@ -149,17 +150,17 @@ impl ShapeInstance {
         self.kind
     }
 
-    pub fn disc(c: [f32; 2], r: f32, color: [f32; 4]) -> Self {
+    pub fn disc(c: Vec2, r: f32, color: [f32; 4]) -> Self {
         Self::new(
             Kind::Disc,
-            [c[0] - r, c[1] - r, c[0] + r, c[1] + r],
-            [c[0], c[1], r, 0.0],
+            [c.x - r, c.y - r, c.x + r, c.y + r],
+            [c.x, c.y, r, 0.0],
             [0.0; 4],
             color,
         )
     }
 
-    pub fn ring(c: [f32; 2], r: f32, width: f32, color: [f32; 4]) -> Self {
+    pub fn ring(c: Vec2, r: f32, width: f32, color: [f32; 4]) -> Self {
         let o = r + width / 2.0;
         // Below ~40 px across, the box shades fewer pixels than the strip costs triangles.
         let kind = if o < 20.0 {
@@ -169,15 +170,15 @@ impl ShapeInstance {
         };
         Self::new(
             kind,
-            [c[0] - o, c[1] - o, c[0] + o, c[1] + o],
-            [c[0], c[1], r, width / 2.0],
+            [c.x - o, c.y - o, c.x + o, c.y + o],
+            [c.x, c.y, r, width / 2.0],
             [0.0; 4],
             color,
         )
     }
 
     pub fn dashed_ring(
-        c: [f32; 2],
+        c: Vec2,
         r: f32,
         width: f32,
         dashes: f32,
@@ -187,35 +188,35 @@ impl ShapeInstance {
         let o = r + width / 2.0;
         Self::new(
             Kind::DashedRing,
-            [c[0] - o, c[1] - o, c[0] + o, c[1] + o],
-            [c[0], c[1], r, width / 2.0],
+            [c.x - o, c.y - o, c.x + o, c.y + o],
+            [c.x, c.y, r, width / 2.0],
             [dashes.max(1.0), duty, 0.0, 0.0],
             color,
         )
     }
 
     /// A line segment of the given width with round caps.
-    pub fn capsule(a: [f32; 2], b: [f32; 2], width: f32, color: [f32; 4]) -> Self {
+    pub fn capsule(a: Vec2, b: Vec2, width: f32, color: [f32; 4]) -> Self {
         Self::line(Kind::Capsule, a, b, width / 2.0, width / 2.0, color)
     }
 
     /// A line segment with flat ends (for polylines such as trails).
-    pub fn segment(a: [f32; 2], b: [f32; 2], width: f32, color: [f32; 4]) -> Self {
+    pub fn segment(a: Vec2, b: Vec2, width: f32, color: [f32; 4]) -> Self {
         Self::line(Kind::Segment, a, b, width / 2.0, 0.0, color)
     }
 
     /// A segment a → b of half width `h`, extended by `cap` at both ends (q.y, read by
     /// vs_line).
-    fn line(kind: Kind, a: [f32; 2], b: [f32; 2], h: f32, cap: f32, color: [f32; 4]) -> Self {
+    fn line(kind: Kind, a: Vec2, b: Vec2, h: f32, cap: f32, color: [f32; 4]) -> Self {
         Self::new(
             kind,
             [
-                a[0].min(b[0]) - h,
-                a[1].min(b[1]) - h,
-                a[0].max(b[0]) + h,
-                a[1].max(b[1]) + h,
+                a.x.min(b.x) - h,
+                a.y.min(b.y) - h,
+                a.x.max(b.x) + h,
+                a.y.max(b.y) + h,
             ],
-            [a[0], a[1], b[0], b[1]],
+            [a.x, a.y, b.x, b.y],
             [h, cap, 0.0, 0.0],
             color,
         )
@@ -223,40 +224,33 @@ impl ShapeInstance {
 
     /// An annular sector around unit direction `dir` (pixel space) with half angle
     /// `half` (radians, ≤ π), between radii `r_in` and `r_out`.
-    pub fn sector(
-        c: [f32; 2],
-        r_in: f32,
-        r_out: f32,
-        dir: [f32; 2],
-        half: f32,
-        color: [f32; 4],
-    ) -> Self {
+    pub fn sector(c: Vec2, r_in: f32, r_out: f32, dir: Vec2, half: f32, color: [f32; 4]) -> Self {
         Self::new(
             Kind::Sector,
-            [c[0] - r_out, c[1] - r_out, c[0] + r_out, c[1] + r_out],
-            [c[0], c[1], r_in, r_out],
-            [dir[0], dir[1], half.cos(), half.sin()],
+            [c.x - r_out, c.y - r_out, c.x + r_out, c.y + r_out],
+            [c.x, c.y, r_in, r_out],
+            [dir.x, dir.y, half.cos(), half.sin()],
             color,
         )
     }
 
-    pub fn triangle(a: [f32; 2], b: [f32; 2], c: [f32; 2], color: [f32; 4]) -> Self {
+    pub fn triangle(a: Vec2, b: Vec2, c: Vec2, color: [f32; 4]) -> Self {
         Self::new(
             Kind::Triangle,
             [
-                a[0].min(b[0]).min(c[0]),
-                a[1].min(b[1]).min(c[1]),
-                a[0].max(b[0]).max(c[0]),
-                a[1].max(b[1]).max(c[1]),
+                a.x.min(b.x).min(c.x),
+                a.y.min(b.y).min(c.y),
+                a.x.max(b.x).max(c.x),
+                a.y.max(b.y).max(c.y),
             ],
-            [a[0], a[1], b[0], b[1]],
-            [c[0], c[1], 0.0, 0.0],
+            [a.x, a.y, b.x, b.y],
+            [c.x, c.y, 0.0, 0.0],
             color,
         )
     }
 
     /// A hard-edged triangle (see [`Kind::Solid`]).
-    pub fn solid(a: [f32; 2], b: [f32; 2], c: [f32; 2], color: [f32; 4]) -> Self {
+    pub fn solid(a: Vec2, b: Vec2, c: Vec2, color: [f32; 4]) -> Self {
         let mut t = Self::triangle(a, b, c, color);
         t.kind = Kind::Solid;
         t
@@ -308,9 +302,9 @@ mod tests {
 
     #[test]
     fn bounding_boxes_cover_the_shape_plus_aa() {
-        let d = ShapeInstance::disc([10.0, 20.0], 5.0, [1.0; 4]);
+        let d = ShapeInstance::disc(Vec2::new(10.0, 20.0), 5.0, [1.0; 4]);
         assert_eq!(d.bbox, [3.5, 13.5, 16.5, 26.5]);
-        let c = ShapeInstance::capsule([0.0, 0.0], [10.0, -4.0], 2.0, [1.0; 4]);
+        let c = ShapeInstance::capsule(Vec2::ZERO, Vec2::new(10.0, -4.0), 2.0, [1.0; 4]);
         assert_eq!(c.bbox, [-2.5, -6.5, 12.5, 2.5]);
     }
 }

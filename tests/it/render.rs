@@ -117,7 +117,7 @@ fn each_robot_colour_is_where_its_telemetry_puts_it() {
     let only_robots = LayerSet::only(Layer::Robots);
     let img = draw(&mut r, &f, &v, only_robots);
     for (i, rb) in f.robots.iter().enumerate() {
-        let [x, y] = v.to_px(rb.x, rb.y);
+        let [x, y] = v.to_px(rb.x, rb.y).to_array();
         // Just behind the centre, clear of the heading arrow.
         let (bx, by) = (
             x - 1.5 * rb.theta.cos() as f32,
@@ -132,7 +132,7 @@ fn each_robot_colour_is_where_its_telemetry_puts_it() {
     }
     // Mirrored in y (as a flipped axis would put them), the colours are not there.
     let mirrored = f.robots.iter().enumerate().filter(|(i, rb)| {
-        let [x, y] = v.to_px(rb.x, rb.y);
+        let [x, y] = v.to_px(rb.x, rb.y).to_array();
         let y2 = 180.0 - y;
         (y2 - y).abs() > 6.0 && near(img.px(x, y2), hex(ROBOT_HEX[*i]), 6)
     });
@@ -149,7 +149,7 @@ fn obstacle_fill_at_its_centre_and_layers_switch_off() {
     };
     let (f, v, trails) = shipped_frame(520, 320, 180); // t ≈ 17.3 s: robots around the disc
     let o = f.obstacles[0].as_disc().expect("delta_obstacle has a disc");
-    let [ox, oy] = v.to_px(o.center.x, o.center.y);
+    let [ox, oy] = v.to_px(o.center.x, o.center.y).to_array();
     let fill = [57u8, 65, 84]; // Style::obstacle_fill, #394154
     let obstacles_only = LayerSet::only(Layer::Obstacles);
     let img = draw(&mut r, &f, &v, obstacles_only);
@@ -165,7 +165,7 @@ fn obstacle_fill_at_its_centre_and_layers_switch_off() {
     );
     let mut changed = 0;
     for (i, rb) in f.robots.iter().enumerate() {
-        let [x, y] = v.to_px(rb.x, rb.y);
+        let [x, y] = v.to_px(rb.x, rb.y).to_array();
         let (bx, by) = (
             x - 1.5 * rb.theta.cos() as f32,
             y + 1.5 * rb.theta.sin() as f32,
@@ -242,7 +242,7 @@ fn heading_arrows_point_the_way_theta_says() {
     // The arrow is dark over the bright body (all channels well below the body's).
     let dark = |p: [u8; 3]| p.iter().all(|&c| c < 100);
     let body = |i: usize| hex(ROBOT_HEX[i]);
-    let [x1, y1] = v.to_px(-0.25, 0.0);
+    let [x1, y1] = v.to_px(-0.25, 0.0).to_array();
     // Up the image (smaller pixel y) is the arrow; below the centre is body colour.
     assert!(dark(img.px(x1, y1 - 10.0)), "{:?}", img.px(x1, y1 - 10.0));
     assert!(
@@ -251,7 +251,7 @@ fn heading_arrows_point_the_way_theta_says() {
         img.px(x1, y1 + 10.0)
     );
     assert!(near(img.px(x1 + 10.0, y1), body(0), 6));
-    let [x2, y2] = v.to_px(0.25, 0.0);
+    let [x2, y2] = v.to_px(0.25, 0.0).to_array();
     assert!(dark(img.px(x2 + 10.0, y2)), "{:?}", img.px(x2 + 10.0, y2));
     assert!(near(img.px(x2 - 10.0, y2), body(1), 6));
     assert!(near(img.px(x2, y2 - 10.0), body(1), 6));

@@ -83,7 +83,7 @@ fn axis_labels(c: &Ctx, atlas: &Atlas, top: f32, label_step: f64, out: &mut Vec<
     let m = atlas.sizes[size];
     let mut x = (lo.x / label_step).ceil() * label_step;
     while x <= hi.x {
-        let px = view.to_px(x, 0.0)[0];
+        let px = view.to_px(x, 0.0).x;
         let text = label(x);
         let tw = atlas.measure(size, &text);
         if px - tw / 2.0 > 2.0 && px + tw / 2.0 < w - 2.0 {
@@ -100,7 +100,7 @@ fn axis_labels(c: &Ctx, atlas: &Atlas, top: f32, label_step: f64, out: &mut Vec<
     }
     let mut y = (lo.y / label_step).ceil() * label_step;
     while y <= hi.y {
-        let py = view.to_px(0.0, y)[1];
+        let py = view.to_px(0.0, y).y;
         if py > (m.ascent + 2.0).max(top + m.ascent) && py < h - m.line_height * 1.5 {
             atlas.layout(
                 size,

@@ -8,6 +8,7 @@ use crate::render::primitives::{GlyphInstance, ShapeInstance};
 use crate::render::settings::Layer;
 use crate::render::style::Style;
 use crate::render::text::Atlas;
+use glam::Vec2;
 
 /// Text shown in the HUD besides what the frame carries.
 #[derive(Clone, Debug)]
@@ -182,23 +183,15 @@ impl LegendItem {
 
     /// The sample mark centred on `c`, `s` px in radius, in a slot `sw` px wide, drawn
     /// as the layers draw the real thing.
-    fn sample(
-        self,
-        c: [f32; 2],
-        s: f32,
-        sw: f32,
-        k: f32,
-        style: &Style,
-        out: &mut Vec<ShapeInstance>,
-    ) {
+    fn sample(self, c: Vec2, s: f32, sw: f32, k: f32, style: &Style, out: &mut Vec<ShapeInstance>) {
         let colour = style.robot(0, 1.0);
         match self {
             LegendItem::Robot => {
                 out.push(ShapeInstance::disc(c, s, colour));
                 out.push(ShapeInstance::triangle(
-                    [c[0] + s * 0.88, c[1]],
-                    [c[0] + s * 0.18, c[1] - s * 0.48],
-                    [c[0] + s * 0.18, c[1] + s * 0.48],
+                    Vec2::new(c.x + s * 0.88, c.y),
+                    Vec2::new(c.x + s * 0.18, c.y - s * 0.48),
+                    Vec2::new(c.x + s * 0.18, c.y + s * 0.48),
                     style.arrow,
                 ));
             }
@@ -220,29 +213,29 @@ impl LegendItem {
             LegendItem::Target => {
                 let h = s * 0.8;
                 out.push(ShapeInstance::capsule(
-                    [c[0] - h, c[1] - h],
-                    [c[0] + h, c[1] + h],
+                    Vec2::new(c.x - h, c.y - h),
+                    Vec2::new(c.x + h, c.y + h),
                     style.marker_width * k,
                     colour,
                 ));
                 out.push(ShapeInstance::capsule(
-                    [c[0] - h, c[1] + h],
-                    [c[0] + h, c[1] - h],
+                    Vec2::new(c.x - h, c.y + h),
+                    Vec2::new(c.x + h, c.y - h),
                     style.marker_width * k,
                     colour,
                 ));
             }
             LegendItem::Sensor => out.push(ShapeInstance::sector(
-                [c[0] - s * 1.2, c[1]],
+                Vec2::new(c.x - s * 1.2, c.y),
                 0.0,
                 s * 2.4,
-                [1.0, 0.0],
+                Vec2::new(1.0, 0.0),
                 std::f32::consts::FRAC_PI_2,
                 style.robot(0, 0.45),
             )),
             LegendItem::Edge => out.push(ShapeInstance::capsule(
-                [c[0] - sw / 2.0, c[1]],
-                [c[0] + sw / 2.0, c[1]],
+                Vec2::new(c.x - sw / 2.0, c.y),
+                Vec2::new(c.x + sw / 2.0, c.y),
                 style.edge_width * k,
                 style.edge,
             )),
@@ -250,10 +243,10 @@ impl LegendItem {
                 // A small square, drawn as the obstacles layer draws a polygon.
                 let h = s * 0.9;
                 let q = [
-                    [c[0] - h, c[1] - h],
-                    [c[0] + h, c[1] - h],
-                    [c[0] + h, c[1] + h],
-                    [c[0] - h, c[1] + h],
+                    Vec2::new(c.x - h, c.y - h),
+                    Vec2::new(c.x + h, c.y - h),
+                    Vec2::new(c.x + h, c.y + h),
+                    Vec2::new(c.x - h, c.y + h),
                 ];
                 out.push(ShapeInstance::solid(q[0], q[1], q[2], style.obstacle_fill));
                 out.push(ShapeInstance::solid(q[0], q[2], q[3], style.obstacle_fill));
@@ -342,7 +335,14 @@ fn legend(c: &Ctx, atlas: &Atlas, out: &mut Hud) {
         for &i in row {
             let item = items[i];
             let s = small.px * 0.38;
-            item.sample([x + sw / 2.0, cy], s, sw, k, style, &mut layer.shapes);
+            item.sample(
+                Vec2::new(x + sw / 2.0, cy),
+                s,
+                sw,
+                k,
+                style,
+                &mut layer.shapes,
+            );
             let tx = x + sw + small.px * 0.4;
             atlas.layout(
                 1,

@@ -7,7 +7,7 @@ use crate::frame::Mode;
 use crate::obstacle::Shape;
 use crate::render::primitives::ShapeInstance;
 use crate::render::settings::SensorFill;
-use glam::DVec2;
+use glam::{DVec2, Vec2};
 
 /// Layer 2: one capsule per communication edge; none in level-of-detail mode once there
 /// are more than [`EDGE_BUDGET`].
@@ -50,7 +50,7 @@ pub(super) fn sensors(c: &Ctx, out: &mut Vec<ShapeInstance>) {
         }
         let lit = usize::from(rb.sensing);
         // Pixel y is down, so a world angle θ points along (cos θ, −sin θ).
-        let dir = [rb.theta.cos() as f32, -(rb.theta.sin() as f32)];
+        let dir = Vec2::new(rb.theta.cos() as f32, -(rb.theta.sin() as f32));
         let (c, half) = (view.to_px(rb.x, rb.y), frame.sensor_half_fov as f32);
         if rb.sensing || style.sensor_fill == SensorFill::Always {
             out.push(ShapeInstance::sector(
@@ -126,7 +126,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
                 continue;
             }
             Shape::Polygon(p) => {
-                let corners: Vec<[f32; 2]> = p.vertices().iter().map(px).collect();
+                let corners: Vec<Vec2> = p.vertices().iter().map(px).collect();
                 for [a, b, c] in tessellate(&corners) {
                     out.push(ShapeInstance::solid(a, b, c, style.obstacle_fill));
                 }
@@ -156,7 +156,7 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
             }
         }
         for piece in c.outlines.get(index, o, frame.standoff, step).iter() {
-            let points: Vec<[f32; 2]> = piece.iter().map(px).collect();
+            let points: Vec<Vec2> = piece.iter().map(px).collect();
             dash.along(&points, out);
         }
     }
@@ -164,23 +164,25 @@ pub(super) fn obstacles(c: &Ctx, out: &mut Vec<ShapeInstance>) {
 
 /// The triangles of a simple polygon (pixel corners, either winding); none if the
 /// tessellator gives up (the outline is still drawn).
-fn tessellate(corners: &[[f32; 2]]) -> Vec<[[f32; 2]; 3]> {
+fn tessellate(corners: &[Vec2]) -> Vec<[Vec2; 3]> {
     use lyon_tessellation::math::point;
     use lyon_tessellation::path::Path;
     use lyon_tessellation::{BuffersBuilder, FillOptions, FillTessellator, FillVertex};
     let mut b = Path::builder();
-    b.begin(point(corners[0][0], corners[0][1]));
+    b.begin(point(corners[0].x, corners[0].y));
     for c in &corners[1..] {
-        b.line_to(point(c[0], c[1]));
+        b.line_to(point(c.x, c.y));
     }
     b.end(true);
     let path = b.build();
-    let mut geom: lyon_tessellation::VertexBuffers<[f32; 2], u32> =
+    let mut geom: lyon_tessellation::VertexBuffers<Vec2, u32> =
         lyon_tessellation::VertexBuffers::new();
     let ok = FillTessellator::new().tessellate_path(
         &path,
         &FillOptions::default(),
-        &mut BuffersBuilder::new(&mut geom, |v: FillVertex| v.position().to_array()),
+        &mut BuffersBuilder::new(&mut geom, |v: FillVertex| {
+            Vec2::from(v.position().to_array())
+        }),
     );
     if ok.is_err() {
         return Vec::new();
@@ -210,12 +212,12 @@ struct Dash {
 
 impl Dash {
     /// Dashes along the polyline `points`, the pattern starting at its first point.
-    fn along(&self, points: &[[f32; 2]], out: &mut Vec<ShapeInstance>) {
+    fn along(&self, points: &[Vec2], out: &mut Vec<ShapeInstance>) {
         let on = self.period * self.duty;
         let mut phase = 0.0f32;
         for s in points.windows(2) {
             let (a, b) = (s[0], s[1]);
-            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let len = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
             if len <= 0.0 || !len.is_finite() {
                 continue;
             }
@@ -223,12 +225,7 @@ impl Dash {
                 phase = (phase + len) % self.period;
                 continue;
             };
-            let at = |d: f32| {
-                [
-                    a[0] + (b[0] - a[0]) * d / len,
-                    a[1] + (b[1] - a[1]) * d / len,
-                ]
-            };
+            let at = |d: f32| Vec2::new(a.x + (b.x - a.x) * d / len, a.y + (b.y - a.y) * d / len);
             let (mut d, stop) = (t0 * len, t1 * len);
             phase = (phase + d) % self.period;
             while d < stop {
@@ -257,14 +254,14 @@ impl Dash {
 
 /// The part t ∈ [t0, t1] ⊆ [0, 1] of segment a → b inside the rectangle `r` (x0, y0,
 /// x1, y1), if any (Liang–Barsky).
-fn clip_segment(a: [f32; 2], b: [f32; 2], r: [f32; 4]) -> Option<(f32, f32)> {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+fn clip_segment(a: Vec2, b: Vec2, r: [f32; 4]) -> Option<(f32, f32)> {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
     let (mut t0, mut t1) = (0.0f32, 1.0f32);
     for (p, q) in [
-        (-dx, a[0] - r[0]),
-        (dx, r[2] - a[0]),
-        (-dy, a[1] - r[1]),
-        (dy, r[3] - a[1]),
+        (-dx, a.x - r[0]),
+        (dx, r[2] - a.x),
+        (-dy, a.y - r[1]),
+        (dy, r[3] - a.y),
     ] {
         if p == 0.0 {
             if q < 0.0 {
@@ -314,14 +311,14 @@ pub(super) fn targets(c: &Ctx, out: &mut Vec<ShapeInstance>) {
         let col = style.robot(i, 0.9);
         let w = style.marker_width * c.k;
         out.push(ShapeInstance::capsule(
-            [p[0] - h, p[1] - h],
-            [p[0] + h, p[1] + h],
+            Vec2::new(p.x - h, p.y - h),
+            Vec2::new(p.x + h, p.y + h),
             w,
             col,
         ));
         out.push(ShapeInstance::capsule(
-            [p[0] - h, p[1] + h],
-            [p[0] + h, p[1] - h],
+            Vec2::new(p.x - h, p.y + h),
+            Vec2::new(p.x + h, p.y - h),
             w,
             col,
         ));
@@ -370,13 +367,13 @@ pub(super) fn robots(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
     for rb in &frame.robots {
         let c = view.to_px(rb.x, rb.y);
-        let u = [rb.theta.cos() as f32, -(rb.theta.sin() as f32)];
-        let p = [-u[1], u[0]];
+        let u = Vec2::new(rb.theta.cos() as f32, -(rb.theta.sin() as f32));
+        let p = u.perp();
         let at = |along: f32, across: f32| {
-            [
-                c[0] + u[0] * along * body + p[0] * across * body,
-                c[1] + u[1] * along * body + p[1] * across * body,
-            ]
+            Vec2::new(
+                c.x + u.x * along * body + p.x * across * body,
+                c.y + u.y * along * body + p.y * across * body,
+            )
         };
         out.push(ShapeInstance::triangle(
             at(0.88, 0.0),

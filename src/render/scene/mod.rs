@@ -442,7 +442,10 @@ pub(super) mod tests {
             .collect();
         assert_eq!(rings.len(), 1, "only robot 2 is in AVOID");
         assert_eq!(rings[0].color, st.avoid_outline);
-        assert_eq!([rings[0].p[0], rings[0].p[1]], view().to_px(1.0, 0.5));
+        assert_eq!(
+            [rings[0].p[0], rings[0].p[1]],
+            view().to_px(1.0, 0.5).to_array()
+        );
     }
 
     #[test]
@@ -454,10 +457,10 @@ pub(super) mod tests {
             .filter(|i| i.kind() == Kind::Triangle)
             .collect();
         let c0 = view().to_px(0.0, 0.0);
-        assert!(tris[0].p[0] > c0[0], "robot 1 heads +x: tip to the right");
+        assert!(tris[0].p[0] > c0.x, "robot 1 heads +x: tip to the right");
         let c1 = view().to_px(1.0, 0.5);
         assert!(
-            tris[1].p[1] < c1[1],
+            tris[1].p[1] < c1.y,
             "robot 2 heads +y: tip above (smaller pixel y)"
         );
     }

@@ -83,7 +83,7 @@ fn trail_segments(
     let TrailLook { width: w, levels } = *look;
     let n = trails.history.len();
     let alpha_of = |s: usize| (0.55 * s as f32 / (n - 1) as f32 * levels).ceil() / levels;
-    let pts: Vec<[f32; 2]> = trails
+    let pts: Vec<glam::Vec2> = trails
         .history
         .iter()
         .filter_map(|h| h.get(i).map(|p| view.to_px(p[0], p[1])))
@@ -98,11 +98,11 @@ fn trail_segments(
         // Extend while the next point keeps every skipped point near the chord.
         while b + 1 < pts.len() && alpha_of(b + 1) == level {
             let (p, q) = (pts[a], pts[b + 1]);
-            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let (dx, dy) = (q.x - p.x, q.y - p.y);
             let len = (dx * dx + dy * dy).sqrt();
             let straight = (a + 1..=b).all(|m| {
                 let r = pts[m];
-                len < 1e-3 || ((r[0] - p[0]) * dy - (r[1] - p[1]) * dx).abs() / len < 0.25
+                len < 1e-3 || ((r.x - p.x) * dy - (r.y - p.y) * dx).abs() / len < 0.25
             });
             if !straight {
                 break;
@@ -149,10 +149,13 @@ mod tests {
             shapes.len()
         );
         // They cover the whole path, end to end.
-        assert_eq!([shapes[0].p[0], shapes[0].p[1]], view().to_px(-4.0, 0.0));
+        assert_eq!(
+            glam::Vec2::new(shapes[0].p[0], shapes[0].p[1]),
+            view().to_px(-4.0, 0.0)
+        );
         let last = shapes.last().unwrap();
         assert_eq!(
-            [last.p[2], last.p[3]],
+            glam::Vec2::new(last.p[2], last.p[3]),
             view().to_px(-4.0 + 300.0 * 0.02, 0.0)
         );
     }
