@@ -238,3 +238,42 @@ fn parquet_telemetry_holds_the_csv_rows_typed() {
     );
     assert!(b * 3 < a, "parquet {b} bytes, csv {a}");
 }
+
+/// A flag that sets a scenario key is held to the key's rules, and the message names
+/// both the key and the flag; a bad environment variable is named too. Exit 2, nothing
+/// written.
+#[test]
+fn flag_and_environment_problems_name_what_was_typed() {
+    let dir = temp_dir("cli-flags");
+    let out = dir.join("out");
+    let scn = scenario_path("delta");
+    let (scn, out) = (scn.to_str().unwrap(), out.to_str().unwrap());
+    let o = run(&[
+        "simulate",
+        scn,
+        "--out",
+        out,
+        "--telemetry-format",
+        "csv",
+        "--telemetry-every",
+        "2000000000",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("telemetry.every (--telemetry-every 2000000000):"),
+        "{}",
+        stderr(&o)
+    );
+    let o = crate::common::bin()
+        .args(["check", scn])
+        .env("FORMATION_SIM_LANES", "3")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("FORMATION_SIM_LANES=\"3\": must be 1 or 2"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!std::path::Path::new(out).exists(), "nothing is written");
+}
