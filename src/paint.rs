@@ -208,18 +208,56 @@ impl FramePainter<'_> {
     }
 }
 
-impl Observer for FramePainter<'_> {
-    fn frame(&mut self, k: usize, frame: &Frame) -> Result<()> {
+/// A change to a frame before it is drawn (see [`FramePainter::observe`]).
+pub type FrameEdit<'e> = dyn FnMut(&mut Frame, &View) + 'e;
+
+impl FramePainter<'_> {
+    /// Frame `k` of the stream: it joins the trails, and if it is in range it is drawn
+    /// through the view the camera gives it, first changed by `edit` when one is given
+    /// (the golden tests' mutations: the trails and the view still see the unchanged
+    /// frame). The one path from a stream's frame to pixels.
+    pub fn observe(
+        &mut self,
+        k: usize,
+        frame: &Frame,
+        edit: Option<&mut FrameEdit<'_>>,
+    ) -> Result<()> {
         self.remember(frame);
         if !self.in_range(k) {
             return Ok(());
         }
         let view = self.view(frame);
-        self.draw(k, frame, &view)
+        match edit {
+            None => self.draw(k, frame, &view),
+            Some(edit) => {
+                let mut changed = frame.clone();
+                edit(&mut changed, &view);
+                self.draw(k, &changed, &view)
+            }
+        }
+    }
+}
+
+impl Observer for FramePainter<'_> {
+    fn frame(&mut self, k: usize, frame: &Frame) -> Result<()> {
+        self.observe(k, frame, None)
     }
 }
 
 impl<'a> PaintSpec<'a> {
+    /// The same spec drawn in `style`, keeping the scenario's sensor fill (a style is
+    /// colours and widths; what is filled is the scenario's choice).
+    pub fn restyled(self, style: &Style) -> PaintSpec<'a> {
+        let sensor_fill = self.style.sensor_fill;
+        PaintSpec {
+            style: Style {
+                sensor_fill,
+                ..style.clone()
+            },
+            ..self
+        }
+    }
+
     /// The spec of `scn`'s frames `range`, with the scenario's camera, layers and sensor
     /// fill. A `fit` camera needs the whole run's bounds: one pre-pass of the
     /// simulation, without frames (see [`run_bounds`]).

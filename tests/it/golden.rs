@@ -106,8 +106,8 @@ impl FrameSink for Capture {
     }
 }
 
-/// The painter `render` uses, with each drawn frame changed by `tweak` (given the view
-/// the unchanged frame is drawn with) after the trails have taken the unchanged frame.
+/// The painter `render` uses, observing through the same `FramePainter::observe`, with
+/// each drawn frame changed by `tweak` (given the view of the unchanged frame).
 struct Tweaked<'p, 'a, F> {
     painter: &'p mut FramePainter<'a>,
     tweak: F,
@@ -115,14 +115,7 @@ struct Tweaked<'p, 'a, F> {
 
 impl<F: FnMut(&mut Frame, &View)> Observer for Tweaked<'_, '_, F> {
     fn frame(&mut self, k: usize, frame: &Frame) -> formation_sim::Result<()> {
-        self.painter.remember(frame);
-        if !self.painter.in_range(k) {
-            return Ok(());
-        }
-        let view = self.painter.view(frame);
-        let mut changed = frame.clone();
-        (self.tweak)(&mut changed, &view);
-        self.painter.draw(k, &changed, &view)
+        self.painter.observe(k, frame, Some(&mut self.tweak))
     }
 }
 
@@ -147,11 +140,9 @@ fn render_at(
         start: k,
         end: k + 1,
     };
-    let mut spec = PaintSpec::for_scenario(scn, range).expect("camera plan");
-    spec.style = Style {
-        sensor_fill: scn.render.sensor_fill,
-        ..style.clone()
-    };
+    let spec = PaintSpec::for_scenario(scn, range)
+        .expect("camera plan")
+        .restyled(style);
     let mut capture = Capture(None);
     let mut painter = FramePainter::new(&mut r, spec, vec![&mut capture]).unwrap();
     let mut tweaked = Tweaked {
