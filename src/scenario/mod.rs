@@ -24,7 +24,7 @@ pub use limits::{
 pub use overrides::Override;
 pub use schema::{leaf as key_at, line_col, set as set_key, Leaf};
 pub use shapes::shape_offsets;
-pub use validate::{from_toml_str, from_toml_with};
+pub use validate::{from_toml_str, from_toml_with, syntax_problem};
 pub use warnings::warnings;
 
 use crate::error::{Error, Result};

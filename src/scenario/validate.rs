@@ -28,7 +28,7 @@ use glam::DVec2;
 
 /// A TOML syntax error as a problem line: where, what, and for a duplicate key (whose
 /// message names neither) the key as written and the table it is in.
-fn syntax_problem(text: &str, e: &toml::de::Error) -> String {
+pub fn syntax_problem(text: &str, e: &toml::de::Error) -> String {
     let span = e.span().unwrap_or(0..0);
     let (line, col) = schema::line_col(text, span.start);
     let msg = e.message().lines().next().unwrap_or("").trim();

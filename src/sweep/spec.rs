@@ -129,12 +129,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep> {
         path: path.to_path_buf(),
         problems,
     };
-    let doc: toml::Table = toml::from_str(text).map_err(|e| {
-        let at = e.span().map(|s| scenario::line_col(text, s.start));
-        let msg = e.message().lines().next().unwrap_or("").trim().to_string();
-        invalid(vec![match at {
-            Some((l, c)) => format!("line {l}, column {c}: {msg}"),
-            None => msg,
+    let doc: toml::Table = toml::from_str(text).map_err(|e: toml::de::Error| {
+        invalid(vec![match e.span() {
+            Some(_) => scenario::syntax_problem(text, &e),
+            None => e.message().lines().next().unwrap_or("").trim().to_string(),
         }])
     })?;
     let mut p: Vec<String> = Vec::new();
