@@ -33,9 +33,9 @@ impl Default for Environment {
 }
 
 /// The variables read, by name.
-pub const LANES: &str = "FORMATION_SIM_LANES";
+pub(crate) const LANES: &str = "FORMATION_SIM_LANES";
 /// See the module header.
-pub const ENCODER_TIMEOUT: &str = "FORMATION_SIM_ENCODER_TIMEOUT";
+pub(crate) const ENCODER_TIMEOUT: &str = "FORMATION_SIM_ENCODER_TIMEOUT";
 
 impl Environment {
     /// The process's environment, parsed.
@@ -44,7 +44,7 @@ impl Environment {
     }
 
     /// The environment that `get` (a variable's value by name) describes.
-    pub fn from_vars(get: impl Fn(&str) -> Option<String>) -> Result<Environment> {
+    pub(crate) fn from_vars(get: impl Fn(&str) -> Option<String>) -> Result<Environment> {
         let mut env = Environment::default();
         if let Some(v) = get(LANES) {
             env.lanes = match v.trim() {

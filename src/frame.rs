@@ -110,7 +110,7 @@ impl FrameSchedule {
     }
 
     /// The step frame k shows (non-decreasing in k, at most the last step).
-    pub fn step_of(&self, k: usize) -> u64 {
+    pub(crate) fn step_of(&self, k: usize) -> u64 {
         (libm::round(k as f64 / self.fps / self.dt) as u64).min(self.steps)
     }
 

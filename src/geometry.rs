@@ -12,7 +12,7 @@ use glam::DVec2;
 /// `libm::sincos`, a different routine whose last bit is not promised to match, and the
 /// committed digests (tests/digests.txt) were made with separate `cos` and `sin`.
 #[inline]
-pub fn unit(a: f64) -> DVec2 {
+pub(crate) fn unit(a: f64) -> DVec2 {
     DVec2::new(libm::cos(a), libm::sin(a))
 }
 
@@ -36,13 +36,13 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 /// Signed angle from direction `a` to direction `b`, in (-π, π], positive counter-clockwise.
-pub fn signed_angle(a: DVec2, b: DVec2) -> f64 {
+pub(crate) fn signed_angle(a: DVec2, b: DVec2) -> f64 {
     libm::atan2(a.perp_dot(b), a.dot(b))
 }
 
 /// How two circles meet.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum CircleIntersection {
+pub(crate) enum CircleIntersection {
     /// Too far apart to touch.
     Disjoint,
     /// One circle lies strictly inside the other.
@@ -57,7 +57,7 @@ pub enum CircleIntersection {
 
 /// Closed-form intersection of circle (c0, r0) with circle (c1, r1): the review's
 /// eqs. 13–17 for the sensing circle against a disc obstacle.
-pub fn circle_circle(c0: DVec2, r0: f64, c1: DVec2, r1: f64) -> CircleIntersection {
+pub(crate) fn circle_circle(c0: DVec2, r0: f64, c1: DVec2, r1: f64) -> CircleIntersection {
     let d_vec = c1 - c0;
     let d2 = d_vec.length_squared();
     let d = libm::sqrt(d2);
@@ -89,7 +89,7 @@ pub fn circle_circle(c0: DVec2, r0: f64, c1: DVec2, r1: f64) -> CircleIntersecti
 
 /// Points where the ray z + t·dir (t ≥ 0, `dir` a unit vector) crosses the circle
 /// (o, r), nearest first. At most two.
-pub fn ray_circle(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> ([f64; 2], usize) {
+pub(crate) fn ray_circle(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> ([f64; 2], usize) {
     let rel = z - o;
     let b = rel.dot(dir);
     let c = rel.length_squared() - r * r;
@@ -114,7 +114,7 @@ pub fn ray_circle(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> ([f64; 2], usize) {
 /// (o, r) ahead of the robot: the closest approach lies ahead (t* > 0) and is closer than
 /// r. A robot on or inside the disc whose ray points away from the centre does not meet
 /// it; that is what lets a boundary follower at clearance ≈ d_o leave AVOID.
-pub fn ray_meets_disc(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> bool {
+pub(crate) fn ray_meets_disc(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> bool {
     let len = dir.length();
     if len == 0.0 {
         return false;
@@ -130,7 +130,7 @@ pub fn ray_meets_disc(z: DVec2, dir: DVec2, o: DVec2, r: f64) -> bool {
 }
 
 /// The point a fraction `s` of the way from `a` to `b` (exactly `b` at s ≥ 1).
-pub fn lerp(a: DVec2, b: DVec2, s: f64) -> DVec2 {
+pub(crate) fn lerp(a: DVec2, b: DVec2, s: f64) -> DVec2 {
     if s >= 1.0 {
         b
     } else {
@@ -139,13 +139,13 @@ pub fn lerp(a: DVec2, b: DVec2, s: f64) -> DVec2 {
 }
 
 /// The signed area of a closed polygon, positive counter-clockwise (shoelace).
-pub fn signed_area(vs: &[DVec2]) -> f64 {
+pub(crate) fn signed_area(vs: &[DVec2]) -> f64 {
     let n = vs.len();
     (0..n).map(|k| vs[k].perp_dot(vs[(k + 1) % n])).sum::<f64>() * 0.5
 }
 
 /// The point of segment a–b nearest to `z`, and its squared distance.
-pub fn closest_on_segment(z: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
+pub(crate) fn closest_on_segment(z: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
     let t = b - a;
     let len2 = t.length_squared();
     let s = if len2 > 0.0 {
@@ -164,7 +164,7 @@ pub fn closest_on_segment(z: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
 }
 
 /// Whether the closed segments a–b and c–d have a point in common.
-pub fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+pub(crate) fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     let orient = |p: DVec2, q: DVec2, r: DVec2| {
         let x = (q - p).perp_dot(r - p);
         if x > 0.0 {
@@ -195,7 +195,7 @@ pub fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
 
 /// Where the ray z + t·u (t ≥ 0, `u` unit) first meets segment a–b. A segment lying
 /// along the ray is met at its nearest point ahead.
-pub fn ray_segment(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> Option<f64> {
+pub(crate) fn ray_segment(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> Option<f64> {
     let e = b - a;
     let denom = u.perp_dot(e);
     let w = a - z;
@@ -230,7 +230,7 @@ fn ray_point_distance(z: DVec2, u: DVec2, p: DVec2) -> f64 {
 
 /// Distance between the ray z + t·u (t ≥ 0, `u` unit) and segment a–b: zero if they
 /// meet, else attained at an end of one of them.
-pub fn ray_segment_distance(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> f64 {
+pub(crate) fn ray_segment_distance(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> f64 {
     if ray_segment(z, u, a, b).is_some() {
         return 0.0;
     }
@@ -241,7 +241,7 @@ pub fn ray_segment_distance(z: DVec2, u: DVec2, a: DVec2, b: DVec2) -> f64 {
 
 /// The parameter interval of segment a–b (a + s (b − a), s ∈ [0, 1]) inside the closed
 /// disc (c, r), if any.
-pub fn segment_in_disc(a: DVec2, b: DVec2, c: DVec2, r: f64) -> Option<(f64, f64)> {
+pub(crate) fn segment_in_disc(a: DVec2, b: DVec2, c: DVec2, r: f64) -> Option<(f64, f64)> {
     let e = b - a;
     let w = a - c;
     let qa = e.length_squared();
@@ -258,7 +258,7 @@ pub fn segment_in_disc(a: DVec2, b: DVec2, c: DVec2, r: f64) -> Option<(f64, f64
 }
 
 /// Calls `f` with the points where segment a–b crosses the circle (c, r).
-pub fn segment_circle(a: DVec2, b: DVec2, c: DVec2, r: f64, f: &mut impl FnMut(DVec2)) {
+pub(crate) fn segment_circle(a: DVec2, b: DVec2, c: DVec2, r: f64, f: &mut impl FnMut(DVec2)) {
     let e = b - a;
     let w = a - c;
     let qa = e.length_squared();
@@ -284,7 +284,7 @@ pub fn segment_circle(a: DVec2, b: DVec2, c: DVec2, r: f64, f: &mut impl FnMut(D
 
 /// Whether `p` is within `half_fov` of the unit heading `u` seen from `z` (the point
 /// `z` itself counts as in view).
-pub fn in_view(z: DVec2, u: DVec2, half_fov: f64, p: DVec2) -> bool {
+pub(crate) fn in_view(z: DVec2, u: DVec2, half_fov: f64, p: DVec2) -> bool {
     let rel = p - z;
     rel.length_squared() == 0.0 || signed_angle(u, rel).abs() <= half_fov
 }
@@ -292,7 +292,14 @@ pub fn in_view(z: DVec2, u: DVec2, half_fov: f64, p: DVec2) -> bool {
 /// Whether segment a–b has a point within `r` of `z` and within `half_fov` of `u`. The
 /// part within range is one sub-segment; it meets the cone iff an end lies in the cone
 /// or it crosses one of the cone's two edge rays.
-pub fn segment_meets_sector(a: DVec2, b: DVec2, z: DVec2, u: DVec2, r: f64, half_fov: f64) -> bool {
+pub(crate) fn segment_meets_sector(
+    a: DVec2,
+    b: DVec2,
+    z: DVec2,
+    u: DVec2,
+    r: f64,
+    half_fov: f64,
+) -> bool {
     let Some((s0, s1)) = segment_in_disc(a, b, z, r) else {
         return false;
     };

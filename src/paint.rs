@@ -76,7 +76,7 @@ impl std::str::FromStr for FrameSelection {
 impl FrameSelection {
     /// The frames of a run of `count` frames this selects; an error (naming the flag)
     /// when it selects none or goes past the end.
-    pub fn resolve(self, count: usize) -> Result<FrameRange> {
+    pub(crate) fn resolve(self, count: usize) -> Result<FrameRange> {
         let end = self.end.unwrap_or(count);
         let bad = |why: String| {
             Error::Usage(format!(
@@ -172,7 +172,7 @@ impl<'a> FramePainter<'a> {
 
 impl FramePainter<'_> {
     /// Adds frame `frame` to the trails (every frame of the run, drawn or not).
-    pub fn remember(&mut self, frame: &Frame) {
+    pub(crate) fn remember(&mut self, frame: &Frame) {
         self.trails.push(frame);
     }
 
@@ -203,13 +203,13 @@ impl FramePainter<'_> {
     }
 
     /// Whether frame k is to be drawn.
-    pub fn in_range(&self, k: usize) -> bool {
+    pub(crate) fn in_range(&self, k: usize) -> bool {
         self.spec.range.contains(k)
     }
 }
 
 /// A change to a frame before it is drawn (see [`FramePainter::observe`]).
-pub type FrameEdit<'e> = dyn FnMut(&mut Frame, &View) + 'e;
+pub(crate) type FrameEdit<'e> = dyn FnMut(&mut Frame, &View) + 'e;
 
 impl FramePainter<'_> {
     /// Frame `k` of the stream: it joins the trails, and if it is in range it is drawn
@@ -290,7 +290,7 @@ impl<'a> PaintSpec<'a> {
 }
 
 /// The whole run's bounding box of robot positions (at frame times) and obstacles.
-pub fn run_bounds(scn: &Scenario) -> Result<(DVec2, DVec2)> {
+pub(crate) fn run_bounds(scn: &Scenario) -> Result<(DVec2, DVec2)> {
     struct Bounds {
         lo: DVec2,
         hi: DVec2,

@@ -127,7 +127,7 @@ pub fn out_dir(scn: &Scenario, out: Option<PathBuf>) -> PathBuf {
     out.unwrap_or_else(|| Path::new("output").join(&scn.name))
 }
 
-pub fn write_summary(dir: &OutputDir, summary: &Summary) -> Result<()> {
+pub(crate) fn write_summary(dir: &OutputDir, summary: &Summary) -> Result<()> {
     let mut json = serde_json::to_string_pretty(summary)
         .map_err(|e| Error::Runtime(format!("cannot encode summary.json: {e}")))?;
     json.push('\n');
@@ -175,12 +175,12 @@ fn print_claims(s: &Summary) {
 }
 
 /// Above this, telemetry is refused unless asked for explicitly.
-pub const TELEMETRY_LIMIT_BYTES: f64 = (1u64 << 30) as f64;
+pub(crate) const TELEMETRY_LIMIT_BYTES: f64 = (1u64 << 30) as f64;
 
 /// About how many bytes the telemetry of `scn` will take, on the high side: 256 per CSV
 /// row (rows measure 190–210), 64 per Parquet row (they measure about 40), one set of rows per distinct step
 /// among the kept frames.
-pub fn telemetry_bytes(scn: &Scenario) -> f64 {
+pub(crate) fn telemetry_bytes(scn: &Scenario) -> f64 {
     let every = scn.telemetry.every;
     if every == 0 {
         return 100.0;

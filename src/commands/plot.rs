@@ -30,7 +30,7 @@ pub struct PlotRequest {
 }
 
 /// Checks a plot size: big enough for axes and labels, not absurd.
-pub fn check_plot_size(width: u32, height: u32) -> Result<()> {
+pub(crate) fn check_plot_size(width: u32, height: u32) -> Result<()> {
     for (flag, v) in [("--width", width), ("--height", height)] {
         if !(200..=8192).contains(&v) {
             return Err(Error::Usage(format!(
@@ -43,7 +43,7 @@ pub fn check_plot_size(width: u32, height: u32) -> Result<()> {
 
 /// Where plots go: `DIR/plots`, which must be empty unless `force`; the program owns
 /// the whole folder, and [`OutputDir::create`] empties it once nothing else can fail.
-pub fn plots_dir(root: &Path, force: bool) -> Result<OutputDir> {
+pub(crate) fn plots_dir(root: &Path, force: bool) -> Result<OutputDir> {
     OutputDir::check(&root.join("plots"), force, Owned::Everything)
 }
 
@@ -98,7 +98,7 @@ fn sweep_plots(req: &PlotRequest) -> Result<()> {
 /// Most runs per grid point whose values a figure draws: a point with more draws
 /// every k-th run (in replicate order), so that drawing stays flat in memory too. The
 /// numbers in the figures' intervals and in stats.md are always over every run.
-pub const PLOTTED_RUNS: u64 = 4096;
+pub(crate) const PLOTTED_RUNS: u64 = 4096;
 
 /// Draws the figures of the sweep in `dir` into `plots` (created); returns the files
 /// and the number of runs in the table.

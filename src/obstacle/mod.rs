@@ -5,8 +5,7 @@
 //!
 //! - [`Shape::nearest`]: the nearest boundary point and the signed distance (negative
 //!   inside);
-//! - [`Shape::ray_hit`]: where a ray first meets the boundary, and
-//!   [`Shape::ray_meets_enlarged`]: whether a ray comes within d_o of the obstacle;
+//! - [`Shape::ray_meets_enlarged`]: whether a ray comes within d_o of the obstacle;
 //! - [`Shape::circle_crossings`]: where a circle (the sensing circle) meets the boundary,
 //!   and [`Shape::meets_sector`]: whether any boundary point lies in a sector (the
 //!   sensor's view).
@@ -21,8 +20,8 @@
 mod outline;
 
 use crate::geometry::{
-    circle_circle, closest_on_segment, in_view, ray_circle, ray_segment, ray_segment_distance,
-    segment_circle, segment_meets_sector, signed_area, unit, CircleIntersection,
+    circle_circle, closest_on_segment, in_view, ray_circle, ray_segment_distance, segment_circle,
+    segment_meets_sector, signed_area, unit, CircleIntersection,
 };
 
 use glam::DVec2;
@@ -217,49 +216,6 @@ impl Shape {
         }
     }
 
-    /// Where the ray z + t·u (t ≥ 0, `u` a unit vector) first meets the boundary.
-    pub fn ray_hit(&self, z: DVec2, u: DVec2) -> Option<f64> {
-        let mut best: Option<f64> = None;
-        let mut keep = |t: f64| {
-            if best.is_none_or(|b| t < b) {
-                best = Some(t);
-            }
-        };
-        match self {
-            Shape::Disc(d) => {
-                let (ts, n) = ray_circle(z, u, d.center, d.radius);
-                ts[..n].iter().for_each(|&t| keep(t));
-            }
-            Shape::Polygon(poly) => {
-                for (a, b) in poly.edges() {
-                    if let Some(t) = ray_segment(z, u, a, b) {
-                        keep(t);
-                    }
-                }
-            }
-            Shape::Wall(w) => {
-                let h = w.half();
-                let mut try_point = |t: f64| {
-                    if w.on_boundary(z + u * t, h) {
-                        keep(t);
-                    }
-                };
-                for &v in &w.vertices {
-                    let (ts, n) = ray_circle(z, u, v, h);
-                    ts[..n].iter().for_each(|&t| try_point(t));
-                }
-                for (a, b) in w.segments() {
-                    for (p, q) in sides(a, b, h) {
-                        if let Some(t) = ray_segment(z, u, p, q) {
-                            try_point(t);
-                        }
-                    }
-                }
-            }
-        }
-        best
-    }
-
     /// Whether the ray from `z` along `dir` (any length > 0) meets the obstacle enlarged
     /// by `d_o`: some point ahead on the ray is closer than d_o to the obstacle and closer
     /// than `z` is. A robot near the boundary whose ray runs parallel to it or away from
@@ -267,7 +223,7 @@ impl Shape {
     /// this is exactly `geometry::ray_meets_disc` with radius r_o + d_o (outside the
     /// disc); from inside a polygon or a wall (a robot that has collided) every ray meets
     /// it, so the robot stays in AVOID until it is out again.
-    pub fn ray_meets_enlarged(&self, z: DVec2, dir: DVec2, d_o: f64) -> bool {
+    pub(crate) fn ray_meets_enlarged(&self, z: DVec2, dir: DVec2, d_o: f64) -> bool {
         if let Shape::Disc(d) = self {
             return crate::geometry::ray_meets_disc(z, dir, d.center, d.radius + d_o);
         }
@@ -300,7 +256,7 @@ impl Shape {
     }
 
     /// Calls `f` with every point where the circle (c, r) meets the boundary.
-    pub fn circle_crossings(&self, c: DVec2, r: f64, mut f: impl FnMut(DVec2)) {
+    pub(crate) fn circle_crossings(&self, c: DVec2, r: f64, mut f: impl FnMut(DVec2)) {
         match self {
             Shape::Disc(d) => match circle_circle(c, r, d.center, d.radius) {
                 CircleIntersection::Two(p, q) => {
@@ -347,7 +303,7 @@ impl Shape {
     /// From outside, the sector (star-shaped from `z`) meets the boundary iff it meets
     /// the obstacle; a wall is a union of capsules, each bounded by two side segments and
     /// two circles, so testing those pieces is exact without trimming them.
-    pub fn meets_sector(&self, z: DVec2, u: DVec2, r: f64, half_fov: f64) -> bool {
+    pub(crate) fn meets_sector(&self, z: DVec2, u: DVec2, r: f64, half_fov: f64) -> bool {
         match self {
             Shape::Disc(d) => disc_meets_sector(d, z, u, r, half_fov),
             Shape::Polygon(poly) => poly
@@ -376,7 +332,7 @@ impl Shape {
     }
 
     /// The axis-aligned bounding box (lower-left, upper-right).
-    pub fn bbox(&self) -> (DVec2, DVec2) {
+    pub(crate) fn bbox(&self) -> (DVec2, DVec2) {
         let points = |vs: &[DVec2], pad: f64| {
             let (mut lo, mut hi) = (
                 DVec2::new(f64::MAX, f64::MAX),
@@ -408,7 +364,7 @@ impl Shape {
     /// Computed afresh on each call (a shape of thousands of vertices takes
     /// milliseconds): the renderer keeps the ones it draws every frame
     /// (`render::scene::Outlines`).
-    pub fn outline(&self, offset: f64, step: f64) -> Vec<Vec<DVec2>> {
+    pub(crate) fn outline(&self, offset: f64, step: f64) -> Vec<Vec<DVec2>> {
         outline::outline(self, offset, step.max(1e-6))
     }
 }
@@ -612,39 +568,6 @@ mod tests {
         let (p, d) = sq.nearest(DVec2::new(0.5, 0.5));
         assert_eq!(p, DVec2::new(0.5, 0.0));
         assert_eq!(d, -0.5);
-    }
-
-    #[test]
-    fn ray_hits_match_marching() {
-        let mut rng = Rng::new(12);
-        for shape in shapes() {
-            for _ in 0..300 {
-                let z = rng.in_box(-4.0, 4.0);
-                if shape.clearance(z) < 1e-3 {
-                    continue;
-                }
-                let u = unit(2.0 * PI * rng.unit());
-                // March until inside by definition.
-                let step = 1e-3;
-                let march = (1..12000)
-                    .map(|k| k as f64 * step)
-                    .find(|&t| inside_by_definition(&shape, z + u * t, 0.0));
-                match (shape.ray_hit(z, u), march) {
-                    (Some(t), Some(m)) => assert!(
-                        t <= m + 1e-12 && t > m - step - 1e-9,
-                        "{}: hit at {t}, marching enters at {m}",
-                        shape.kind()
-                    ),
-                    (None, None) => {}
-                    // A ray grazing the boundary may touch it without entering.
-                    (Some(t), None) => {
-                        let p = z + u * t;
-                        assert!(shape.clearance(p).abs() < 1e-9, "{}", shape.kind());
-                    }
-                    (None, Some(m)) => panic!("{}: missed a hit at {m}", shape.kind()),
-                }
-            }
-        }
     }
 
     #[test]

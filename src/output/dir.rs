@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 
 /// Files and folders `render` and `simulate` write into an output directory; `--force`
 /// removes these (and only these) before a new run.
-pub const OWNED: [&str; 5] = [
+pub(crate) const OWNED: [&str; 5] = [
     "summary.json",
     "telemetry.csv",
     "telemetry.parquet",
@@ -57,7 +57,7 @@ impl OutputDir {
 
     /// Whether `root` exists and holds anything; an error (bad input) when it, or the
     /// nearest of its ancestors that exists, is not a directory.
-    pub fn holds_anything(root: &Path) -> Result<bool> {
+    pub(crate) fn holds_anything(root: &Path) -> Result<bool> {
         // The nearest existing ancestor must be a directory, or nothing can be created
         // below it: bad input, said before anything runs.
         if let Some(a) = root.ancestors().skip(1).find(|a| a.exists()) {
@@ -86,7 +86,7 @@ impl OutputDir {
 
     /// Creates the directory, removing what an earlier run of this program left there
     /// (as [`Owned`] allows).
-    pub fn create(&self) -> Result<()> {
+    pub(crate) fn create(&self) -> Result<()> {
         if self.stale {
             match self.owned {
                 Owned::Names(names) => remove_owned(&self.root, names)?,
@@ -115,7 +115,7 @@ impl OutputDir {
     }
 
     /// Creates a subdirectory (e.g. `frames`).
-    pub fn subdir(&self, name: &str) -> Result<PathBuf> {
+    pub(crate) fn subdir(&self, name: &str) -> Result<PathBuf> {
         let p = self.root.join(name);
         fs::create_dir_all(&p)
             .map_err(|e| Error::io(format!("cannot create '{}'", p.display()), e))?;
@@ -141,7 +141,7 @@ fn remove_owned(root: &Path, names: &[&str]) -> Result<()> {
 }
 
 /// The temporary name a file is written under before it is renamed into place.
-pub fn temp_name(path: &Path) -> PathBuf {
+pub(crate) fn temp_name(path: &Path) -> PathBuf {
     let mut name = std::ffi::OsString::from(".");
     name.push(path.file_name().unwrap_or_default());
     name.push(".part");
@@ -149,7 +149,7 @@ pub fn temp_name(path: &Path) -> PathBuf {
 }
 
 /// Writes `bytes` to `path` via a temporary file and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temp_name(path);
     let res = (|| {
         let mut f = fs::File::create(&tmp)?;

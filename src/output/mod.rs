@@ -4,7 +4,7 @@ pub mod dir;
 pub mod plots;
 pub mod png_fast;
 pub mod png_file;
-pub mod png_seq;
+pub(crate) mod png_seq;
 pub mod telemetry;
 pub mod video;
 

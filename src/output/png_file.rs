@@ -34,7 +34,7 @@ pub fn read_png(path: &Path) -> Result<Rgb> {
 }
 
 /// Decodes PNG bytes to RGB as [`read_png`] does.
-pub fn decode_png(bytes: &[u8]) -> std::result::Result<Rgb, image::ImageError> {
+pub(crate) fn decode_png(bytes: &[u8]) -> std::result::Result<Rgb, image::ImageError> {
     let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)?.into_rgb8();
     Ok(Rgb {
         width: img.width(),

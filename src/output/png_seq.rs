@@ -15,13 +15,13 @@ use crate::render::FramePixels;
 use crate::render::FrameSink;
 
 /// The file name of frame k: `frame_000042.png`.
-pub fn frame_name(k: usize) -> String {
+pub(crate) fn frame_name(k: usize) -> String {
     format!("frame_{k:06}.png")
 }
 
 /// RGBA rows, `stride` bytes apart (the readback buffer's padded layout), wherever
 /// they live: a GPU staging buffer is encoded in place.
-pub type Rows = Box<dyn AsRef<[u8]> + Send>;
+pub(crate) type Rows = Box<dyn AsRef<[u8]> + Send>;
 
 struct Job {
     path: PathBuf,
@@ -29,7 +29,7 @@ struct Job {
 }
 
 /// A pool of PNG encoders, each reading the frame where it lies (a GPU staging buffer).
-pub struct PngSequence {
+pub(crate) struct PngSequence {
     width: u32,
     height: u32,
     stride: usize,

@@ -31,7 +31,7 @@ impl TelemetryFormat {
         }
     }
     /// About how many bytes a row takes, on the high side.
-    pub fn bytes_per_row(self) -> f64 {
+    pub(crate) fn bytes_per_row(self) -> f64 {
         match self {
             TelemetryFormat::Csv => 256.0,
             // Measured about 40 (delta_obstacle: 303 kB for 7505 rows).
@@ -61,7 +61,7 @@ impl Default for TelemetrySettings {
     }
 }
 
-pub const HEADER: &str =
+pub(crate) const HEADER: &str =
     "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance";
 
 enum Sink {
@@ -70,7 +70,7 @@ enum Sink {
 }
 
 /// Streams rows to a temporary file; [`Telemetry::finish`] renames it into place.
-pub struct Telemetry {
+pub(crate) struct Telemetry {
     /// None once finished.
     out: Option<Sink>,
     /// Write every Nth frame's rows (0: header only).
@@ -86,7 +86,7 @@ pub struct Telemetry {
 impl Telemetry {
     /// `dir/telemetry.csv` or `dir/telemetry.parquet` (by `settings.format`), rows
     /// every `settings.every` frames (1: every frame; 0: header only).
-    pub fn create(dir: &Path, settings: TelemetrySettings) -> Result<Telemetry> {
+    pub(crate) fn create(dir: &Path, settings: TelemetrySettings) -> Result<Telemetry> {
         let every = settings.every;
         let path = dir.join(settings.format.file_name());
         let tmp = temp_name(&path);
@@ -109,11 +109,6 @@ impl Telemetry {
             tmp,
             path,
         })
-    }
-
-    /// The file this writes (once finished).
-    pub fn path(&self) -> &Path {
-        &self.path
     }
 
     fn err(&self, e: std::io::Error) -> Error {

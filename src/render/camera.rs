@@ -18,7 +18,7 @@ pub struct View {
 impl View {
     /// The view that shows the world rectangle `[lo, hi]` whole, centred, with the frame's
     /// aspect ratio (the rectangle grows along one axis).
-    pub fn fitting(lo: DVec2, hi: DVec2, width: u32, height: u32) -> View {
+    pub(crate) fn fitting(lo: DVec2, hi: DVec2, width: u32, height: u32) -> View {
         let (w, h) = ((hi.x - lo.x).max(1e-6), (hi.y - lo.y).max(1e-6));
         let scale = (width as f64 / w).min(height as f64 / h);
         View {
@@ -37,23 +37,15 @@ impl View {
     }
 
     /// [`View::to_px`] in full precision (for positions far outside the frame).
-    pub fn to_px_f64(&self, x: f64, y: f64) -> [f64; 2] {
+    pub(crate) fn to_px_f64(self, x: f64, y: f64) -> [f64; 2] {
         [
             self.width as f64 / 2.0 + (x - self.center.x) * self.scale,
             self.height as f64 / 2.0 - (y - self.center.y) * self.scale,
         ]
     }
 
-    /// Pixel → world, the inverse of [`View::to_px`].
-    pub fn to_world(&self, px: f32, py: f32) -> DVec2 {
-        DVec2::new(
-            self.center.x + (px as f64 - self.width as f64 / 2.0) / self.scale,
-            self.center.y - (py as f64 - self.height as f64 / 2.0) / self.scale,
-        )
-    }
-
     /// The world rectangle shown: (lower-left, upper-right).
-    pub fn world_rect(&self) -> (DVec2, DVec2) {
+    pub(crate) fn world_rect(&self) -> (DVec2, DVec2) {
         let hw = self.width as f64 / 2.0 / self.scale;
         let hh = self.height as f64 / 2.0 / self.scale;
         (
@@ -138,7 +130,7 @@ impl Extent {
 
 /// The follow camera's fixed scale: the formation plus a sensor range around it, or the
 /// initial spread of the robots if larger, fits the frame with a margin.
-pub fn follow_scale(e: &Extent, width: u32, height: u32) -> f64 {
+pub(crate) fn follow_scale(e: &Extent, width: u32, height: u32) -> f64 {
     let margin = 1.0;
     let need_w = (e.formation.x + 2.0 * e.sensor_range).max(e.initial.x) + 2.0 * margin;
     let need_h = (e.formation.y + 2.0 * e.sensor_range).max(e.initial.y) + 2.0 * margin;
@@ -178,7 +170,7 @@ pub fn plan(
 /// whole pixel, crisp and evenly spaced, and the grid repeats exactly — which also lets
 /// the renderer copy it from one cached texture. Smaller scales, for huge swarms, are
 /// left alone.
-pub fn whole_pixels_per_metre(scale: f64) -> f64 {
+pub(crate) fn whole_pixels_per_metre(scale: f64) -> f64 {
     if scale >= 16.0 {
         scale.floor()
     } else {
@@ -199,8 +191,6 @@ mod tests {
         let up = v.to_px(8.0, 5.0);
         let down = v.to_px(8.0, 4.0);
         assert!(up.y < down.y, "larger y must be higher in the image");
-        let w = v.to_world(up.x, up.y);
-        assert!((w.x - 8.0).abs() < 1e-9 && (w.y - 5.0).abs() < 1e-9);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 use crate::error::{Error, Result};
 
 /// A device and queue plus what was chosen, for messages.
-pub struct Gpu {
+pub(crate) struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
@@ -114,12 +114,12 @@ impl Gpu {
     }
 
     /// "name (type, backend)".
-    pub fn adapter_name(&self) -> String {
+    pub(crate) fn adapter_name(&self) -> String {
         describe(&self.info)
     }
 
     /// Any validation or other error raised since the last call, as an error value.
-    pub fn take_error(&self) -> Result<()> {
+    pub(crate) fn take_error(&self) -> Result<()> {
         let mut v = self
             .errors
             .lock()
@@ -134,7 +134,7 @@ impl Gpu {
     }
 
     /// Runs `f` inside a validation error scope and returns its error, if any.
-    pub fn scoped<T>(&self, what: &str, f: impl FnOnce(&wgpu::Device) -> T) -> Result<T> {
+    pub(crate) fn scoped<T>(&self, what: &str, f: impl FnOnce(&wgpu::Device) -> T) -> Result<T> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let out = f(&self.device);
         match pollster::block_on(scope.pop()) {

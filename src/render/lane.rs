@@ -94,13 +94,13 @@ impl Lane {
     }
 
     /// "name (type, backend)" of the adapter in use.
-    pub fn adapter_name(&self) -> String {
+    pub(crate) fn adapter_name(&self) -> String {
         self.gpu.adapter_name()
     }
 
     /// Adds `n` staging buffers for consumers that may hold `budget` frames in all;
     /// only before the first frame.
-    pub fn reserve(&mut self, n: usize, budget: usize) -> Result<()> {
+    pub(crate) fn reserve(&mut self, n: usize, budget: usize) -> Result<()> {
         self.ring.reserve(&self.gpu.device, n, budget)
     }
 
@@ -191,7 +191,7 @@ impl Lane {
     }
 
     /// The staging buffer of the oldest frame still in flight, with its tag.
-    pub fn oldest(&self) -> Option<(u64, usize)> {
+    pub(crate) fn oldest(&self) -> Option<(u64, usize)> {
         self.ring.oldest()
     }
 }

@@ -8,7 +8,7 @@
 //! staging buffers (`ring.rs`).
 
 pub mod camera;
-pub mod gpu;
+pub(crate) mod gpu;
 mod grid_tiles;
 mod lane;
 mod panels;
@@ -94,7 +94,7 @@ impl Renderer {
     /// queue, say): the renderer adds that many staging buffers beyond the few its own
     /// pipeline needs, so drawing does not wait for encoding, and reports an error
     /// rather than hang when consumers keep more. Between runs only; it never shrinks.
-    pub fn reserve(&mut self, held: usize) -> Result<()> {
+    pub(crate) fn reserve(&mut self, held: usize) -> Result<()> {
         // The spare buffers are shared out: each lane holds every other frame.
         let per_lane = held.div_ceil(self.lanes.len());
         for lane in &mut self.lanes {
@@ -104,7 +104,7 @@ impl Renderer {
     }
 
     /// "name (type, backend)" of the adapter in use.
-    pub fn adapter_name(&self) -> String {
+    pub(crate) fn adapter_name(&self) -> String {
         self.lanes[0].adapter_name()
     }
 

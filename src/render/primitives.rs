@@ -11,7 +11,7 @@ use glam::Vec2;
 /// Uniforms shared by both pipelines.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct Globals {
+pub(crate) struct Globals {
     pub viewport: [f32; 2],
     pub _pad: [f32; 2],
 }
@@ -73,13 +73,13 @@ impl Kind {
     /// Whether the kind blends over what is below. The opaque kinds overwrite: on a
     /// software rasteriser with an sRGB target, blending (read, decode, mix, encode)
     /// costs as much as the rest of the pixel.
-    pub fn blends(self) -> bool {
+    pub(crate) fn blends(self) -> bool {
         self != Kind::Fill
     }
 
     /// Vertices of the covering strip: keep in sync with RING_SEGMENTS and
     /// SECTOR_SEGMENTS in shapes.wgsl.
-    pub fn vertex_count(self) -> u32 {
+    pub(crate) fn vertex_count(self) -> u32 {
         match self {
             Kind::Ring | Kind::DashedRing => 2 * (48 + 1),
             Kind::Sector => 2 * (4 + 1),
@@ -107,7 +107,7 @@ pub struct ShapeInstance {
 /// (one vertex attribute per field, locations in field order).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct ShapeGpu {
+pub(crate) struct ShapeGpu {
     pub bbox: [f32; 4],
     pub p: [f32; 4],
     pub q: [f32; 4],
@@ -116,7 +116,7 @@ pub struct ShapeGpu {
 
 impl ShapeGpu {
     /// The vertex attributes of the fields, `@location(0)` to `@location(3)` of `ShapeIn`.
-    pub const ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+    pub(crate) const ATTRIBUTES: [wgpu::VertexAttribute; 4] =
         wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4, 3 => Float32x4];
 }
 
@@ -177,7 +177,7 @@ impl ShapeInstance {
         )
     }
 
-    pub fn dashed_ring(
+    pub(crate) fn dashed_ring(
         c: Vec2,
         r: f32,
         width: f32,
@@ -196,7 +196,7 @@ impl ShapeInstance {
     }
 
     /// A line segment of the given width with round caps.
-    pub fn capsule(a: Vec2, b: Vec2, width: f32, color: [f32; 4]) -> Self {
+    pub(crate) fn capsule(a: Vec2, b: Vec2, width: f32, color: [f32; 4]) -> Self {
         Self::line(Kind::Capsule, a, b, width / 2.0, width / 2.0, color)
     }
 
@@ -234,7 +234,7 @@ impl ShapeInstance {
         )
     }
 
-    pub fn triangle(a: Vec2, b: Vec2, c: Vec2, color: [f32; 4]) -> Self {
+    pub(crate) fn triangle(a: Vec2, b: Vec2, c: Vec2, color: [f32; 4]) -> Self {
         Self::new(
             Kind::Triangle,
             [
@@ -250,7 +250,7 @@ impl ShapeInstance {
     }
 
     /// A hard-edged triangle (see [`Kind::Solid`]).
-    pub fn solid(a: Vec2, b: Vec2, c: Vec2, color: [f32; 4]) -> Self {
+    pub(crate) fn solid(a: Vec2, b: Vec2, c: Vec2, color: [f32; 4]) -> Self {
         let mut t = Self::triangle(a, b, c, color);
         t.kind = Kind::Solid;
         t
@@ -282,7 +282,7 @@ pub struct GlyphInstance {
 
 impl GlyphInstance {
     /// The vertex attributes of the fields, `@location(0)` to `@location(2)` of `GlyphIn`.
-    pub const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
+    pub(crate) const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
         wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4];
 }
 

@@ -13,7 +13,7 @@ pub struct RowPadding {
 }
 
 /// wgpu::COPY_BYTES_PER_ROW_ALIGNMENT, restated so this stays testable without wgpu.
-pub const ALIGN: u32 = 256;
+pub(crate) const ALIGN: u32 = 256;
 
 impl RowPadding {
     pub fn new(width: u32, height: u32) -> Self {
@@ -28,7 +28,7 @@ impl RowPadding {
     }
 
     /// Size of the staging buffer, bytes.
-    pub fn buffer_size(&self) -> u64 {
+    pub(crate) fn buffer_size(&self) -> u64 {
         self.padded as u64 * self.height as u64
     }
 
@@ -51,7 +51,7 @@ impl RowPadding {
     }
 
     /// Copies the padded rows in `src` into tightly packed RGBA8.
-    pub fn unpad_rgba(&self, src: &[u8], dst: &mut Vec<u8>) {
+    pub(crate) fn unpad_rgba(&self, src: &[u8], dst: &mut Vec<u8>) {
         dst.clear();
         dst.reserve(self.unpadded as usize * self.height as usize);
         for row in src

@@ -75,7 +75,7 @@ impl FramePixels {
     }
 
     /// Tight RGBA rows.
-    pub fn unpad_rgba(&self, dst: &mut Vec<u8>) {
+    pub(crate) fn unpad_rgba(&self, dst: &mut Vec<u8>) {
         self.pad.unpad_rgba(self.rows(), dst)
     }
 }

@@ -61,7 +61,7 @@ pub struct LayerSet(u16);
 
 impl LayerSet {
     pub const ALL: LayerSet = LayerSet((1 << 9) - 1);
-    pub const NONE: LayerSet = LayerSet(0);
+    pub(crate) const NONE: LayerSet = LayerSet(0);
 
     pub fn only(layer: Layer) -> LayerSet {
         LayerSet(layer.bit())
@@ -107,16 +107,16 @@ pub enum SensorFill {
 
 /// Most bytes one frame's readback buffer may take: the buffer size every wgpu adapter
 /// allows (256 MiB). The renderer checks the adapter's own limit too.
-pub const MAX_FRAME_BYTES: u64 = 256 << 20;
+pub(crate) const MAX_FRAME_BYTES: u64 = 256 << 20;
 
 /// Bytes of the readback buffer of a `width` × `height` frame (rows padded to 256).
-pub fn frame_bytes(width: u32, height: u32) -> u64 {
+pub(crate) fn frame_bytes(width: u32, height: u32) -> u64 {
     (width as u64 * 4).div_ceil(256) * 256 * height as u64
 }
 
 /// Why a `width` × `height` frame cannot be rendered within `limit` bytes of readback,
 /// with the largest frame of the same shape that can.
-pub fn frame_too_big(width: u32, height: u32, limit: u64) -> Option<String> {
+pub(crate) fn frame_too_big(width: u32, height: u32, limit: u64) -> Option<String> {
     let need = frame_bytes(width, height);
     if need <= limit {
         return None;

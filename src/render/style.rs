@@ -22,7 +22,7 @@ pub fn srgb(hex: u32, alpha: f32) -> [f32; 4] {
 }
 
 /// Linear RGBA → 8-bit sRGB with alpha, as an sRGB render target stores it.
-pub fn to_srgb8(c: [f32; 4]) -> [u8; 4] {
+pub(crate) fn to_srgb8(c: [f32; 4]) -> [u8; 4] {
     let e = |v: f32| {
         let v = v.clamp(0.0, 1.0);
         let s = if v <= 0.003_130_8 {

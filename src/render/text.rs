@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use super::primitives::GlyphInstance;
 
 /// The embedded font: DejaVu Sans, subset to the characters the HUD uses.
-pub const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
+pub(crate) const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
 
 /// Characters rasterised into the atlas; others are drawn as '?'.
 const CHARSET: &str = " !\"#$%&'()*+,-./0123456789:;<=>?@ABCDEFGHIJKLMNOPQRSTUVWXYZ[\\]^_`abcdefghijklmnopqrstuvwxyz{|}~°±²·×ΔΘαβγδθπφψω–—−→≈≤≥";
@@ -115,7 +115,7 @@ impl Atlas {
     }
 
     /// Width of `text` at `size`, px.
-    pub fn measure(&self, size: usize, text: &str) -> f32 {
+    pub(crate) fn measure(&self, size: usize, text: &str) -> f32 {
         text.chars()
             .filter_map(|c| self.glyph(size, c))
             .map(|g| g.advance.round())
@@ -124,7 +124,7 @@ impl Atlas {
 
     /// Appends quads for `text` with its baseline at `baseline` and its left edge at `x`
     /// (both rounded to whole pixels). Returns the advance, px.
-    pub fn layout(
+    pub(crate) fn layout(
         &self,
         size: usize,
         text: &str,

@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ScenarioFile {
+pub(crate) struct ScenarioFile {
     pub name: Option<String>,
     #[serde(default)]
     pub sim: SimSection,
@@ -30,14 +30,14 @@ pub struct ScenarioFile {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TelemetrySection {
+pub(crate) struct TelemetrySection {
     pub every: Option<i64>,
     pub format: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SimSection {
+pub(crate) struct SimSection {
     pub duration: Option<f64>,
     pub dt: Option<f64>,
     pub comm_period: Option<f64>,
@@ -46,7 +46,7 @@ pub struct SimSection {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RobotsSection {
+pub(crate) struct RobotsSection {
     pub v_max: Option<f64>,
     pub v_min: Option<f64>,
     pub w_max: Option<f64>,
@@ -57,7 +57,7 @@ pub struct RobotsSection {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FormationSection {
+pub(crate) struct FormationSection {
     pub offsets: Option<Vec<Vec<f64>>>,
     pub shape: Option<String>,
     pub count: Option<i64>,
@@ -68,7 +68,7 @@ pub struct FormationSection {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct InitialSection {
+pub(crate) struct InitialSection {
     pub mode: Option<String>,
     pub poses: Option<Vec<Vec<f64>>>,
     pub region: Option<Vec<Vec<f64>>>,
@@ -80,14 +80,14 @@ pub struct InitialSection {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SensorSection {
+pub(crate) struct SensorSection {
     pub range: Option<f64>,
     pub fov: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AvoidanceSection {
+pub(crate) struct AvoidanceSection {
     pub law: Option<String>,
     pub clearance: Option<f64>,
     pub gain: Option<f64>,
@@ -96,7 +96,7 @@ pub struct AvoidanceSection {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ObstacleSection {
+pub(crate) struct ObstacleSection {
     pub center: Option<Vec<f64>>,
     pub radius: Option<f64>,
     pub polygon: Option<Vec<Vec<f64>>>,
@@ -106,7 +106,7 @@ pub struct ObstacleSection {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RenderSection {
+pub(crate) struct RenderSection {
     pub width: Option<i64>,
     pub height: Option<i64>,
     pub fps: Option<f64>,

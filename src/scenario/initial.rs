@@ -17,7 +17,7 @@ use crate::sim::Pose;
 use glam::DVec2;
 
 /// Tries of the random initial draw before giving up on `require_connected`.
-pub const MAX_DRAWS: u32 = 1000;
+pub(crate) const MAX_DRAWS: u32 = 1000;
 /// Redraws of one robot's position (while it lands on an obstacle) before giving up.
 const MAX_REDRAWS: u32 = 10_000;
 
@@ -172,7 +172,7 @@ struct Draw {
 }
 
 /// Default `initial.jitter` of `around_slots`, m.
-pub const DEFAULT_JITTER: f64 = 0.5;
+pub(crate) const DEFAULT_JITTER: f64 = 0.5;
 
 /// Where `random` (`initial.region`) or `around_slots` (`initial.center`,
 /// `initial.jitter`) puts robots; each mode's keys are refused in the other.

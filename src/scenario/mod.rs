@@ -88,7 +88,7 @@ pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Scenario> {
 
 /// The UTF-8 text of a regular file of at most `max` bytes (`what` names the kind of
 /// file in the messages: "a scenario", "a sweep file").
-pub fn read_text(path: &Path, max: u64, what: &str) -> std::io::Result<String> {
+pub(crate) fn read_text(path: &Path, max: u64, what: &str) -> std::io::Result<String> {
     use std::io::{Error as IoError, ErrorKind, Read};
     let bad = |why: String| IoError::new(ErrorKind::InvalidInput, why);
     let meta = std::fs::metadata(path)?;

@@ -7,7 +7,7 @@ use glam::DVec2;
 
 /// Most robots whose start `check` searches for a disconnected graph (about half a
 /// second at 10^6 on the 2-core development machine).
-pub const GRAPH_WARNING_MAX: usize = 1_000_000;
+pub(crate) const GRAPH_WARNING_MAX: usize = 1_000_000;
 
 /// Non-fatal findings of `check`: each a sentence naming the key.
 pub fn warnings(s: &Scenario) -> Vec<String> {

@@ -18,7 +18,7 @@ pub enum AvoidLaw {
 
 /// Parameters of the avoidance behaviour.
 #[derive(Clone, Copy, Debug)]
-pub struct AvoidParams {
+pub(crate) struct AvoidParams {
     pub law: AvoidLaw,
     /// d_o, the stand-off distance, m.
     pub standoff: f64,
@@ -33,7 +33,7 @@ pub struct AvoidParams {
 
 /// The side s of an avoidance manoeuvre, kept for the whole AVOID episode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Side {
+pub(crate) enum Side {
     /// s = +1: the obstacle is left of the heading; the robot circles it
     /// counter-clockwise.
     Left,
@@ -43,7 +43,7 @@ pub enum Side {
 
 impl Side {
     /// s as a number, ±1.
-    pub fn sign(self) -> f64 {
+    pub(crate) fn sign(self) -> f64 {
         match self {
             Side::Left => 1.0,
             Side::Right => -1.0,
@@ -53,7 +53,7 @@ impl Side {
 
 /// A robot's behaviour: forming, or avoiding one obstacle on one side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Behaviour {
+pub(crate) enum Behaviour {
     Form,
     Avoid {
         /// Index of the obstacle being avoided.
@@ -75,7 +75,7 @@ impl Behaviour {
 /// obstacle among `near` whose entry rule holds (ties: the first in `near`), once its
 /// sensor sees something; from AVOID it leaves when the exit rule holds. Returns the
 /// new behaviour and whether an AVOID episode began.
-pub fn switch(
+pub(crate) fn switch(
     p: &AvoidParams,
     current: Behaviour,
     sensed: bool,
@@ -115,7 +115,13 @@ pub fn switch(
 /// Entry rule: the obstacle is seen and both the heading ray and the ray towards the
 /// target meet the obstacle enlarged by d_o. Returns the side s ([`Side::Left`] when the
 /// nearest boundary point, for a disc the centre, is left of the heading).
-pub fn should_enter(p: &AvoidParams, z: DVec2, u: DVec2, target: DVec2, o: &Shape) -> Option<Side> {
+pub(crate) fn should_enter(
+    p: &AvoidParams,
+    z: DVec2,
+    u: DVec2,
+    target: DVec2,
+    o: &Shape,
+) -> Option<Side> {
     if p.sensor.sees(z, u, o)
         && o.ray_meets_enlarged(z, u, p.standoff)
         && o.ray_meets_enlarged(z, target - z, p.standoff)
@@ -135,7 +141,7 @@ pub fn should_enter(p: &AvoidParams, z: DVec2, u: DVec2, target: DVec2, o: &Shap
 }
 
 /// Exit rule: the ray towards the target no longer meets the enlarged obstacle.
-pub fn should_leave(p: &AvoidParams, z: DVec2, target: DVec2, o: &Shape) -> bool {
+pub(crate) fn should_leave(p: &AvoidParams, z: DVec2, target: DVec2, o: &Shape) -> bool {
     !o.ray_meets_enlarged(z, target - z, p.standoff)
 }
 
@@ -169,7 +175,7 @@ fn clearance_and_rate(o: &Shape, z: DVec2, u: DVec2, v: f64) -> (f64, f64) {
 }
 
 /// ψ ∈ {−1, 0, +1} for a robot at `z` heading `u` in AVOID on side `side`.
-pub fn psi(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> f64 {
+pub(crate) fn psi(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> f64 {
     match p.law {
         AvoidLaw::Sliding => {
             let (d, d_dot) = clearance_and_rate(o, z, u, p.v_max);
@@ -199,7 +205,13 @@ pub fn psi(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> f64 {
 }
 
 /// The controls in AVOID: v = V_M, w = s·w_max·ψ.
-pub fn avoid_controls(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> (f64, f64) {
+pub(crate) fn avoid_controls(
+    p: &AvoidParams,
+    z: DVec2,
+    u: DVec2,
+    side: Side,
+    o: &Shape,
+) -> (f64, f64) {
     (p.v_max, side.sign() * p.w_max * psi(p, z, u, side, o))
 }
 

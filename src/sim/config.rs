@@ -89,7 +89,7 @@ impl SimConfig {
     /// count and the mean number of neighbours within r_c at the start (the density of
     /// the initial poses' bounding box). An estimate to refuse a run that cannot fit
     /// before anything big is allocated, not a bound.
-    pub fn memory_estimate(&self) -> u64 {
+    pub(crate) fn memory_estimate(&self) -> u64 {
         let n = self.robot_count() as u64;
         let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
         for p in &self.initial {

@@ -6,7 +6,7 @@ use super::graph::Neighbours;
 /// speed ṽ (`v_c`, m/s) and the reference point (X̃, Ỹ) (`ref_x`, `ref_y`, m). The
 /// same names are used in frames, telemetry and plots.
 #[derive(Clone, Debug, Default)]
-pub struct Consensus {
+pub(crate) struct Consensus {
     pub theta_c: Vec<f64>,
     pub v_c: Vec<f64>,
     pub ref_x: Vec<f64>,

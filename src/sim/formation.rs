@@ -14,7 +14,7 @@ pub enum TravelMode {
 }
 
 /// The frame of travel: along-track unit `e` and cross-track unit `n` (n = e rotated +90°).
-pub fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (DVec2, DVec2) {
+pub(crate) fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (DVec2, DVec2) {
     match mode {
         TravelMode::XAxis => (DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0)),
         TravelMode::Consensus => {
@@ -30,19 +30,19 @@ pub fn travel_frame(mode: TravelMode, consensus_heading: f64) -> (DVec2, DVec2) 
 /// mean over robots of θ̃_i at that sample (with `x_axis` travel the frame is fixed and
 /// the heading does not matter). Each robot's own law uses its own θ̃_i instead.
 #[derive(Clone, Copy, Debug)]
-pub struct TravelFrame {
+pub(crate) struct TravelFrame {
     pub e: DVec2,
     pub n: DVec2,
 }
 
 impl TravelFrame {
-    pub fn of_formation(mode: TravelMode, mean_theta_c: f64) -> TravelFrame {
+    pub(crate) fn of_formation(mode: TravelMode, mean_theta_c: f64) -> TravelFrame {
         let (e, n) = travel_frame(mode, mean_theta_c);
         TravelFrame { e, n }
     }
 
     /// R C_i: slot offset `c` = (X_i, Y_i) expressed in the world.
-    pub fn expected_offset(&self, c: DVec2) -> DVec2 {
+    pub(crate) fn expected_offset(&self, c: DVec2) -> DVec2 {
         self.e * c.x + self.n * c.y
     }
 }
@@ -111,7 +111,7 @@ pub fn control(p: &LawParams, inp: &LawInput) -> LawOutput {
 /// counter-clockwise, −1 clockwise, 0 when aligned; +1 when `d` points exactly
 /// backwards (turn rather than stall).
 #[inline]
-pub fn turn_sign(u: DVec2, d: DVec2) -> f64 {
+pub(crate) fn turn_sign(u: DVec2, d: DVec2) -> f64 {
     let cr = u.perp_dot(d);
     // Branch-free (the sign of a bang-bang law is a coin toss for the branch
     // predictor): +1, −1, or the backwards tie; NaN gives 0 as the comparisons do.

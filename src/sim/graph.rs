@@ -7,7 +7,7 @@ use glam::DVec2;
 /// `list[start[i]..start[i + 1]]`, in increasing index order (so sums over them do
 /// not depend on how they were found).
 #[derive(Clone, Debug, Default)]
-pub struct Neighbours {
+pub(crate) struct Neighbours {
     pub start: Vec<usize>,
     pub list: Vec<u32>,
 }
@@ -33,7 +33,7 @@ impl Neighbours {
 
 /// Reusable scratch for the grid search, so a talk allocates nothing once warm.
 #[derive(Debug, Default)]
-pub struct GridScratch {
+pub(crate) struct GridScratch {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
@@ -91,7 +91,7 @@ impl CellGrid {
 /// (a third of the time at 10^5 robots), and the bucketing, the cell-ordered copy of
 /// the positions and the scan share borrowed scratch that helpers would have to pass
 /// around; each part is commented where it starts.
-pub fn neighbours_grid(
+pub(crate) fn neighbours_grid(
     xs: &[f64],
     ys: &[f64],
     r: f64,
@@ -236,7 +236,7 @@ fn fill_lists(
 /// candidates would not outlive a talk: after a build that lasted one talk, the next
 /// few talks search within r directly, then candidates are tried again.
 #[derive(Debug, Default)]
-pub struct NeighbourSearch {
+pub(crate) struct NeighbourSearch {
     scratch: GridScratch,
     candidates: Neighbours,
     /// Positions at the last build, and the skin it used; `None` before the first.
@@ -335,7 +335,8 @@ fn filter(xs: &[f64], ys: &[f64], r: f64, candidates: &Neighbours, out: &mut Nei
 }
 
 /// The O(n²) reference search the grid search is tested against.
-pub fn neighbours_brute(xs: &[f64], ys: &[f64], r: f64) -> Neighbours {
+#[cfg(test)]
+pub(crate) fn neighbours_brute(xs: &[f64], ys: &[f64], r: f64) -> Neighbours {
     let n = xs.len();
     let mut out = Neighbours {
         start: vec![0],
@@ -390,7 +391,7 @@ impl UnionFind {
 }
 
 /// Number of connected components of the graph.
-pub fn components(nb: &Neighbours) -> usize {
+pub(crate) fn components(nb: &Neighbours) -> usize {
     count_components(nb, &mut ComponentScratch::default())
 }
 
@@ -403,7 +404,7 @@ pub fn components(nb: &Neighbours) -> usize {
 /// to move about 0.2·r relative to each other to break a tree edge, so in a formation
 /// the search is rare.
 #[derive(Debug, Default)]
-pub struct ComponentCounter {
+pub(crate) struct ComponentCounter {
     scratch: ComponentScratch,
     /// (robot, its parent in the tree), n − 1 pairs; empty when there is no certificate.
     tree: Vec<(u32, u32)>,
@@ -412,7 +413,7 @@ pub struct ComponentCounter {
 }
 
 /// How long, as a fraction of r, the edges of the spanning tree may be.
-pub const TREE_REACH: f64 = 0.8;
+pub(crate) const TREE_REACH: f64 = 0.8;
 
 impl ComponentCounter {
     /// Number of components of `nb`, the exact lists within r of robots at (xs, ys).
@@ -459,14 +460,14 @@ impl ComponentCounter {
 
 /// Reusable scratch of [`count_components`], so a talk allocates nothing once warm.
 #[derive(Debug, Default)]
-pub struct ComponentScratch {
+pub(crate) struct ComponentScratch {
     seen: Vec<bool>,
     stack: Vec<u32>,
 }
 
 /// Number of connected components, by depth-first search over the lists: each robot
 /// is visited once and each list read once.
-pub fn count_components(nb: &Neighbours, s: &mut ComponentScratch) -> usize {
+pub(crate) fn count_components(nb: &Neighbours, s: &mut ComponentScratch) -> usize {
     let n = nb.robots();
     s.seen.clear();
     s.seen.resize(n, false);
@@ -499,7 +500,7 @@ pub fn count_components(nb: &Neighbours, s: &mut ComponentScratch) -> usize {
 /// are neighbours; a cell's points are joined at once, and two cells up to two apart
 /// are joined by the first pair within r found between them, if they are not joined
 /// already.
-pub fn components_of(points: &[DVec2], r: f64) -> usize {
+pub(crate) fn components_of(points: &[DVec2], r: f64) -> usize {
     // A point that is not finite is nobody's neighbour: a component of its own.
     let finite: Vec<DVec2> = points
         .iter()

@@ -21,7 +21,7 @@ pub mod config;
 pub mod consensus;
 pub mod formation;
 pub mod graph;
-pub mod obstacle_index;
+pub(crate) mod obstacle_index;
 pub mod robot;
 pub mod sensor;
 mod state;
@@ -46,14 +46,14 @@ use state::{Kin, Robot, StepTotals};
 pub use state::{NonFinite, Quantity};
 
 /// Formation error under which the formation counts as converged, m.
-pub const CONVERGED_ERROR: f64 = 0.05;
+pub(crate) const CONVERGED_ERROR: f64 = 0.05;
 
 /// Robots per chunk of parallel work. Fixed, so sums do not depend on thread count.
-pub const CHUNK: usize = 1024;
+pub(crate) const CHUNK: usize = 1024;
 
 /// Above this many robots, pair distances are checked at talk times over the
 /// communication neighbours (within r_c) instead of over all pairs at every step.
-pub const PAIRS_EVERY_STEP_MAX: usize = 64;
+pub(crate) const PAIRS_EVERY_STEP_MAX: usize = 64;
 
 /// The parameters one step reads, fixed for the run.
 struct Params {
@@ -198,7 +198,7 @@ impl Sim {
         self.failure.as_ref()
     }
     /// Robots talk every this many steps.
-    pub fn talk_every(&self) -> u64 {
+    pub(crate) fn talk_every(&self) -> u64 {
         self.talk_every
     }
 

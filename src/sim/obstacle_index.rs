@@ -8,10 +8,10 @@ use glam::DVec2;
 
 /// Up to this many obstacles every robot simply checks all of them (exact clearances
 /// at any distance, as telemetry reports them).
-pub const BRUTE_MAX: usize = 8;
+pub(crate) const BRUTE_MAX: usize = 8;
 
 #[derive(Clone, Debug, Default)]
-pub struct ObstacleIndex {
+pub(crate) struct ObstacleIndex {
     all: Vec<u32>,
     origin: DVec2,
     cell: f64,

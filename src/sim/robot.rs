@@ -18,7 +18,14 @@ pub struct Pose {
 
 /// Integrates ẋ = v cos θ, ẏ = v sin θ, θ̇ = w exactly over `dt` with (v, w) held
 /// constant: a circular arc of radius v/w, or a straight segment when w = 0.
-pub fn unicycle_step(x: f64, y: f64, theta: f64, v: f64, w: f64, dt: f64) -> (f64, f64, f64) {
+pub(crate) fn unicycle_step(
+    x: f64,
+    y: f64,
+    theta: f64,
+    v: f64,
+    w: f64,
+    dt: f64,
+) -> (f64, f64, f64) {
     if w != 0.0 {
         let th1 = theta + w * dt;
         let k = v / w;
@@ -36,7 +43,7 @@ pub fn unicycle_step(x: f64, y: f64, theta: f64, v: f64, w: f64, dt: f64) -> (f6
 
 /// The fixed rotation of the fast integrator: cos and sin of w_max·dt.
 #[derive(Clone, Copy, Debug)]
-pub struct Turn {
+pub(crate) struct Turn {
     pub w_max: f64,
     pub dt: f64,
     cos: f64,
@@ -57,7 +64,7 @@ impl Turn {
 
 /// A chunk of the kinematic state, structure of arrays: position, heading θ and the
 /// heading's unit vector (cos θ, sin θ), which the fast step advances by rotation.
-pub struct KinSlices<'a> {
+pub(crate) struct KinSlices<'a> {
     pub x: &'a mut [f64],
     pub y: &'a mut [f64],
     pub theta: &'a mut [f64],
@@ -68,7 +75,7 @@ pub struct KinSlices<'a> {
 /// The exact step for every robot of a chunk with controls `vw(i)` held over `turn.dt`.
 /// Turns of exactly 0 or ±w_max rotate (cos θ, sin θ) by the precomputed rotation and
 /// renormalise it; any other turn rate falls back to [`unicycle_step`].
-pub fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64)) {
+pub(crate) fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64)) {
     for i in 0..k.x.len() {
         let (v, w) = vw(i);
         advance(
@@ -84,7 +91,7 @@ pub fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64))
 /// One robot's exact step ([`rotate_chunk`]): position and heading, and the heading's
 /// unit vector, with (v, w) held over `turn.dt`.
 #[inline(always)]
-pub fn advance(
+pub(crate) fn advance(
     turn: &Turn,
     (x, y, th): (&mut f64, &mut f64, &mut f64),
     (c, s): (&mut f64, &mut f64),

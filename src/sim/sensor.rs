@@ -14,18 +14,24 @@ pub struct SensorSpec {
 
 impl SensorSpec {
     /// Whether the point `p` is within the field of view of a robot at `z` heading `u`.
-    pub fn in_view(&self, z: DVec2, u: DVec2, p: DVec2) -> bool {
+    pub(crate) fn in_view(&self, z: DVec2, u: DVec2, p: DVec2) -> bool {
         crate::geometry::in_view(z, u, self.half_fov, p)
     }
 
     /// Whether any boundary point of the obstacle lies within range and field of view.
-    pub fn sees(&self, z: DVec2, u: DVec2, o: &Shape) -> bool {
+    pub(crate) fn sees(&self, z: DVec2, u: DVec2, o: &Shape) -> bool {
         o.meets_sector(z, u, self.range, self.half_fov)
     }
 
     /// Calls `f` with each point where the sensing circle meets the obstacle boundary
     /// within the field of view.
-    pub fn boundary_crossings(&self, z: DVec2, u: DVec2, o: &Shape, mut f: impl FnMut(DVec2)) {
+    pub(crate) fn boundary_crossings(
+        &self,
+        z: DVec2,
+        u: DVec2,
+        o: &Shape,
+        mut f: impl FnMut(DVec2),
+    ) {
         o.circle_crossings(z, self.range, |p| {
             if self.in_view(z, u, p) {
                 f(p)

@@ -71,7 +71,7 @@ impl Kin {
     }
 
     /// The arrays as one chunk per `size` robots, in order.
-    pub fn chunks_mut(&mut self, size: usize) -> impl Iterator<Item = KinSlices<'_>> {
+    pub(crate) fn chunks_mut(&mut self, size: usize) -> impl Iterator<Item = KinSlices<'_>> {
         self.x
             .chunks_mut(size)
             .zip(self.y.chunks_mut(size))
@@ -90,7 +90,7 @@ impl Kin {
 
 impl Kin {
     /// As [`Kin::chunks_mut`], for rayon: `(chunk index, chunk)`.
-    pub fn par_chunks_mut(
+    pub(crate) fn par_chunks_mut(
         &mut self,
         size: usize,
     ) -> impl rayon::iter::IndexedParallelIterator<Item = (usize, KinSlices<'_>)> {

@@ -141,15 +141,15 @@ impl Stats {
     }
 
     /// Whether samples at `step` count towards the last-5-s means.
-    pub fn in_window(&self, step: u64) -> bool {
+    pub(crate) fn in_window(&self, step: u64) -> bool {
         step >= self.window_start
     }
 
-    pub fn window_count(&self) -> u64 {
+    pub(crate) fn window_count(&self) -> u64 {
         self.window_count
     }
 
-    pub fn graph_at(&mut self, t: f64, components: usize) {
+    pub(crate) fn graph_at(&mut self, t: f64, components: usize) {
         self.max_components = self.max_components.max(components);
         if components > 1 && self.first_disconnected_at.is_none() {
             self.first_disconnected_at = Some(t);
@@ -159,13 +159,13 @@ impl Stats {
     /// Once per sample, after every robot's statistics.
     /// An AVOID episode of `long` s by robot `i` ended; the first of equal lengths is
     /// kept.
-    pub fn longest_avoid(&mut self, long: f64, i: usize) {
+    pub(crate) fn longest_avoid(&mut self, long: f64, i: usize) {
         if self.longest_avoid.is_none_or(|(l, _)| long > l) {
             self.longest_avoid = Some((long, i));
         }
     }
 
-    pub fn record(&mut self, step: u64, error: f64) {
+    pub(crate) fn record(&mut self, step: u64, error: f64) {
         self.last_step = step;
         self.last_error = error;
         if error >= self.converged_error {
@@ -177,7 +177,7 @@ impl Stats {
     }
 
     /// Every pair, every step (small groups).
-    pub fn pairs_all(&mut self, x: &[f64], y: &[f64], body_radius: f64) {
+    pub(crate) fn pairs_all(&mut self, x: &[f64], y: &[f64], body_radius: f64) {
         let n = x.len();
         self.pairs_from(
             (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))),
@@ -190,7 +190,7 @@ impl Stats {
     /// The communication neighbours' pairs (swarms, at talk times), robots in parallel
     /// chunks whose results are joined in order (min is exact in any order; contacts
     /// stay sorted).
-    pub fn pairs_over(&mut self, x: &[f64], y: &[f64], nb: &Neighbours, body_radius: f64) {
+    pub(crate) fn pairs_over(&mut self, x: &[f64], y: &[f64], nb: &Neighbours, body_radius: f64) {
         use rayon::prelude::*;
         let n = nb.robots();
         let contact2 = 4.0 * body_radius * body_radius;

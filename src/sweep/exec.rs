@@ -17,7 +17,7 @@ use super::row::Row;
 use super::spec::Sweep;
 
 /// What a sweep's progress display is told.
-pub trait Progress {
+pub(crate) trait Progress {
     /// `total` runs in this shard, `done` of them already in the folder.
     fn begin(&mut self, total: u64, done: u64);
     /// Another row written; `failed` so far among the new rows.
@@ -27,9 +27,7 @@ pub trait Progress {
 
 /// How the runs went.
 #[derive(Debug)]
-pub struct Executed {
-    /// Runs meant for this shard.
-    pub total: u64,
+pub(crate) struct Executed {
     /// Runs the folder held before.
     pub resumed: u64,
     /// Runs written now.
@@ -39,7 +37,7 @@ pub struct Executed {
 }
 
 /// Runs what `journal` does not hold yet of `shard`'s runs.
-pub fn execute(
+pub(crate) fn execute(
     sweep: &Sweep,
     shard: Option<Shard>,
     jobs: usize,
@@ -100,7 +98,6 @@ pub fn execute(
         }
     }
     Ok(Executed {
-        total,
         resumed,
         written: out.written,
         interrupted,

@@ -31,7 +31,7 @@ impl RunList {
         }
     }
     /// `point 3 replicate 17, …, and 40 more`.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         let mut s: Vec<String> = self
             .first
             .iter()
@@ -186,7 +186,7 @@ fn write_stats(
 /// The per-point statistics of a runs table sorted by point (`runs.csv` as written):
 /// one pass, then a few more over the rows of any point with more values than
 /// [`stats::KEPT`], so memory does not grow with the run count.
-pub fn stats_of(path: &Path, grid: &RunGrid) -> Result<Vec<PointStats>> {
+pub(crate) fn stats_of(path: &Path, grid: &RunGrid) -> Result<Vec<PointStats>> {
     let mut st = StatsBuilder::new(grid);
     // Byte range of each point's rows.
     let mut ranges: Vec<(u64, u64)> = vec![(0, 0); grid.point_count()];

@@ -16,7 +16,7 @@ pub struct GridKey {
 
 /// How a grid key's column is typed in `runs.parquet`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ColumnType {
+pub(crate) enum ColumnType {
     Int,
     Float,
     Bool,
@@ -45,16 +45,16 @@ pub struct RunGrid {
 }
 
 impl RunGrid {
-    pub fn point_count(&self) -> usize {
+    pub(crate) fn point_count(&self) -> usize {
         self.keys.iter().map(|k| k.values.len()).product()
     }
 
-    pub fn run_count(&self) -> u64 {
+    pub(crate) fn run_count(&self) -> u64 {
         self.point_count() as u64 * self.replicates
     }
 
     /// The value index of each key at point `p` (mixed radix, the first key slowest).
-    pub fn choice(&self, p: usize) -> Vec<usize> {
+    pub(crate) fn choice(&self, p: usize) -> Vec<usize> {
         let mut rest = p;
         let mut c = vec![0; self.keys.len()];
         for (k, g) in self.keys.iter().enumerate().rev() {
@@ -70,7 +70,7 @@ impl RunGrid {
     }
 
     /// The canonical point text (see `key.rs`).
-    pub fn canonical(&self, p: usize) -> String {
+    pub(crate) fn canonical(&self, p: usize) -> String {
         self.keys
             .iter()
             .zip(self.choice(p))
@@ -80,7 +80,7 @@ impl RunGrid {
     }
 
     /// The point in words: `robots.comm_range = 1.5, avoidance.law = "angle"`.
-    pub fn describe(&self, p: usize) -> String {
+    pub(crate) fn describe(&self, p: usize) -> String {
         if self.keys.is_empty() {
             return "the base scenario".into();
         }
@@ -89,7 +89,7 @@ impl RunGrid {
 
     /// The point's grid cells as `runs.csv` writes them: strings as they are, other
     /// values as TOML text.
-    pub fn cells(&self, p: usize) -> Vec<String> {
+    pub(crate) fn cells(&self, p: usize) -> Vec<String> {
         self.keys
             .iter()
             .zip(self.choice(p))
@@ -100,7 +100,7 @@ impl RunGrid {
             .collect()
     }
 
-    pub fn column_type(&self, k: usize) -> ColumnType {
+    pub(crate) fn column_type(&self, k: usize) -> ColumnType {
         let vs = &self.keys[k].values;
         if vs.iter().all(|v| v.is_integer()) {
             ColumnType::Int

@@ -13,7 +13,7 @@ use super::grid::RunGrid;
 use super::row::{Failure, Outcome, Row};
 
 /// `runs.csv` open for appending.
-pub struct Journal {
+pub(crate) struct Journal {
     out: BufWriter<fs::File>,
     path: PathBuf,
     grid: RunGrid,
@@ -64,7 +64,7 @@ impl Journal {
         ))
     }
 
-    pub fn append(&mut self, row: &Row) -> Result<()> {
+    pub(crate) fn append(&mut self, row: &Row) -> Result<()> {
         let line = csv_line(&fields(&self.grid, row))?;
         self.unflushed += 1;
         self.out
@@ -86,7 +86,7 @@ impl Journal {
 
 /// Reads every complete row of a journal in file order; returns the byte length of
 /// the complete part (a last line without its newline is not counted).
-pub fn scan(path: &Path, grid: &RunGrid, mut each: impl FnMut(Row)) -> Result<u64> {
+pub(crate) fn scan(path: &Path, grid: &RunGrid, mut each: impl FnMut(Row)) -> Result<u64> {
     scan_positions(path, grid, |row, _| each(row))
 }
 
@@ -167,7 +167,7 @@ fn ends_with_newline(path: &Path, len: u64) -> Result<bool> {
 }
 
 /// Appends the rows of another folder's journal to this journal (for `merge`).
-pub fn append_from(journal: &mut Journal, dir: &Path, grid: &RunGrid) -> Result<u64> {
+pub(crate) fn append_from(journal: &mut Journal, dir: &Path, grid: &RunGrid) -> Result<u64> {
     let mut n = 0;
     let mut err = Ok(());
     scan(&dir.join("runs.csv"), grid, |row| {
@@ -262,7 +262,10 @@ pub fn fields(grid: &RunGrid, row: &Row) -> Vec<String> {
 }
 
 /// Reads a row back from its CSV fields (`n_keys` grid columns after `point`).
-pub fn parse_row(rec: &csv::StringRecord, n_keys: usize) -> std::result::Result<Row, String> {
+pub(crate) fn parse_row(
+    rec: &csv::StringRecord,
+    n_keys: usize,
+) -> std::result::Result<Row, String> {
     let want = 1 + n_keys + tail().len();
     if rec.len() != want {
         return Err(format!("{} fields, expected {want}", rec.len()));

@@ -15,7 +15,7 @@
 //! give unrelated seeds and the shards come out even.
 
 /// 64-bit FNV-1a over the parts, in order.
-pub fn fnv1a(parts: &[&[u8]]) -> u64 {
+pub(crate) fn fnv1a(parts: &[&[u8]]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for part in parts {
         for &b in *part {
@@ -27,14 +27,14 @@ pub fn fnv1a(parts: &[&[u8]]) -> u64 {
 }
 
 /// The SplitMix64 finaliser.
-pub fn mix(mut z: u64) -> u64 {
+pub(crate) fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)
 }
 
 /// The seed of replicate `r` at the point with canonical text `point`.
-pub fn run_seed(master_seed: u64, point: &str, r: u64) -> u64 {
+pub(crate) fn run_seed(master_seed: u64, point: &str, r: u64) -> u64 {
     mix(fnv1a(&[
         b"formation-sim seed v1\0",
         &master_seed.to_le_bytes(),
@@ -45,7 +45,7 @@ pub fn run_seed(master_seed: u64, point: &str, r: u64) -> u64 {
 }
 
 /// The hash that places a run in a shard.
-pub fn run_key_hash(point: &str, r: u64) -> u64 {
+pub(crate) fn run_key_hash(point: &str, r: u64) -> u64 {
     mix(fnv1a(&[
         b"formation-sim run v1\0",
         point.as_bytes(),
@@ -55,7 +55,7 @@ pub fn run_key_hash(point: &str, r: u64) -> u64 {
 }
 
 /// A grid value as the canonical text writes it.
-pub fn value_text(v: &toml::Value) -> String {
+pub(crate) fn value_text(v: &toml::Value) -> String {
     v.to_string()
 }
 

@@ -15,10 +15,10 @@ use super::key::Shard;
 use super::spec::Criteria;
 
 /// The manifest's `format`.
-pub const FORMAT: &str = "formation-sim sweep 1";
+pub(crate) const FORMAT: &str = "formation-sim sweep 1";
 
 /// Files this program writes in a sweep folder (`--force` removes these only).
-pub const OWNED: [&str; 6] = [
+pub(crate) const OWNED: [&str; 6] = [
     "manifest.json",
     "runs.csv",
     "runs.parquet",
@@ -29,7 +29,7 @@ pub const OWNED: [&str; 6] = [
 
 /// `manifest.json`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Manifest {
+pub(crate) struct Manifest {
     pub format: String,
     pub program_version: String,
     /// The sweep's name.

@@ -16,12 +16,12 @@ use super::grid::RunGrid;
 use super::row::{Outcome, Row};
 
 /// Rows per Parquet row group (its encoded pages stay in memory until it is full).
-pub const ROW_GROUP: usize = 4096;
+pub(crate) const ROW_GROUP: usize = 4096;
 /// Rows handed to the Parquet writer at a time.
 const BATCH: usize = 1024;
 
 /// Writes `runs.parquet` from rows in order, `ROW_GROUP` at a time.
-pub struct ParquetRuns {
+pub(crate) struct ParquetRuns {
     grid: RunGrid,
     schema: Arc<Schema>,
     writer: parquet::arrow::ArrowWriter<std::fs::File>,
@@ -34,7 +34,7 @@ fn pq_err(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 impl ParquetRuns {
-    pub fn create(path: &Path, grid: &RunGrid) -> Result<ParquetRuns> {
+    pub(crate) fn create(path: &Path, grid: &RunGrid) -> Result<ParquetRuns> {
         let mut fields = vec![Field::new("point", DataType::UInt64, false)];
         for (k, g) in grid.keys.iter().enumerate() {
             fields.push(Field::new(&g.key, grid.column_type(k).arrow(), false));

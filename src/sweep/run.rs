@@ -57,7 +57,7 @@ pub fn run(sweep: &Sweep, point: &Point, r: u64) -> Result<Row> {
 /// stopped being finite, a collision (clearance below `criteria.min_clearance`), then,
 /// for a formation that did not converge, a split graph, an error within twice the
 /// threshold (the heading-lattice band, docs/algorithm.md), or plainly not converged.
-pub fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> (Outcome, Failure) {
+pub(crate) fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> (Outcome, Failure) {
     let collided = s
         .obstacles
         .min_clearance

@@ -13,9 +13,9 @@ use super::key;
 
 /// Most runs one sweep may hold (its run list is walked lazily, but the counts and
 /// seeds must stay well inside 64 bits).
-pub const MAX_RUNS: u64 = 1 << 40;
+pub(crate) const MAX_RUNS: u64 = 1 << 40;
 /// Most grid points (each point's scenario is validated and kept in memory).
-pub const MAX_POINTS: usize = 100_000;
+pub(crate) const MAX_POINTS: usize = 100_000;
 /// Largest sweep file read, bytes.
 const MAX_FILE_BYTES: u64 = 1 << 20;
 
@@ -72,7 +72,7 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    pub fn run_count(&self) -> u64 {
+    pub(crate) fn run_count(&self) -> u64 {
         self.grid.run_count()
     }
 
@@ -85,7 +85,12 @@ impl Sweep {
 
     /// The TOML text of one run's scenario (`--print-scenario`); `simulate` on it gives
     /// the run's digest.
-    pub fn scenario_text(&self, point: &Point, seed: u64, name: Option<&str>) -> Result<String> {
+    pub(crate) fn scenario_text(
+        &self,
+        point: &Point,
+        seed: u64,
+        name: Option<&str>,
+    ) -> Result<String> {
         let mut t = point.table.clone();
         if let Some(n) = name {
             t.insert("name".into(), toml::Value::String(n.into()));

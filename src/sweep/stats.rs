@@ -18,7 +18,7 @@ use super::row::{Failure, Row};
 const Z95: f64 = 1.959_963_984_540_054;
 
 /// The 95 % Wilson score interval for k successes in n trials (0, 1 when n = 0).
-pub fn wilson(k: u64, n: u64) -> (f64, f64) {
+pub(crate) fn wilson(k: u64, n: u64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
     }
@@ -32,7 +32,7 @@ pub fn wilson(k: u64, n: u64) -> (f64, f64) {
 }
 
 /// The q-quantile of sorted values, linear between closest ranks (None if empty).
-pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     let n = sorted.len();
     if n == 0 {
         return None;
@@ -215,7 +215,7 @@ impl Acc {
 }
 
 /// Folds rows in point order into per-point statistics (every point, n = 0 included).
-pub struct StatsBuilder<'g> {
+pub(crate) struct StatsBuilder<'g> {
     grid: &'g RunGrid,
     current: usize,
     acc: Acc,
@@ -235,7 +235,7 @@ impl<'g> StatsBuilder<'g> {
     }
 
     /// The next row; rows must come in point order.
-    pub fn add(&mut self, r: &Row) {
+    pub(crate) fn add(&mut self, r: &Row) {
         let p = r.point as usize;
         while self.current < p {
             let acc = std::mem::take(&mut self.acc);
@@ -262,7 +262,7 @@ impl<'g> StatsBuilder<'g> {
 
 /// Values of one metric kept per grid point before they are read again instead:
 /// memory stays flat however many runs a point has.
-pub const KEPT: usize = 4096;
+pub(crate) const KEPT: usize = 4096;
 
 /// The quantiles reported.
 const AT_QUANTILES: [f64; 3] = [0.5, 0.9, 0.99];
@@ -270,7 +270,7 @@ const CLEARANCE_QUANTILES: [f64; 2] = [0.01, 0.5];
 
 /// Which per-run value a quantile is of.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Metric {
+pub(crate) enum Metric {
     /// converged_at of a converged run.
     ConvergedAt,
     /// min_clearance of a run that met an obstacle.
@@ -326,7 +326,7 @@ impl Sample {
 
 /// Quantiles still to find: a metric of a point with more than [`KEPT`] values.
 #[derive(Clone, Debug)]
-pub struct Pending {
+pub(crate) struct Pending {
     pub point: usize,
     pub metric: Metric,
     n: u64,
@@ -335,9 +335,9 @@ pub struct Pending {
 }
 
 /// Calls its argument with every value once: one pass over the values.
-pub type Pass<'a> = dyn FnMut(&mut dyn FnMut(f64)) + 'a;
+pub(crate) type Pass<'a> = dyn FnMut(&mut dyn FnMut(f64)) + 'a;
 /// Calls its argument with every value of a metric at a point.
-pub type PointPass<'a> = dyn FnMut(usize, Metric, &mut dyn FnMut(f64)) + 'a;
+pub(crate) type PointPass<'a> = dyn FnMut(usize, Metric, &mut dyn FnMut(f64)) + 'a;
 
 /// The value of 0-based rank `rank` among the values `pass` yields (each call of
 /// `pass` yields them all again), all within [lo, hi]: a histogram of 1024 bins
@@ -416,7 +416,7 @@ fn quantile_by(n: u64, q: f64, lo: f64, hi: f64, pass: &mut Pass) -> Option<f64>
 
 /// Fills in the quantiles of `pending`; `pass(point, metric, f)` calls `f` with every
 /// value of that metric at that point.
-pub fn refine(stats: &mut [PointStats], pending: &[Pending], pass: &mut PointPass) {
+pub(crate) fn refine(stats: &mut [PointStats], pending: &[Pending], pass: &mut PointPass) {
     for p in pending {
         let mut once = |f: &mut dyn FnMut(f64)| pass(p.point, p.metric, f);
         let Some(st) = stats.iter_mut().find(|s| s.point == p.point) else {
@@ -450,7 +450,12 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
 }
 
 /// `stats.md`: one table row per grid point, then each failure kind with an example.
-pub fn markdown(title: &str, grid: &RunGrid, stats: &[PointStats], reproduce: &str) -> String {
+pub(crate) fn markdown(
+    title: &str,
+    grid: &RunGrid,
+    stats: &[PointStats],
+    reproduce: &str,
+) -> String {
     use std::fmt::Write;
     let mut s = format!("# {title}\n\n");
     let keys: Vec<&str> = grid.keys.iter().map(|k| k.key.as_str()).collect();

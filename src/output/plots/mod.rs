@@ -16,7 +16,7 @@ pub use series::Series;
 pub use sweep::{write_sweep, SweepAxis, SweepData, SweepPoint};
 
 /// Plots draw at most this many robots (legends beyond it are unreadable).
-pub const MAX_PLOTTED: usize = 12;
+pub(crate) const MAX_PLOTTED: usize = 12;
 
 /// Default plot size, px.
-pub const DEFAULT_SIZE: (u32, u32) = (1200, 700);
+pub(crate) const DEFAULT_SIZE: (u32, u32) = (1200, 700);

@@ -13,7 +13,7 @@ use crate::output::dir::write_atomic;
 use crate::render::style::ROBOT_HEX;
 
 /// Most grid points drawn as lines in one figure (legends beyond it are unreadable).
-pub const MAX_LINES: usize = 21;
+pub(crate) const MAX_LINES: usize = 21;
 
 /// One grid key: its name and its values as labels.
 pub struct SweepAxis {

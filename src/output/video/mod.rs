@@ -19,7 +19,7 @@ use crate::render::FrameSink;
 
 /// Which encoder a `--video` path asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VideoKind {
+pub(crate) enum VideoKind {
     Mp4,
     Gif,
 }
@@ -43,7 +43,7 @@ impl VideoKind {
 
 /// GIF options: keep every `stride`-th frame, scaled by `scale`.
 #[derive(Clone, Copy, Debug)]
-pub struct GifOpts {
+pub(crate) struct GifOpts {
     pub stride: usize,
     pub scale: f64,
 }
@@ -57,7 +57,7 @@ enum Encoder {
 }
 
 /// A running video encoder fed with frames in order.
-pub struct Video {
+pub(crate) struct Video {
     path: PathBuf,
     tmp: PathBuf,
     encoder: Option<Encoder>,

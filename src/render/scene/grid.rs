@@ -25,13 +25,13 @@ pub struct MetreGrid {
 
 impl MetreGrid {
     /// Whether the line at `v` metres (along either axis) is a major one.
-    pub fn is_major(&self, v: f64) -> bool {
+    pub(crate) fn is_major(&self, v: f64) -> bool {
         let m = self.major;
         ((v / m).round() * m - v).abs() < 1e-6 * m.max(1.0)
     }
 
     /// The colour of the line at `v` metres.
-    pub fn line_color(&self, v: f64) -> [f32; 4] {
+    pub(crate) fn line_color(&self, v: f64) -> [f32; 4] {
         if self.is_major(v) {
             self.major_color
         } else {

@@ -22,9 +22,9 @@ use super::text::Atlas;
 use crate::frame::Frame;
 
 /// Above this many robots the scene switches to level of detail.
-pub const LOD_ROBOTS: usize = 2000;
+pub(crate) const LOD_ROBOTS: usize = 2000;
 /// Most communication edges drawn in level-of-detail mode.
-pub const EDGE_BUDGET: usize = 20_000;
+pub(crate) const EDGE_BUDGET: usize = 20_000;
 
 /// Everything one frame draws, back to front: the grid, the world's shapes and their
 /// text (the axis labels), then the HUD.
@@ -87,7 +87,7 @@ pub struct Inputs<'a> {
 }
 
 /// Font sizes the atlas must hold for a frame height: HUD text, small labels.
-pub fn font_sizes(height: u32) -> [f32; 2] {
+pub(crate) fn font_sizes(height: u32) -> [f32; 2] {
     let hud = (height as f32 / 46.0).clamp(9.0, 30.0).round();
     let small = (hud * 0.8).round().max(8.0);
     [hud, small]
