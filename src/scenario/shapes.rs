@@ -9,10 +9,18 @@ use super::problems::Problems;
 use crate::sim::TravelMode;
 use glam::DVec2;
 
-/// The seed paper's Table 2 configuration vectors, as reconstructed here: `line` puts
-/// robots abreast, Y_i = (i − 1)·spacing (so y_1 − y_2 = −0.5 at the default spacing, as
-/// in Table 5); `delta` is a wedge led by robot 1 with the others in pairs behind it.
-/// docs/algorithm.md, "Formation control law", gives every shape's formula.
+/// The generated shapes (docs/algorithm.md, "Formation control law", has every formula).
+/// With i = 1..n the robot's number and s the spacing:
+///
+/// - `line`: the review's Table 2 line, generalised: X_i = 0, Y_i = (i − n)·s, so robot n
+///   is at Y = 0 and robot 1 at −(n − 1)·s (Table 2 at n = 5, s = 0.5: Y = −2 … 0);
+/// - `delta`: the review's Table 2 delta, generalised: with the apex a = ⌈n/2⌉,
+///   X_i = 2s·(a − 1 − |i − a|), Y_i = (i − a − 1)·s (Table 2 at n = 5, s = 0.5:
+///   C = [0 −1.5; 1 −1; 2 −0.5; 1 0; 0 0.5], robot 3 at the apex, 2 m ahead of 1 and 5);
+/// - `wedge`: robot 1 at the apex (0, 0), the others in pairs behind it, (−r·s, ±r·s)
+///   with r = ⌈k/2⌉ for k = i − 1 and the + sign for odd k (the delta shipped before
+///   the literal Table 2 was known);
+/// - `grid` and `circle` as written below.
 pub fn shape_offsets(
     shape: &str,
     count: usize,
@@ -20,9 +28,24 @@ pub fn shape_offsets(
     columns: usize,
 ) -> Option<Vec<DVec2>> {
     let s = spacing;
+    let n = count as f64;
     let out = match shape {
-        "line" => (0..count).map(|i| DVec2::new(0.0, i as f64 * s)).collect(),
-        "delta" => (0..count)
+        "line" => (0..count)
+            .map(|k| DVec2::new(0.0, (k as f64 + 1.0 - n) * s))
+            .collect(),
+        "delta" => {
+            let apex = count.div_ceil(2) as f64;
+            (0..count)
+                .map(|k| {
+                    let i = k as f64 + 1.0;
+                    DVec2::new(
+                        2.0 * s * (apex - 1.0 - (i - apex).abs()),
+                        (i - apex - 1.0) * s,
+                    )
+                })
+                .collect()
+        }
+        "wedge" => (0..count)
             .map(|i| {
                 if i == 0 {
                     DVec2::new(0.0, 0.0)
@@ -64,7 +87,7 @@ pub(super) fn formation(
     let Some(f) = f else {
         p.add(
             "formation",
-            "is required: give formation.offsets = [[x, y], ...] or formation.shape = \"line\" | \"delta\" | \"grid\" | \"circle\"",
+            "is required: give formation.offsets = [[x, y], ...] or formation.shape = \"line\" | \"delta\" | \"wedge\" | \"grid\" | \"circle\"",
         );
         return (Vec::new(), TravelMode::XAxis);
     };
@@ -89,7 +112,7 @@ pub(super) fn formation(
         (None, None) => {
             p.add(
                 "formation",
-                "needs offsets = [[x, y], ...] or shape = \"line\" | \"delta\" | \"grid\" | \"circle\"",
+                "needs offsets = [[x, y], ...] or shape = \"line\" | \"delta\" | \"wedge\" | \"grid\" | \"circle\"",
             );
             Vec::new()
         }
@@ -158,7 +181,7 @@ fn generated(
         None => {
             p.add(
                 "formation.shape",
-                format!("must be \"line\", \"delta\", \"grid\" or \"circle\" (got {shape:?})"),
+                format!("must be \"line\", \"delta\", \"wedge\", \"grid\" or \"circle\" (got {shape:?})"),
             );
             Vec::new()
         }
@@ -174,12 +197,45 @@ mod tests {
     }
 
     #[test]
-    fn shapes_follow_their_formulas() {
-        let line = shape_offsets("line", 3, 0.5, 0).unwrap();
-        assert_eq!(xy(&line), [(0.0, 0.0), (0.0, 0.5), (0.0, 1.0)]);
+    fn line_and_delta_at_five_robots_are_table_2() {
+        // The review's Table 2, rows (X_i, Y_i) for robots 1..5, typed from the paper.
+        let line = shape_offsets("line", 5, 0.5, 0).unwrap();
+        assert_eq!(
+            xy(&line),
+            [
+                (0.0, -2.0),
+                (0.0, -1.5),
+                (0.0, -1.0),
+                (0.0, -0.5),
+                (0.0, 0.0)
+            ]
+        );
         let delta = shape_offsets("delta", 5, 0.5, 0).unwrap();
         assert_eq!(
             xy(&delta),
+            [
+                (0.0, -1.5),
+                (1.0, -1.0),
+                (2.0, -0.5),
+                (1.0, 0.0),
+                (0.0, 0.5)
+            ]
+        );
+    }
+
+    #[test]
+    fn shapes_follow_their_formulas() {
+        let line = shape_offsets("line", 3, 0.5, 0).unwrap();
+        assert_eq!(xy(&line), [(0.0, -1.0), (0.0, -0.5), (0.0, 0.0)]);
+        // Other counts keep the apex in the middle (robot ⌈n/2⌉), rows 2s apart.
+        let delta = shape_offsets("delta", 3, 0.5, 0).unwrap();
+        assert_eq!(xy(&delta), [(0.0, -1.0), (1.0, -0.5), (0.0, 0.0)]);
+        let delta = shape_offsets("delta", 7, 1.0, 0).unwrap();
+        assert_eq!(xy(&delta)[3], (6.0, -1.0));
+        assert_eq!(xy(&delta)[0], (0.0, -4.0));
+        let wedge = shape_offsets("wedge", 5, 0.5, 0).unwrap();
+        assert_eq!(
+            xy(&wedge),
             [
                 (0.0, 0.0),
                 (-0.5, 0.5),

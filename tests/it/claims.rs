@@ -97,6 +97,51 @@ fn line_formation_meets_table5_at_half_the_step() {
     }
 }
 
+/// Robot `i` minus robot `j` (1-based) at the end, from the consecutive pairs.
+fn difference(s: &Summary, i: usize, j: usize) -> (f64, f64) {
+    assert!(i < j);
+    s.pairs[i - 1..j - 1]
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p.dx, y + p.dy))
+}
+
+#[test]
+fn the_shipped_delta_ends_in_table_2s_delta() {
+    // Table 2: C_1 = (0, −1.5), C_3 = (2, −0.5), C_5 = (0, 0.5): robot 3 is the apex.
+    // Each robot sits within c·w_max·dt / 2 = 0.015 m of its slot across the track
+    // (the heading lattice), so a difference may be off by twice that.
+    let s = run("delta", 1, 0.01);
+    let (dx, dy) = difference(&s, 1, 3);
+    assert!((dx + 2.0).abs() < 0.03, "x_1 − x_3 = {dx} (want −2)");
+    assert!((dy + 1.0).abs() < 0.03, "y_1 − y_3 = {dy} (want −1)");
+    let (dx, dy) = difference(&s, 1, 5);
+    assert!(dx.abs() < 0.03, "x_1 − x_5 = {dx} (want 0)");
+    assert!((dy + 2.0).abs() < 0.03, "y_1 − y_5 = {dy} (want −2)");
+    let (dx, dy) = difference(&s, 2, 4);
+    assert!(
+        dx.abs() < 0.03 && (dy + 1.0).abs() < 0.03,
+        "robots 2–4: ({dx}, {dy})"
+    );
+}
+
+#[test]
+fn the_shipped_line_ends_in_table_2s_line() {
+    // Table 2: Y_1 = −2 … Y_5 = 0, X_i = 0: robot 1 is 2 m to the right of robot 5.
+    let s = run("line", 1, 0.01);
+    let (dx, dy) = difference(&s, 1, 5);
+    assert!(dx.abs() < 0.03, "x_1 − x_5 = {dx} (want 0)");
+    assert!((dy + 2.0).abs() < 0.03, "y_1 − y_5 = {dy} (want −2)");
+    for p in &s.pairs {
+        assert!(
+            (p.dy + 0.5).abs() < 0.03,
+            "y_{} − y_{} = {}",
+            p.i,
+            p.j,
+            p.dy
+        );
+    }
+}
+
 #[test]
 fn delta_formation_reaches_the_claims_of_eq5() {
     for (seed, s) in connected_runs("delta", 8, 0.01) {

@@ -122,12 +122,12 @@ fn simulate_writes_the_summary_and_telemetry_contracts() {
 
 #[test]
 fn a_split_group_is_reported_as_disconnected() {
-    // Seed 2 of the line scenario: the group splits at t = 0.5 s and rejoins later.
+    // Seed 3 of the line scenario: the group splits at t = 0.4 s and rejoins later.
     let dir = temp_dir("cli-split");
     let path = dir.join("split.toml");
     std::fs::write(
         &path,
-        crate::common::toml_with("line", &[("sim", "seed", 2.into())]),
+        crate::common::toml_with("line", &[("sim", "seed", 3.into())]),
     )
     .unwrap();
     let out = dir.join("out");

@@ -11,7 +11,7 @@
 //! - No hardware GPU was available to these sessions; SDF coverage is analytic, so a GPU
 //!   differs by float rounding at anti-aliased edges (typically 1–2 levels), well
 //!   under the threshold.
-//! - What must fail (asserted below on delta_obstacle at t = 17.3 s, every layer in
+//! - What must fail (asserted below on delta_obstacle at t = 13.2 s, every layer in
 //!   view): one robot moved by 2 px; a colour changed by 10/255 in one channel on one
 //!   layer (the obstacle fill); any one layer dropped; the HUD text changed. Measured:
 //!   robot moved 442 pixels over the threshold; fill +10 → 1839; layers dropped 104
@@ -46,8 +46,8 @@ pub const GOLDENS: [(&str, f64); 29] = [
     ("delta", 6.0),
     ("delta", 40.0),
     ("delta_obstacle", 3.0),
-    ("delta_obstacle", 17.3),
-    ("delta_obstacle", 19.0),
+    ("delta_obstacle", 13.2),
+    ("delta_obstacle", 14.9),
     ("delta_obstacle", 40.0),
     ("line_obstacle_angle", 3.0),
     ("line_obstacle_angle", 22.0),
@@ -57,7 +57,7 @@ pub const GOLDENS: [(&str, f64); 29] = [
     ("delta_consensus", 6.0),
     ("delta_consensus", 30.0),
     ("polygon_obstacle", 3.0),
-    ("polygon_obstacle", 18.0),
+    ("polygon_obstacle", 13.5),
     ("polygon_obstacle", 40.0),
     ("corridor", 21.7),
     ("corridor", 23.0),
@@ -218,9 +218,9 @@ fn golden_frames_match_their_references() {
     );
 }
 
-/// The reference the mutation tests use: every layer is in view at t = 17.3 s.
+/// The reference the mutation tests use: every layer is in view at t = 13.2 s.
 fn mutation_reference() -> Rgb {
-    let path = reference("delta_obstacle", 17.3);
+    let path = reference("delta_obstacle", 13.2);
     read_png(&path).unwrap_or_else(|e| panic!("{e}: run the golden test first"))
 }
 
@@ -242,7 +242,7 @@ fn rejected(what: &str, got: &Rgb) -> usize {
 fn the_unmutated_frame_passes() {
     let Some(got) = render_at(
         &shipped("delta_obstacle"),
-        17.3,
+        13.2,
         &Style::default(),
         |_, _| {},
     ) else {
@@ -257,7 +257,7 @@ fn a_robot_moved_by_two_pixels_is_caught() {
     let move_robot = |f: &mut Frame, v: &View| f.robots[0].x += 2.0 / v.scale;
     let Some(got) = render_at(
         &shipped("delta_obstacle"),
-        17.3,
+        13.2,
         &Style::default(),
         move_robot,
     ) else {
@@ -273,7 +273,7 @@ fn a_colour_changed_by_ten_levels_on_one_layer_is_caught() {
         obstacle_fill: srgb(0x434154, 1.0),
         ..Style::default()
     };
-    let Some(got) = render_at(&shipped("delta_obstacle"), 17.3, &style, |_, _| {}) else {
+    let Some(got) = render_at(&shipped("delta_obstacle"), 13.2, &style, |_, _| {}) else {
         return;
     };
     rejected("obstacle fill red +10", &got);
@@ -284,7 +284,7 @@ fn any_one_layer_dropped_is_caught() {
     for layer in Layer::ALL {
         let mut s = shipped("delta_obstacle");
         s.render.layers = LayerSet::ALL.without(layer);
-        let Some(got) = render_at(&s, 17.3, &Style::default(), |_, _| {}) else {
+        let Some(got) = render_at(&s, 13.2, &Style::default(), |_, _| {}) else {
             return;
         };
         rejected(&format!("layer {} dropped", layer.name()), &got);
@@ -295,7 +295,7 @@ fn any_one_layer_dropped_is_caught() {
 fn changed_hud_text_is_caught() {
     // The HUD prints the formation error to the millimetre: 1 mm more changes a digit.
     let bump = |f: &mut Frame, _: &View| f.formation_error += 0.001;
-    let Some(got) = render_at(&shipped("delta_obstacle"), 17.3, &Style::default(), bump) else {
+    let Some(got) = render_at(&shipped("delta_obstacle"), 13.2, &Style::default(), bump) else {
         return;
     };
     rejected("HUD formation error +1 mm", &got);
@@ -304,7 +304,7 @@ fn changed_hud_text_is_caught() {
 #[test]
 fn compare_command_exit_codes_and_diff_image() {
     let dir = temp_dir("golden-compare");
-    let a = reference("delta_obstacle", 17.3);
+    let a = reference("delta_obstacle", 13.2);
     let b = reference("delta_obstacle", 19.0);
     let diff = dir.join("d.png");
     let o = run(&["compare", a.to_str().unwrap(), a.to_str().unwrap()]);

@@ -8,8 +8,8 @@ use formation_sim::sim::Sim;
 use crate::common::load_with;
 
 fn disc_on_path(radius: f64, law: &str) -> formation_sim::scenario::Scenario {
-    // delta_obstacle's formation (seed 72) travels along y ≈ 1.8; the disc's near edge
-    // stays at x = 14 whatever its radius, after the formation has formed (≈ 9 s).
+    // delta_obstacle's formation (seed 47) travels along y ≈ 1.9; the disc's near edge
+    // stays at x = 14 whatever its radius, after the formation has formed (≈ 8.3 s).
     load_with(
         "delta_obstacle",
         &[

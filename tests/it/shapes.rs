@@ -62,7 +62,7 @@ fn twenty_robots_cross_fifteen_mixed_obstacles() {
 fn the_u_pocket_is_reported_not_hidden() {
     // Cut while the robots are in the pocket: all five are still in AVOID, and the
     // longest episode counts up to the end.
-    let cut = summary("u_trap", &[("sim", "duration", 20.5.into())]);
+    let cut = summary("u_trap", &[("sim", "duration", 16.0.into())]);
     let o = &cut.obstacles;
     assert_eq!(o.in_avoid_at_end, 5);
     assert!(

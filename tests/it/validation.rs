@@ -173,7 +173,7 @@ fn each_bad_key_names_itself_and_exits_2() {
     expect_problem(
         "shape",
         &[("formation", "shape", "star".into())],
-        "formation.shape: must be \"line\", \"delta\", \"grid\" or \"circle\" (got \"star\")",
+        "formation.shape: must be \"line\", \"delta\", \"wedge\", \"grid\" or \"circle\" (got \"star\")",
     );
 }
 

@@ -58,9 +58,16 @@ pub fn write_all(scn: &SimConfig, s: &Series, dir: &Path, w: u32, h: u32) -> Res
         })?;
     }
     let trajectories = TrajectoryPlot {
+        // The review's trajectory figures: Figs. 8 and 9 (line, delta) without an
+        // obstacle, Fig. 16 with one.
         title: format!(
-            "Trajectories (x_i(t), y_i(t)), 0 ≤ t ≤ {} s (Fig. 16)",
-            scn.duration
+            "Trajectories (x_i(t), y_i(t)), 0 ≤ t ≤ {} s ({})",
+            scn.duration,
+            if scn.obstacles.is_empty() {
+                "Figs. 8–9"
+            } else {
+                "Fig. 16"
+            }
         ),
         xs: &s.x,
         ys: &s.y,

@@ -1,7 +1,7 @@
 //! The paper's figures as PNG plots (plotters, bitmap backend, the embedded font):
 //! headings θ_i(t) (review Fig. 10), consensus variables against the talk index k
 //! (Figs. 11–14), relative positions against their targets (Figs. 17–18), formation
-//! error and obstacle clearance against time, and the trajectories (Fig. 16 style).
+//! error and obstacle clearance against time, and the trajectories (the review's Figs. 8–9, or Fig. 16 with obstacles).
 //!
 //! [`Series`] records a run (`series.rs`), `figures.rs` decides which figures are made
 //! from it and [`write_all`] writes them, drawn with the plotters helpers of `draw.rs`.
