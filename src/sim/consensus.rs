@@ -85,6 +85,18 @@ impl Consensus {
     }
 }
 
+impl Consensus {
+    /// The spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ.
+    pub(crate) fn spreads(&self) -> [f64; 4] {
+        [
+            spread(&self.theta_c),
+            spread(&self.v_c),
+            spread(&self.ref_x),
+            spread(&self.ref_y),
+        ]
+    }
+}
+
 /// Four output slices of one chunk, as rayon zips them.
 type Quad<'a> = (
     ((&'a mut [f64], &'a mut [f64]), &'a mut [f64]),

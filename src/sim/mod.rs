@@ -171,6 +171,7 @@ impl Sim {
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
         sim.find_neighbours();
         sim.stats.graph_at(0.0, graph::components(&sim.nb));
+        sim.stats.initial_spreads(sim.cons.spreads());
         sim.decide(false);
         sim
     }
@@ -238,6 +239,7 @@ impl Sim {
             .components
             .count(&self.nb, &self.kin.x, &self.kin.y, self.comm_range);
         self.stats.graph_at(t, count);
+        self.stats.spreads_at(t, self.cons.spreads());
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
             let (stats, kin, nb, body) = (&mut self.stats, &self.kin, &self.nb, self.p.body_radius);
             Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb, body));

@@ -26,6 +26,10 @@ pub(super) struct Robot {
     /// Sums over the last-5-s window of |θ_i| and v_i.
     pub sum_abs_theta: f64,
     pub sum_v: f64,
+    /// Sums over every applied sample (all but the last) of v_i and |w_i|: times dt,
+    /// the path length (m) and the control effort ∫|w| dt (rad).
+    pub sum_v_applied: f64,
+    pub sum_abs_w: f64,
 }
 
 impl Default for Robot {
@@ -43,6 +47,8 @@ impl Default for Robot {
             touching: false,
             sum_abs_theta: 0.0,
             sum_v: 0.0,
+            sum_v_applied: 0.0,
+            sum_abs_w: 0.0,
         }
     }
 }

@@ -27,6 +27,8 @@ struct Shared<'a> {
     step: u64,
     /// Whether this sample counts towards the last-5-s means.
     in_window: bool,
+    /// Whether this sample's controls will be applied (every sample but the last).
+    applied: bool,
 }
 
 impl Sim {
@@ -44,6 +46,7 @@ impl Sim {
             t: self.time(),
             step: self.step,
             in_window: self.stats.in_window(self.step),
+            applied: self.step < self.steps,
         };
         let chunks = self.robots.len().div_ceil(CHUNK);
         let work = |((ci, kin), chunk): ((usize, robot::KinSlices), &mut [Robot])| {
@@ -229,6 +232,10 @@ fn decide_chunk(
         if s.in_window {
             r.sum_abs_theta += th.abs();
             r.sum_v += r.v;
+        }
+        if s.applied {
+            r.sum_v_applied += r.v;
+            r.sum_abs_w += r.w.abs();
         }
         out.min_clearance = out.min_clearance.min(least);
         let touch = least < p.body_radius;

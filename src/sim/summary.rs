@@ -93,6 +93,17 @@ pub struct Summary {
     pub robots_min_distance: Option<f64>,
     /// Times a pair of robots came closer than 2 body_radius.
     pub robot_collisions: usize,
+    /// Distinct pairs of robots that ever came closer than 2 body_radius (counted
+    /// where `robots_min_distance` is measured).
+    pub robot_pairs_in_contact: usize,
+    /// The consensus settling time, s: the first talk after which the spread of every
+    /// consensus variable (θ̃, ṽ, X̃, Ỹ) stays at most 10⁻⁶ of its spread at t = 0;
+    /// null when the last talk's spreads were not.
+    pub consensus_settled_at: Option<f64>,
+    /// Per robot: the length of its path, m (Σ v·dt over the applied controls).
+    pub path_length: Vec<f64>,
+    /// Per robot: its control effort ∫|w| dt, rad.
+    pub control_effort: Vec<f64>,
     pub pairs: Vec<PairSummary>,
 }
 
@@ -115,7 +126,19 @@ pub(super) struct Stats {
     touching_pairs: Vec<(u32, u32)>,
     new_pairs: Vec<(u32, u32)>,
     pub robot_collisions: usize,
+    /// Every pair that began a contact (with repeats; sorted and deduplicated when
+    /// counted).
+    contact_pairs: Vec<(u32, u32)>,
+    /// The spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ at t = 0.
+    initial_spread: [f64; 4],
+    /// The first talk of the current run of talks at which every spread was at most
+    /// [`SETTLED_FRACTION`] of its initial value; None while the last talk's was not.
+    settled_since: Option<f64>,
 }
+
+/// A consensus variable has settled when its spread is at most this fraction of its
+/// spread at t = 0.
+pub(crate) const SETTLED_FRACTION: f64 = 1e-6;
 
 impl Stats {
     pub fn new(steps: u64, dt: f64, converged_error: f64) -> Self {
@@ -137,6 +160,9 @@ impl Stats {
             touching_pairs: Vec::new(),
             new_pairs: Vec::new(),
             robot_collisions: 0,
+            contact_pairs: Vec::new(),
+            initial_spread: [0.0; 4],
+            settled_since: None,
         }
     }
 
@@ -147,6 +173,32 @@ impl Stats {
 
     pub(crate) fn window_count(&self) -> u64 {
         self.window_count
+    }
+
+    /// The consensus spreads at t = 0, the scale settling is judged against.
+    pub(crate) fn initial_spreads(&mut self, spreads: [f64; 4]) {
+        self.initial_spread = spreads;
+    }
+
+    /// The consensus spreads after the talk at `t`.
+    pub(crate) fn spreads_at(&mut self, t: f64, spreads: [f64; 4]) {
+        let settled = spreads
+            .iter()
+            .zip(&self.initial_spread)
+            .all(|(s, s0)| *s <= SETTLED_FRACTION * s0);
+        if !settled {
+            self.settled_since = None;
+        } else if self.settled_since.is_none() {
+            self.settled_since = Some(t);
+        }
+    }
+
+    /// Distinct robot pairs that ever came closer than two body radii.
+    fn pairs_in_contact(&self) -> usize {
+        let mut pairs = self.contact_pairs.clone();
+        pairs.sort_unstable();
+        pairs.dedup();
+        pairs.len()
     }
 
     pub(crate) fn graph_at(&mut self, t: f64, components: usize) {
@@ -270,6 +322,7 @@ impl Stats {
             }
             if a >= old.len() || old[a] != *p {
                 self.robot_collisions += 1;
+                self.contact_pairs.push(*p);
             }
         }
         std::mem::swap(&mut self.touching_pairs, &mut self.new_pairs);
@@ -372,6 +425,18 @@ impl super::Sim {
             },
             robots_min_distance: st.min_distance,
             robot_collisions: st.robot_collisions,
+            robot_pairs_in_contact: st.pairs_in_contact(),
+            consensus_settled_at: st.settled_since,
+            path_length: self
+                .robots
+                .iter()
+                .map(|r| r.sum_v_applied * self.p.dt)
+                .collect(),
+            control_effort: self
+                .robots
+                .iter()
+                .map(|r| r.sum_abs_w * self.p.dt)
+                .collect(),
             pairs,
         }
     }

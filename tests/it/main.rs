@@ -13,6 +13,7 @@
 //! - `reliability` issue 11: hostile input, interrupts, non-finite state
 //! - `render`      pixels where telemetry says, layers, arrows; the `render` command end to end
 //! - `shaders`     the WGSL shaders validate with naga, no adapter needed
+//! - `summary`     the summary's performance measures on runs with a known answer
 //! - `sweep`       sweeps: digests = simulate, shards + merge = whole, resume, bad files, Slurm scripts
 
 #![allow(
@@ -33,6 +34,7 @@ mod render;
 mod scale;
 mod shaders;
 mod shapes;
+mod summary;
 mod sweep;
 mod validation;
 mod video;
