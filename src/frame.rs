@@ -19,6 +19,24 @@ impl Mode {
     }
 }
 
+/// The avoidance geometry of a robot in AVOID, as the review draws it (Figs. 5–6,
+/// eqs. 10–12): the fictitious avoidance target T at range r_s and signed angle Δφ
+/// from the heading, towards the side s of the manoeuvre. The robot turns towards T
+/// (ψ = sign Δφ, +1 at 0). docs/algorithm.md ("The avoidance target T") defines Δφ for
+/// each law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AvoidAim {
+    /// φ, rad: the smallest bearing, towards side s, of a point where the sensing circle
+    /// meets the obstacle in view (`angle` law; None for `sliding`).
+    pub phi: Option<f64>,
+    /// φ_o = asin(d_o / r_s), rad (`angle` law; None for `sliding`).
+    pub phi_o: Option<f64>,
+    /// Δφ, rad, positive towards side s.
+    pub delta_phi: f64,
+    /// T, world coordinates, m.
+    pub target: [f64; 2],
+}
+
 /// One robot at one sample: pose, controls from t to t + dt, consensus variables and
 /// what the law aims at.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,6 +61,9 @@ pub struct RobotFrame {
     /// Measured clearance: least distance to an obstacle boundary, m (infinite when no
     /// obstacle is near).
     pub clearance: f64,
+    /// In AVOID, the fictitious avoidance target T and its angles; None in FORM, and
+    /// for the `angle` law while no crossing point is in view (then ψ = +1).
+    pub aim: Option<AvoidAim>,
 }
 
 /// Everything needed to draw the world at one instant.
@@ -54,6 +75,9 @@ pub struct Frame {
     pub robots: Vec<RobotFrame>,
     /// Current communication edges (i < j, 0-based), from the last talk.
     pub edges: Vec<(u32, u32)>,
+    /// The points where each sensing robot's sensing circle meets a sensed obstacle's
+    /// boundary within its field of view (the review's eqs. 13–17): (robot, point, m).
+    pub crossings: Vec<(u32, [f64; 2])>,
     /// The obstacles (shared: they do not move).
     pub obstacles: std::sync::Arc<[Shape]>,
     /// The formation error (docs/algorithm.md), m.

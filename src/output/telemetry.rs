@@ -62,7 +62,7 @@ impl Default for TelemetrySettings {
 }
 
 pub(crate) const HEADER: &str =
-    "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance";
+    "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance,phi,phi_o,delta_phi,avoid_x,avoid_y";
 
 enum Sink {
     Csv(BufWriter<File>),
@@ -144,9 +144,20 @@ impl Telemetry {
             )
             .and_then(|_| {
                 if r.clearance.is_finite() {
-                    writeln!(out, "{}", r.clearance)
-                } else {
-                    writeln!(out)
+                    write!(out, "{}", r.clearance)?;
+                }
+                let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+                match &r.aim {
+                    Some(a) => writeln!(
+                        out,
+                        ",{},{},{},{},{}",
+                        cell(a.phi),
+                        cell(a.phi_o),
+                        a.delta_phi,
+                        a.target[0],
+                        a.target[1]
+                    ),
+                    None => writeln!(out, ",,,,,"),
                 }
             });
             res.map_err(|e| Error::io(format!("cannot write '{}'", self.tmp.display()), e))?;
@@ -177,6 +188,8 @@ struct ParquetRows {
     num: [Vec<f64>; 11],
     mode: Vec<&'static str>,
     clearance: Vec<Option<f64>>,
+    /// phi, phi_o, delta_phi, avoid_x, avoid_y (null outside AVOID).
+    aim: [Vec<Option<f64>>; 5],
     tmp: PathBuf,
 }
 
@@ -191,7 +204,9 @@ impl ParquetRows {
             let (ty, null) = match name {
                 "robot" => (DataType::UInt32, false),
                 "mode" => (DataType::Utf8, false),
-                "clearance" => (DataType::Float64, true),
+                "clearance" | "phi" | "phi_o" | "delta_phi" | "avoid_x" | "avoid_y" => {
+                    (DataType::Float64, true)
+                }
                 _ => (DataType::Float64, false),
             };
             fields.push(Field::new(name, ty, null));
@@ -213,6 +228,7 @@ impl ParquetRows {
             num: Default::default(),
             mode: Vec::new(),
             clearance: Vec::new(),
+            aim: Default::default(),
             tmp: tmp.to_path_buf(),
         })
     }
@@ -240,6 +256,17 @@ impl ParquetRows {
             self.mode.push(r.mode.as_str());
             self.clearance
                 .push(r.clearance.is_finite().then_some(r.clearance));
+            let a = r.aim.as_ref();
+            let vals = [
+                a.and_then(|a| a.phi),
+                a.and_then(|a| a.phi_o),
+                a.map(|a| a.delta_phi),
+                a.map(|a| a.target[0]),
+                a.map(|a| a.target[1]),
+            ];
+            for (col, v) in self.aim.iter_mut().zip(vals) {
+                col.push(v);
+            }
             if self.t.len() >= PARQUET_BATCH {
                 self.flush()?;
             }
@@ -269,6 +296,9 @@ impl ParquetRows {
         cols.push(Arc::new(Float64Array::from(std::mem::take(
             &mut self.clearance,
         ))));
+        for c in &mut self.aim {
+            cols.push(Arc::new(Float64Array::from(std::mem::take(c))));
+        }
         let fail = |e: &dyn std::fmt::Display| {
             Error::Runtime(format!("cannot write '{}': {e}", self.tmp.display()))
         };

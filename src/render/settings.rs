@@ -11,22 +11,28 @@ pub enum Layer {
     Edges,
     Sensors,
     Obstacles,
+    /// Where each sensing robot's sensing circle meets the obstacle (eqs. 13–17).
+    Crossings,
     Slots,
     Targets,
+    /// The fictitious avoidance target T of each robot in AVOID and the ray to it.
+    Aims,
     Robots,
     Hud,
 }
 
 impl Layer {
     /// Every layer, back to front.
-    pub const ALL: [Layer; 9] = [
+    pub const ALL: [Layer; 11] = [
         Layer::Grid,
         Layer::Trails,
         Layer::Edges,
         Layer::Sensors,
         Layer::Obstacles,
+        Layer::Crossings,
         Layer::Slots,
         Layer::Targets,
+        Layer::Aims,
         Layer::Robots,
         Layer::Hud,
     ];
@@ -39,8 +45,10 @@ impl Layer {
             Layer::Edges => "edges",
             Layer::Sensors => "sensors",
             Layer::Obstacles => "obstacles",
+            Layer::Crossings => "crossings",
             Layer::Slots => "slots",
             Layer::Targets => "targets",
+            Layer::Aims => "aims",
             Layer::Robots => "robots",
             Layer::Hud => "hud",
         }
@@ -60,7 +68,7 @@ impl Layer {
 pub struct LayerSet(u16);
 
 impl LayerSet {
-    pub const ALL: LayerSet = LayerSet((1 << 9) - 1);
+    pub const ALL: LayerSet = LayerSet((1 << Layer::ALL.len()) - 1);
     pub(crate) const NONE: LayerSet = LayerSet(0);
 
     pub fn only(layer: Layer) -> LayerSet {

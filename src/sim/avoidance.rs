@@ -2,8 +2,8 @@
 //! machine of each robot and the two boundary-following laws that drive it in AVOID.
 
 use super::sensor::SensorSpec;
-use crate::frame::Mode;
-use crate::geometry::signed_angle;
+use crate::frame::{AvoidAim, Mode};
+use crate::geometry::{signed_angle, unit};
 use crate::obstacle::Shape;
 use glam::DVec2;
 
@@ -174,34 +174,83 @@ fn clearance_and_rate(o: &Shape, z: DVec2, u: DVec2, v: f64) -> (f64, f64) {
     }
 }
 
+/// The sliding law's two terms: ḋ and χ(d − d_o); ψ = sign(ḋ + χ).
+fn sliding_terms(p: &AvoidParams, z: DVec2, u: DVec2, o: &Shape) -> (f64, f64) {
+    let (d, d_dot) = clearance_and_rate(o, z, u, p.v_max);
+    let lim = p.gain * p.saturation;
+    let chi = (p.gain * (d - p.standoff)).clamp(-lim, lim);
+    (d_dot, chi)
+}
+
+/// The angle law's φ: the smallest bearing, measured from the heading towards side s,
+/// of the points where the sensing circle meets the boundary in view; None if none is.
+fn nearest_crossing_bearing(
+    p: &AvoidParams,
+    z: DVec2,
+    u: DVec2,
+    side: Side,
+    o: &Shape,
+) -> Option<f64> {
+    let mut phi = f64::INFINITY;
+    let mut n = 0;
+    p.sensor.boundary_crossings(z, u, o, |q| {
+        n += 1;
+        phi = phi.min(side.sign() * signed_angle(u, q - z));
+    });
+    (n > 0).then_some(phi)
+}
+
+/// φ_o = asin(d_o / r_s).
+fn phi_o(p: &AvoidParams) -> f64 {
+    libm::asin(p.standoff / p.sensor.range)
+}
+
 /// ψ ∈ {−1, 0, +1} for a robot at `z` heading `u` in AVOID on side `side`.
 pub(crate) fn psi(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> f64 {
     match p.law {
         AvoidLaw::Sliding => {
-            let (d, d_dot) = clearance_and_rate(o, z, u, p.v_max);
-            let lim = p.gain * p.saturation;
-            let chi = (p.gain * (d - p.standoff)).clamp(-lim, lim);
+            let (d_dot, chi) = sliding_terms(p, z, u, o);
             if d_dot + chi >= 0.0 {
                 1.0
             } else {
                 -1.0
             }
         }
-        AvoidLaw::Angle => {
-            let phi_o = libm::asin(p.standoff / p.sensor.range);
-            let mut phi = f64::INFINITY;
-            let mut n = 0;
-            p.sensor.boundary_crossings(z, u, o, |q| {
-                n += 1;
-                phi = phi.min(side.sign() * signed_angle(u, q - z));
-            });
-            if n == 0 || phi >= phi_o {
-                1.0
-            } else {
-                -1.0
-            }
-        }
+        AvoidLaw::Angle => match nearest_crossing_bearing(p, z, u, side, o) {
+            Some(phi) if phi < phi_o(p) => -1.0,
+            _ => 1.0,
+        },
     }
+}
+
+/// The fictitious avoidance target T of a robot at `z` heading `u` in AVOID on side
+/// `side` (docs/algorithm.md, "The avoidance target T"): at range r_s and angle Δφ
+/// from the heading, towards side s, where
+/// - `angle` law: Δφ = φ − φ_o (None while no crossing is in view);
+/// - `sliding` law: Δφ = asin(χ/V_M) − asin(−ḋ/V_M), the turn from the current heading
+///   to one whose clearance rate would equal the sliding reference −χ(d − d_o).
+///
+/// In both, sign Δφ = ψ (ties aside), so the robot turns towards T.
+pub(crate) fn aim(p: &AvoidParams, z: DVec2, u: DVec2, side: Side, o: &Shape) -> Option<AvoidAim> {
+    let (phi, phi_o, delta_phi) = match p.law {
+        AvoidLaw::Angle => {
+            let phi = nearest_crossing_bearing(p, z, u, side, o)?;
+            let phi_o = phi_o(p);
+            (Some(phi), Some(phi_o), phi - phi_o)
+        }
+        AvoidLaw::Sliding => {
+            let (d_dot, chi) = sliding_terms(p, z, u, o);
+            let asin = |x: f64| libm::asin(x.clamp(-1.0, 1.0));
+            (None, None, asin(chi / p.v_max) - asin(-d_dot / p.v_max))
+        }
+    };
+    let t = z + unit(libm::atan2(u.y, u.x) + side.sign() * delta_phi) * p.sensor.range;
+    Some(AvoidAim {
+        phi,
+        phi_o,
+        delta_phi,
+        target: [t.x, t.y],
+    })
 }
 
 /// The controls in AVOID: v = V_M, w = s·w_max·ψ.
@@ -218,7 +267,6 @@ pub(crate) fn avoid_controls(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::unit;
     use crate::obstacle::{Disc, Polygon};
     use std::f64::consts::FRAC_PI_2;
 
@@ -234,6 +282,67 @@ mod tests {
                 range: 1.5,
                 half_fov: FRAC_PI_2,
             },
+        }
+    }
+
+    #[test]
+    fn angle_law_target_matches_a_hand_computed_case() {
+        // Robot at the origin heading +x; disc of radius 1 at (0, 2), on the left (s = +1).
+        // The sensing circle x² + y² = 1.5² meets it where 4y − 4 = 1.25: y = 1.3125,
+        // x = ±0.72618…; only x > 0 is in view. φ = atan2(1.3125, 0.72618) = 1.065436,
+        // φ_o = asin(0.5 / 1.5) = 0.339837, Δφ = 0.725599, T = 1.5 (cos Δφ, sin Δφ).
+        let p = params(AvoidLaw::Angle);
+        let o = Shape::Disc(Disc {
+            center: DVec2::new(0.0, 2.0),
+            radius: 1.0,
+        });
+        let a = aim(&p, DVec2::ZERO, DVec2::X, Side::Left, &o).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(close(a.phi.unwrap(), 1.0654358165107394), "φ = {:?}", a.phi);
+        assert!(close(a.phi_o.unwrap(), 0.3398369094541219));
+        assert!(
+            close(a.delta_phi, 0.7255989070566174),
+            "Δφ = {}",
+            a.delta_phi
+        );
+        assert!(close(a.target[0], 1.1221531968814575) && close(a.target[1], 0.9953754079384948));
+        // Δφ > 0: the law turns towards the obstacle side, towards T.
+        assert_eq!(psi(&p, DVec2::ZERO, DVec2::X, Side::Left, &o), 1.0);
+        // The same disc mirrored below, avoided on the right: T mirrors too.
+        let o = Shape::Disc(Disc {
+            center: DVec2::new(0.0, -2.0),
+            radius: 1.0,
+        });
+        let b = aim(&p, DVec2::ZERO, DVec2::X, Side::Right, &o).unwrap();
+        assert!(close(b.delta_phi, a.delta_phi));
+        assert!(close(b.target[0], a.target[0]) && close(b.target[1], -a.target[1]));
+    }
+
+    #[test]
+    fn both_laws_turn_towards_their_target() {
+        // sign Δφ = ψ over many poses round a disc, for both laws.
+        let o = Shape::Disc(Disc {
+            center: DVec2::new(0.0, 0.0),
+            radius: 1.0,
+        });
+        for law in [AvoidLaw::Sliding, AvoidLaw::Angle] {
+            let p = params(law);
+            for k in 0..72 {
+                for r in [1.3, 1.5, 1.8, 2.2] {
+                    let a = k as f64 * 5f64.to_radians();
+                    let z = unit(a) * r;
+                    for (h, side) in [(a + 1.2, Side::Left), (a - 1.2, Side::Right)] {
+                        let u = unit(h);
+                        let Some(t) = aim(&p, z, u, side, &o) else {
+                            continue;
+                        };
+                        if t.delta_phi != 0.0 {
+                            let psi = psi(&p, z, u, side, &o);
+                            assert_eq!(psi, t.delta_phi.signum(), "{law:?} at {z:?}");
+                        }
+                    }
+                }
+            }
         }
     }
 

@@ -287,6 +287,35 @@ impl Sim {
         self.robots[i].behaviour.mode()
     }
 
+    fn position(&self, i: usize) -> DVec2 {
+        DVec2::new(self.kin.x[i], self.kin.y[i])
+    }
+
+    /// The unit heading the step's decision used.
+    fn heading(&self, i: usize) -> DVec2 {
+        DVec2::new(self.kin.cos[i], self.kin.sin[i])
+    }
+
+    /// Where each sensing robot's sensing circle meets the boundary of each obstacle it
+    /// sees, within its field of view (robots in index order, obstacles in `near` order).
+    fn crossings(&self) -> Vec<(u32, [f64; 2])> {
+        let mut out = Vec::new();
+        let sensor = &self.p.avoid.sensor;
+        for (i, r) in self.robots.iter().enumerate() {
+            if !r.sensing {
+                continue;
+            }
+            let (z, u) = (self.position(i), self.heading(i));
+            for &k in self.p.index.near(z) {
+                let o = &self.p.obstacles[k as usize];
+                if sensor.sees(z, u, o) {
+                    sensor.boundary_crossings(z, u, o, |q| out.push((i as u32, [q.x, q.y])));
+                }
+            }
+        }
+        out
+    }
+
     /// The snapshot of the current sample.
     pub fn frame(&self) -> Frame {
         let robots = (0..self.robot_count())
@@ -307,6 +336,16 @@ impl Sim {
                     target: [r.target.x, r.target.y],
                     sensing: r.sensing,
                     clearance: r.clearance,
+                    aim: match r.behaviour {
+                        avoidance::Behaviour::Avoid { obstacle, side } => avoidance::aim(
+                            &self.p.avoid,
+                            self.position(i),
+                            self.heading(i),
+                            side,
+                            &self.p.obstacles[obstacle as usize],
+                        ),
+                        avoidance::Behaviour::Form => None,
+                    },
                 }
             })
             .collect();
@@ -315,6 +354,7 @@ impl Sim {
             step: self.step,
             robots,
             edges: self.nb.edges().map(|(i, j)| (i as u32, j as u32)).collect(),
+            crossings: self.crossings(),
             obstacles: self.p.obstacles.clone(),
             formation_error: self.stats.last_error,
             travel_heading: self.mean_theta_c,

@@ -305,7 +305,7 @@ fn changed_hud_text_is_caught() {
 fn compare_command_exit_codes_and_diff_image() {
     let dir = temp_dir("golden-compare");
     let a = reference("delta_obstacle", 13.2);
-    let b = reference("delta_obstacle", 19.0);
+    let b = reference("delta_obstacle", 14.9);
     let diff = dir.join("d.png");
     let o = run(&["compare", a.to_str().unwrap(), a.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

@@ -217,6 +217,7 @@ fn heading_arrows_point_the_way_theta_says() {
         target: [x, 0.0],
         sensing: false,
         clearance: f64::INFINITY,
+        aim: None,
     };
     // Robot 1 heads up (+y), robot 2 heads right (+x); 20 px bodies.
     let f = Frame {
@@ -224,6 +225,7 @@ fn heading_arrows_point_the_way_theta_says() {
         step: 0,
         robots: vec![robot(-0.25, std::f64::consts::FRAC_PI_2), robot(0.25, 0.0)],
         edges: vec![],
+        crossings: vec![],
         obstacles: Vec::new().into(),
         formation_error: 0.0,
         travel_heading: 0.0,

@@ -131,19 +131,23 @@ enum LegendItem {
     Avoid,
     Slot,
     Target,
+    Aim,
     Sensor,
+    Crossing,
     Edge,
     Obstacle,
     Clearance,
 }
 
 impl LegendItem {
-    const ALL: [LegendItem; 8] = [
+    const ALL: [LegendItem; 10] = [
         LegendItem::Robot,
         LegendItem::Avoid,
         LegendItem::Slot,
         LegendItem::Target,
+        LegendItem::Aim,
         LegendItem::Sensor,
+        LegendItem::Crossing,
         LegendItem::Edge,
         LegendItem::Obstacle,
         LegendItem::Clearance,
@@ -157,6 +161,13 @@ impl LegendItem {
             LegendItem::Slot => c.layers.contains(Layer::Slots) && !c.lod,
             LegendItem::Target => c.layers.contains(Layer::Targets) && !c.lod,
             LegendItem::Sensor => c.layers.contains(Layer::Sensors),
+            // Only where there is something to avoid or to sense.
+            LegendItem::Aim => {
+                c.layers.contains(Layer::Aims) && !c.lod && !c.frame.obstacles.is_empty()
+            }
+            LegendItem::Crossing => {
+                c.layers.contains(Layer::Crossings) && !c.lod && !c.frame.obstacles.is_empty()
+            }
             LegendItem::Edge => c.layers.contains(Layer::Edges),
             // A grey disc explains itself; polygons and walls get an entry, which also
             // tells a reader that the shapes are obstacles, not map features.
@@ -174,6 +185,8 @@ impl LegendItem {
             LegendItem::Avoid => "AVOID mode",
             LegendItem::Slot => "slot",
             LegendItem::Target => "target g_i",
+            LegendItem::Aim => "avoid target T",
+            LegendItem::Crossing => "sensor crossing",
             LegendItem::Sensor => "sensor r_s",
             LegendItem::Edge => "comm. edge",
             LegendItem::Obstacle => "obstacle",
@@ -224,6 +237,33 @@ impl LegendItem {
                     style.marker_width * k,
                     colour,
                 ));
+            }
+            LegendItem::Aim => {
+                out.push(ShapeInstance::capsule(
+                    Vec2::new(c.x - sw / 2.0, c.y),
+                    Vec2::new(c.x, c.y),
+                    style.marker_width * k * 0.6,
+                    style.robot(0, 0.6),
+                ));
+                let h = s * 0.8;
+                let q = [
+                    Vec2::new(c.x, c.y - h),
+                    Vec2::new(c.x + h, c.y),
+                    Vec2::new(c.x, c.y + h),
+                    Vec2::new(c.x - h, c.y),
+                ];
+                for i in 0..4 {
+                    out.push(ShapeInstance::capsule(
+                        q[i],
+                        q[(i + 1) % 4],
+                        style.marker_width * k,
+                        colour,
+                    ));
+                }
+            }
+            LegendItem::Crossing => {
+                out.push(ShapeInstance::disc(c, s * 0.6 + k, style.background));
+                out.push(ShapeInstance::disc(c, s * 0.6, style.hud_text));
             }
             LegendItem::Sensor => out.push(ShapeInstance::sector(
                 Vec2::new(c.x - s * 1.2, c.y),

@@ -325,6 +325,54 @@ pub(super) fn targets(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
 }
 
+/// The sensing circle's crossing points with the obstacles it sees (the review's
+/// eqs. 13–17, Fig. 15): a small light dot with a dark rim on the sensor arc.
+pub(super) fn crossings(c: &Ctx, out: &mut Vec<ShapeInstance>) {
+    let Ctx {
+        frame, view, style, ..
+    } = *c;
+    if c.lod {
+        return;
+    }
+    let r = (c.body * 0.45).max(2.0);
+    for &(_, [x, y]) in &frame.crossings {
+        let p = view.to_px(x, y);
+        out.push(ShapeInstance::disc(p, r + c.k, style.background));
+        out.push(ShapeInstance::disc(p, r, style.hud_text));
+    }
+}
+
+/// The fictitious avoidance target T of each robot in AVOID (the review's Figs. 5–6):
+/// the ray from the robot to T, in the robot's colour, and a diamond at T.
+pub(super) fn aims(c: &Ctx, out: &mut Vec<ShapeInstance>) {
+    let Ctx {
+        frame, view, style, ..
+    } = *c;
+    if c.lod {
+        return;
+    }
+    let w = style.marker_width * c.k;
+    let h = c.body * 0.7;
+    for (i, rb) in frame.robots.iter().enumerate() {
+        let Some(aim) = &rb.aim else { continue };
+        let (z, t) = (
+            view.to_px(rb.x, rb.y),
+            view.to_px(aim.target[0], aim.target[1]),
+        );
+        let col = style.robot(i, 0.95);
+        out.push(ShapeInstance::capsule(z, t, w * 0.6, style.robot(i, 0.6)));
+        let q = [
+            Vec2::new(t.x, t.y - h),
+            Vec2::new(t.x + h, t.y),
+            Vec2::new(t.x, t.y + h),
+            Vec2::new(t.x - h, t.y),
+        ];
+        for k in 0..4 {
+            out.push(ShapeInstance::capsule(q[k], q[(k + 1) % 4], w, col));
+        }
+    }
+}
+
 /// Layer 7: robots: outline (bright in AVOID), body, heading arrow. Drawn in three passes
 /// (AVOID rings, then outline + body discs, then arrows) so each is one draw call; only
 /// overlapping robots could tell the difference. In level-of-detail mode, one dot each.

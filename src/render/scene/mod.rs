@@ -141,13 +141,15 @@ impl<'a> Ctx<'a> {
 
 /// The layers drawn as shapes, back to front, each with what draws it.
 type LayerFn = fn(&Ctx, &mut Vec<ShapeInstance>);
-const SHAPE_LAYERS: [(Layer, LayerFn); 7] = [
+const SHAPE_LAYERS: [(Layer, LayerFn); 9] = [
     (Layer::Trails, trails::draw),
     (Layer::Edges, layers::edges),
     (Layer::Sensors, layers::sensors),
     (Layer::Obstacles, layers::obstacles),
+    (Layer::Crossings, layers::crossings),
     (Layer::Slots, layers::slots),
     (Layer::Targets, layers::targets),
+    (Layer::Aims, layers::aims),
     (Layer::Robots, layers::robots),
 ];
 
@@ -183,7 +185,7 @@ pub fn build(inp: &Inputs, out: &mut Scene) {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
-    use crate::frame::{Mode, RobotFrame};
+    use crate::frame::{AvoidAim, Mode, RobotFrame};
     use crate::geometry::unit;
     use crate::obstacle::{Disc, Shape};
     use crate::render::primitives::Kind;
@@ -206,6 +208,7 @@ pub(super) mod tests {
             target: [x + 1.5, y],
             sensing,
             clearance: 1.0,
+            aim: None,
         }
     }
 
@@ -215,10 +218,19 @@ pub(super) mod tests {
             step: 100,
             robots: vec![
                 robot(0.0, 0.0, 0.0, Mode::Form, false),
-                robot(1.0, 0.5, std::f64::consts::FRAC_PI_2, Mode::Avoid, true),
+                RobotFrame {
+                    aim: Some(AvoidAim {
+                        phi: None,
+                        phi_o: None,
+                        delta_phi: 0.3,
+                        target: [1.4, 1.9],
+                    }),
+                    ..robot(1.0, 0.5, std::f64::consts::FRAC_PI_2, Mode::Avoid, true)
+                },
                 robot(-1.0, -0.5, 0.0, Mode::Form, false),
             ],
             edges: vec![(0, 1), (0, 2)],
+            crossings: vec![(1, [2.1, 0.6]), (1, [2.2, -0.4])],
             obstacles: vec![Shape::Disc(Disc {
                 center: DVec2::new(3.0, 0.0),
                 radius: 1.0,
@@ -326,6 +338,16 @@ pub(super) mod tests {
         assert_eq!(s.count(Layer::Slots), 3, "one slot ring per robot");
         assert_eq!(s.count(Layer::Targets), 6, "two strokes per target cross");
         assert_eq!(
+            s.count(Layer::Aims),
+            5,
+            "robot 2 avoids: a ray and four strokes"
+        );
+        assert_eq!(
+            s.count(Layer::Crossings),
+            4,
+            "two crossings, a rim and a dot each"
+        );
+        assert_eq!(
             s.count(Layer::Robots),
             9,
             "outline, body and arrow per robot"
@@ -334,7 +356,10 @@ pub(super) mod tests {
         assert!(s.grid.is_some(), "the grid is a layer of its own");
         assert!(s.count(Layer::Hud) > 5);
         assert_eq!(
-            Layer::ALL[..8].iter().map(|&l| s.count(l)).sum::<usize>(),
+            Layer::ALL[..Layer::ALL.len() - 1]
+                .iter()
+                .map(|&l| s.count(l))
+                .sum::<usize>(),
             s.shapes.len()
         );
         assert_eq!(s.count(Layer::Hud), s.hud.panels.shapes.len());
