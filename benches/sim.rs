@@ -2,6 +2,11 @@
 //! criterion as elements/s) for n = 5 … 10^6 robots, formation only and with 100
 //! obstacles, at the density of the numpy baseline (side = 1.2·√n).
 
+#![allow(
+    missing_docs,
+    reason = "criterion_group! generates `pub fn benches`; a macro call takes no doc comment"
+)]
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use formation_sim::scenario;
 use formation_sim::sim::Sim;

@@ -12,6 +12,7 @@ use crate::commands::Request;
 #[derive(Debug, Parser)]
 #[command(name = "formation-sim", version, about)]
 pub struct Cli {
+    /// The subcommand and its arguments.
     #[command(subcommand)]
     pub command: Request,
 }

@@ -27,12 +27,16 @@ impl Default for Tolerance {
 /// What a comparison found.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Comparison {
+    /// Pixels whose largest channel difference exceeds the threshold.
     pub differing: usize,
+    /// The largest channel difference over all pixels (0–255).
     pub max_diff: u8,
+    /// Pixels compared (width × height).
     pub total: usize,
 }
 
 impl Comparison {
+    /// Whether the images match: at most `tol.max_pixels` pixels differ.
     pub fn within(&self, tol: &Tolerance) -> bool {
         self.differing <= tol.max_pixels
     }

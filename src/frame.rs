@@ -6,11 +6,14 @@ use crate::obstacle::Shape;
 /// Robot behaviour mode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
+    /// Building the formation (the formation control law).
     Form,
+    /// Avoiding an obstacle (the avoidance law).
     Avoid,
 }
 
 impl Mode {
+    /// The mode's name as telemetry writes it: `FORM` or `AVOID`.
     pub fn as_str(self) -> &'static str {
         match self {
             Mode::Form => "FORM",
@@ -23,16 +26,25 @@ impl Mode {
 /// what the law aims at.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotFrame {
+    /// Position x, m (world frame).
     pub x: f64,
+    /// Position y, m (world frame).
     pub y: f64,
+    /// Heading θ, rad, wrapped to (−π, π].
     pub theta: f64,
+    /// Forward speed v applied from t to t + dt, m/s.
     pub v: f64,
+    /// Turn rate w applied from t to t + dt, rad/s.
     pub w: f64,
+    /// FORM or AVOID.
     pub mode: Mode,
-    /// θ̃_i, ṽ_i, X̃_i, Ỹ_i.
+    /// θ̃_i, the consensus heading, rad.
     pub theta_c: f64,
+    /// ṽ_i, the consensus speed, m/s.
     pub v_c: f64,
+    /// X̃_i, the reference point's x, m.
     pub ref_x: f64,
+    /// Ỹ_i, the reference point's y, m.
     pub ref_y: f64,
     /// The current slot: reference point + C_i (in the frame of travel), travelling.
     pub slot: [f64; 2],
@@ -50,7 +62,9 @@ pub struct RobotFrame {
 pub struct Frame {
     /// Simulation time, s.
     pub t: f64,
+    /// Simulation step index (t = step · dt).
     pub step: u64,
+    /// Every robot, in index order (robot 1 first).
     pub robots: Vec<RobotFrame>,
     /// Current communication edges (i < j, 0-based), from the last talk.
     pub edges: Vec<(u32, u32)>,
@@ -61,11 +75,13 @@ pub struct Frame {
     /// The heading of the frame of travel the formation is judged in (mean θ̃, rad; see
     /// `sim::formation::TravelFrame`).
     pub travel_heading: f64,
-    /// Sensor range r_s (m) and half the field of view (rad).
+    /// Sensor range r_s, m.
     pub sensor_range: f64,
+    /// Half the sensor's field of view, rad.
     pub sensor_half_fov: f64,
     /// d_o, the stand-off distance AVOID keeps, m.
     pub standoff: f64,
+    /// Robot body radius, m (contacts are counted against it; robots are drawn this size).
     pub body_radius: f64,
 }
 
@@ -81,6 +97,8 @@ pub struct FrameSchedule {
 }
 
 impl FrameSchedule {
+    /// The schedule for a run of `duration` (s) in `steps` steps of `dt` (s), at `fps`
+    /// frames per second (no frames when duration · fps is not finite or negative).
     pub fn new(duration: f64, dt: f64, steps: u64, fps: f64) -> FrameSchedule {
         let last = libm::floor(duration * fps + 1e-9);
         let count = if last.is_finite() && last >= 0.0 {
@@ -101,10 +119,12 @@ impl FrameSchedule {
         self.count
     }
 
+    /// Whether there are no frames.
     pub fn is_empty(&self) -> bool {
         self.count == 0
     }
 
+    /// Frames per second of simulated time.
     pub fn fps(&self) -> f64 {
         self.fps
     }

@@ -19,7 +19,9 @@ use glam::DVec2;
 /// Frames `start..end` (end exclusive) of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FrameRange {
+    /// First frame.
     pub start: usize,
+    /// One past the last frame.
     pub end: usize,
 }
 
@@ -103,12 +105,17 @@ pub struct PaintSpec<'a> {
     pub name: &'a str,
     /// How many frames the whole run has (the HUD shows "frame k / last").
     pub frame_count: usize,
+    /// The frames drawn.
     pub range: FrameRange,
+    /// How each frame's view is chosen.
     pub camera: CameraPlan,
+    /// The layers drawn.
     pub layers: LayerSet,
+    /// Colours and widths.
     pub style: Style,
-    /// Seconds of trail, and the frame rate the trail history is kept at.
+    /// Seconds of trail drawn behind each robot.
     pub trail: f64,
+    /// Frames per second of simulated time, at which the trail history is kept.
     pub fps: f64,
 }
 

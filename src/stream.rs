@@ -36,6 +36,7 @@ pub struct FrameStream {
 }
 
 impl FrameStream {
+    /// A stream over a new run of `cfg` (at step 0), sampled at `schedule`'s frames.
     pub fn new(cfg: &SimConfig, schedule: FrameSchedule) -> FrameStream {
         FrameStream {
             sim: Sim::new(cfg),

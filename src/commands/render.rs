@@ -65,6 +65,7 @@ pub struct RenderRequest {
     /// Also write the paper's figures to DIR/plots/ (as the `plot` command does).
     #[arg(long)]
     pub plots: bool,
+    /// Telemetry format and sampling (`--telemetry-format`, `--telemetry-every`).
     #[command(flatten)]
     pub telemetry: TelemetryArgs,
     /// Overwrite an existing, non-empty output directory.

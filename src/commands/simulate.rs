@@ -21,6 +21,7 @@ pub struct SimulateRequest {
     /// Output directory [default: output/<scenario name>].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Telemetry format and sampling (`--telemetry-format`, `--telemetry-every`).
     #[command(flatten)]
     pub telemetry: TelemetryArgs,
     /// Overwrite an existing, non-empty output directory.

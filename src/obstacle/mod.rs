@@ -29,7 +29,9 @@ use glam::DVec2;
 /// A disc obstacle: centre (m) and radius r_o (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disc {
+    /// Centre o, m (world frame).
     pub center: DVec2,
+    /// Radius r_o, m.
     pub radius: f64,
 }
 
@@ -55,6 +57,7 @@ impl Polygon {
         let ccw = signed_area(&vertices) > 0.0;
         Polygon { vertices, ccw }
     }
+    /// The vertices, in the order given.
     pub fn vertices(&self) -> &[DVec2] {
         &self.vertices
     }
@@ -98,9 +101,11 @@ impl Wall {
             thickness,
         }
     }
+    /// The centre line's vertices, in order.
     pub fn vertices(&self) -> &[DVec2] {
         &self.vertices
     }
+    /// The wall's thickness (the sweeping disc's diameter), m.
     pub fn thickness(&self) -> f64 {
         self.thickness
     }
@@ -136,8 +141,11 @@ impl Wall {
 /// An obstacle of any shape.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
+    /// A disc.
     Disc(Disc),
+    /// A closed simple polygon.
     Polygon(Polygon),
+    /// A polyline swept by a disc.
     Wall(Wall),
 }
 

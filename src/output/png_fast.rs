@@ -106,6 +106,7 @@ fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
 }
 
 impl FrameEncoder {
+    /// An encoder with empty scratch rows (they grow on first use).
     pub fn new() -> FrameEncoder {
         FrameEncoder::default()
     }

@@ -10,8 +10,11 @@ use crate::error::{Error, Result};
 /// An 8-bit RGB image, rows top to bottom, 3 bytes a pixel.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Rgb {
+    /// Width, px.
     pub width: u32,
+    /// Height, px.
     pub height: u32,
+    /// The pixels, width × height × 3 bytes.
     pub data: Vec<u8>,
 }
 

@@ -24,6 +24,7 @@ pub enum TelemetryFormat {
 }
 
 impl TelemetryFormat {
+    /// The file the format writes: `telemetry.csv` or `telemetry.parquet`.
     pub fn file_name(self) -> &'static str {
         match self {
             TelemetryFormat::Csv => "telemetry.csv",
@@ -48,6 +49,7 @@ pub struct TelemetrySettings {
     /// Whether `every` was chosen (`[telemetry] every` or `--telemetry-every`) rather
     /// than defaulted: a chosen rate may write a large file.
     pub chosen: bool,
+    /// CSV or Parquet (default CSV).
     pub format: TelemetryFormat,
 }
 

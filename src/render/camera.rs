@@ -8,10 +8,13 @@ use glam::{DVec2, Vec2};
 /// A view: world point at the frame centre and pixels per metre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
+    /// World point at the frame centre, m.
     pub center: DVec2,
     /// Pixels per metre (same on both axes).
     pub scale: f64,
+    /// Frame width, px.
     pub width: u32,
+    /// Frame height, px.
     pub height: u32,
 }
 
@@ -59,12 +62,16 @@ impl View {
 #[derive(Clone, Debug)]
 pub enum CameraPlan {
     /// Centre on the robots' centroid at this scale (px/m).
-    Follow { scale: f64 },
+    Follow {
+        /// Pixels per metre.
+        scale: f64,
+    },
     /// The same view for every frame (`fit` after its pre-pass, or `fixed`).
     Still(View),
 }
 
 impl CameraPlan {
+    /// The view of `frame` in a `width` × `height` px frame.
     pub fn view(&self, frame: &Frame, width: u32, height: u32) -> View {
         match self {
             CameraPlan::Still(v) => *v,
@@ -99,6 +106,8 @@ pub struct Extent {
 }
 
 impl Extent {
+    /// The extent of the formation offsets C_i and the initial positions (zero when empty),
+    /// and the sensor range r_s (m).
     pub fn new(
         offsets: impl Iterator<Item = DVec2>,
         initial: impl Iterator<Item = DVec2>,

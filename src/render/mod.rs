@@ -42,6 +42,7 @@ use text::Atlas;
 pub struct Renderer {
     lanes: Vec<Lane>,
     next: usize,
+    /// The frame size and the row padding of its readback.
     pub pad: RowPadding,
     /// The glyph atlas (each lane holds the same one on its device).
     pub atlas: Atlas,

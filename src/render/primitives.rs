@@ -22,12 +22,20 @@ pub(crate) struct Globals {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 #[repr(u32)]
 pub enum Kind {
+    /// A filled disc (robot bodies).
     Disc = 0,
+    /// A ring drawn as a 96-triangle strip, for rings 40 px across or more (slots, disc
+    /// obstacles' outlines); smaller ones are [`Kind::SmallRing`].
     Ring = 1,
+    /// A line segment with round caps (edges, target crosses, outlines).
     Capsule = 2,
+    /// An annular sector (sensor sectors).
     Sector = 3,
+    /// An anti-aliased triangle (heading arrows).
     Triangle = 4,
+    /// A dashed ring (a disc obstacle's stand-off outline).
     DashedRing = 5,
+    /// A line segment with flat ends (trails).
     Segment = 6,
     /// An opaque pixel-aligned rectangle, drawn without blending (grid lines, HUD
     /// panels).
@@ -41,6 +49,7 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Every kind, in pipeline-index order.
     pub const ALL: [Kind; 10] = [
         Kind::Disc,
         Kind::Ring,
@@ -94,7 +103,13 @@ impl Kind {
 pub struct ShapeInstance {
     /// Pixel bounding box x0, y0, x1, y1 (already inflated for anti-aliasing).
     pub bbox: [f32; 4],
+    /// Kind-specific parameters, px: centre x, y, then radius and half stroke width
+    /// (discs, rings) or inner and outer radius (sectors); or the ends a, b (lines) or
+    /// vertices a, b (triangles); zero for fills.
     pub p: [f32; 4],
+    /// More kind-specific parameters: half width and end cap (lines), dash count and duty
+    /// (dashed rings), the third vertex (triangles), or the direction and cos, sin of the
+    /// half angle (sectors); unused (zero) otherwise.
     pub q: [f32; 4],
     /// Linear RGBA, straight alpha.
     pub color: [f32; 4],
@@ -150,6 +165,7 @@ impl ShapeInstance {
         self.kind
     }
 
+    /// A filled disc of radius `r` (px) centred at `c`.
     pub fn disc(c: Vec2, r: f32, color: [f32; 4]) -> Self {
         Self::new(
             Kind::Disc,
@@ -160,6 +176,7 @@ impl ShapeInstance {
         )
     }
 
+    /// A ring of radius `r` and stroke `width` (px) centred at `c`.
     pub fn ring(c: Vec2, r: f32, width: f32, color: [f32; 4]) -> Self {
         let o = r + width / 2.0;
         // Below ~40 px across, the box shades fewer pixels than the strip costs triangles.
@@ -277,6 +294,7 @@ pub struct GlyphInstance {
     pub rect: [f32; 4],
     /// Source rectangle in atlas texels.
     pub uv: [f32; 4],
+    /// Linear RGBA, straight alpha.
     pub color: [f32; 4],
 }
 

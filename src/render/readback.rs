@@ -4,7 +4,9 @@
 /// Bytes per row of an RGBA8 image, before and after padding.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RowPadding {
+    /// Image width, px.
     pub width: u32,
+    /// Image height, px.
     pub height: u32,
     /// width × 4.
     pub unpadded: u32,
@@ -16,6 +18,7 @@ pub struct RowPadding {
 pub(crate) const ALIGN: u32 = 256;
 
 impl RowPadding {
+    /// The padding of a `width` × `height` RGBA8 image.
     pub fn new(width: u32, height: u32) -> Self {
         let unpadded = width * 4;
         let padded = unpadded.div_ceil(ALIGN) * ALIGN;

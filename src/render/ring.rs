@@ -58,7 +58,9 @@ impl Drop for Readback {
 /// an error instead of waiting for a buffer that never comes back.
 #[derive(Clone)]
 pub struct FramePixels {
+    /// Frame number.
     pub k: usize,
+    /// The frame's size and row padding (how to read `rows`).
     pub pad: RowPadding,
     pixels: Arc<Readback>,
 }

@@ -6,14 +6,23 @@ use glam::DVec2;
 /// The drawable layers, back to front.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Layer {
+    /// The metre grid and its axis labels.
     Grid,
+    /// Fading trails behind the robots.
     Trails,
+    /// Communication edges between current neighbours.
     Edges,
+    /// Sensor sectors (arc at r_s; filled per [`SensorFill`]).
     Sensors,
+    /// Obstacles and their dashed stand-off outline at d_o.
     Obstacles,
+    /// Formation slots: hollow rings at reference point + C_i.
     Slots,
+    /// Fictitious targets g_i (crosses).
     Targets,
+    /// Robot bodies, outlines and heading arrows.
     Robots,
+    /// The HUD panels and legend.
     Hud,
 }
 
@@ -46,6 +55,7 @@ impl Layer {
         }
     }
 
+    /// The layer named `name` in `render.layers`; None if there is none.
     pub fn from_name(name: &str) -> Option<Layer> {
         Layer::ALL.into_iter().find(|l| l.name() == name)
     }
@@ -60,18 +70,23 @@ impl Layer {
 pub struct LayerSet(u16);
 
 impl LayerSet {
+    /// Every layer.
     pub const ALL: LayerSet = LayerSet((1 << 9) - 1);
     pub(crate) const NONE: LayerSet = LayerSet(0);
 
+    /// Just `layer`.
     pub fn only(layer: Layer) -> LayerSet {
         LayerSet(layer.bit())
     }
+    /// Whether `layer` is in the set.
     pub fn contains(self, layer: Layer) -> bool {
         self.0 & layer.bit() != 0
     }
+    /// The set with `layer` added.
     pub fn with(self, layer: Layer) -> LayerSet {
         LayerSet(self.0 | layer.bit())
     }
+    /// The set with `layer` removed.
     pub fn without(self, layer: Layer) -> LayerSet {
         LayerSet(self.0 & !layer.bit())
     }
@@ -137,13 +152,17 @@ pub(crate) fn frame_too_big(width: u32, height: u32, limit: u64) -> Option<Strin
 /// Render settings from the scenario's `[render]` table.
 #[derive(Clone, Debug)]
 pub struct RenderSettings {
+    /// Frame width, px.
     pub width: u32,
+    /// Frame height, px.
     pub height: u32,
     /// Frames per second of simulated time (default 30); also the telemetry rate.
     pub fps: f64,
+    /// How each frame's view is chosen.
     pub camera: Camera,
     /// Seconds of trail drawn behind each robot (default 10).
     pub trail: f64,
+    /// The layers drawn (default: all).
     pub layers: LayerSet,
     /// When sensor sectors are filled (default: while they see an obstacle).
     pub sensor_fill: SensorFill,

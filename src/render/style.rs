@@ -56,19 +56,33 @@ pub const ROBOT_HEX: [u32; 7] = [
 /// obstacle dashes are sized in `scene/`, scaled with the frame).
 #[derive(Clone, Debug)]
 pub struct Style {
+    /// The background, behind everything.
     pub background: [f32; 4],
+    /// Grid lines (the minor ones).
     pub grid_minor: [f32; 4],
+    /// Major grid lines, where the axis labels are.
     pub grid_major: [f32; 4],
+    /// The grid's axis labels.
     pub axis_label: [f32; 4],
+    /// Communication edges.
     pub edge: [f32; 4],
+    /// Obstacle interiors.
     pub obstacle_fill: [f32; 4],
+    /// Obstacle boundaries.
     pub obstacle_outline: [f32; 4],
+    /// The dashed stand-off outline at d_o around each obstacle.
     pub standoff_ring: [f32; 4],
+    /// The dark outline of a robot in FORM.
     pub robot_outline: [f32; 4],
+    /// The bright outline of a robot in AVOID.
     pub avoid_outline: [f32; 4],
+    /// Heading arrows on the robots.
     pub arrow: [f32; 4],
+    /// HUD panels (opaque).
     pub hud_panel: [f32; 4],
+    /// HUD text.
     pub hud_text: [f32; 4],
+    /// Dimmer HUD text (the formation-error line).
     pub hud_dim: [f32; 4],
     /// Sensor sector fill alpha while idle and while it sees an obstacle.
     pub sensor_alpha: [f32; 2],
@@ -76,9 +90,12 @@ pub struct Style {
     pub sensor_arc_alpha: [f32; 2],
     /// When sectors are filled (the scenario's `render.sensor_fill`).
     pub sensor_fill: SensorFill,
-    /// Line widths in pixels at 720 px frame height (scaled with the frame).
+    /// Communication edge width, px at 720 px frame height (every width here is scaled
+    /// with the frame).
     pub edge_width: f32,
+    /// Trail width, px at 720 px frame height.
     pub trail_width: f32,
+    /// Slot ring and target cross stroke width, px at 720 px frame height.
     pub marker_width: f32,
 }
 

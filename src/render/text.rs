@@ -28,17 +28,24 @@ struct Glyph {
 /// A font size's metrics, px.
 #[derive(Clone, Copy, Debug)]
 pub struct SizeMetrics {
+    /// The font size, px.
     pub px: f32,
+    /// Height of the ascent above the baseline, px.
     pub ascent: f32,
+    /// Baseline-to-baseline distance, px.
     pub line_height: f32,
 }
 
 /// Glyph bitmaps for a few sizes, packed into one R8 texture.
 pub struct Atlas {
+    /// Texture width, texels (1024).
     pub width: u32,
+    /// Texture height, texels (a power of two).
     pub height: u32,
+    /// Coverage, one byte per texel, row by row.
     pub data: Vec<u8>,
     glyphs: HashMap<(usize, char), Glyph>,
+    /// Each size's metrics, in the order given to [`Atlas::new`] (a glyph's size index).
     pub sizes: Vec<SizeMetrics>,
 }
 

@@ -40,12 +40,16 @@ use glam::DVec2;
 pub struct Scenario {
     /// The output folder name (default: the file stem).
     pub name: String,
+    /// What the simulation runs.
     pub sim: SimConfig,
+    /// From `[render]`: size, rate, camera, layers.
     pub render: RenderSettings,
+    /// From `[telemetry]`: format and sampling.
     pub telemetry: TelemetrySettings,
 }
 
 impl Scenario {
+    /// Number of robots.
     pub fn robot_count(&self) -> usize {
         self.sim.robot_count()
     }

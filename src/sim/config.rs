@@ -29,6 +29,7 @@ pub struct RobotParams {
 /// The avoidance behaviour (docs/algorithm.md, "Obstacle avoidance").
 #[derive(Clone, Copy, Debug)]
 pub struct AvoidConfig {
+    /// Which law drives a robot in AVOID (default sliding).
     pub law: AvoidLaw,
     /// d_o, the stand-off distance AVOID keeps from a boundary, m (default 0.5). Not to
     /// be confused with a *clearance*, which in this code is always a measured distance
@@ -53,15 +54,19 @@ pub struct SimConfig {
     pub steps: u64,
     /// T_c / dt: robots talk every this many steps (T_c default 0.1 s).
     pub talk_every: u64,
+    /// Robot limits and parameters.
     pub robots: RobotParams,
     /// C_i = (X_i, Y_i), m, one per robot, in the frame of travel.
     pub offsets: Vec<DVec2>,
+    /// Which way the formation travels (`formation.heading`, default along +x).
     pub travel: TravelMode,
     /// Initial poses, one per robot (already drawn for random starts).
     pub initial: Vec<Pose>,
     /// r_s and half the field of view.
     pub sensor: SensorSpec,
+    /// The avoidance behaviour.
     pub avoidance: AvoidConfig,
+    /// The obstacles (they do not move); empty when there are none.
     pub obstacles: Vec<Shape>,
     /// Formation error under which the formation counts as converged, m
     /// ([`super::CONVERGED_ERROR`] for scenarios; a sweep's `criteria.formation_error`).
@@ -69,6 +74,7 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
+    /// Number of robots (one per offset).
     pub fn robot_count(&self) -> usize {
         self.offsets.len()
     }

@@ -50,6 +50,7 @@ impl TravelFrame {
 /// Inputs of the law for one robot at time t.
 #[derive(Clone, Copy, Debug)]
 pub struct LawInput {
+    /// Position z_i = (x_i, y_i), m.
     pub z: DVec2,
     /// Heading as a unit vector (cos θ, sin θ).
     pub u: DVec2,
@@ -59,8 +60,11 @@ pub struct LawInput {
     pub speed: f64,
     /// Slot offset C_i = (X_i, Y_i) in the frame of travel.
     pub offset: DVec2,
+    /// Along-track unit vector e of the frame of travel.
     pub e: DVec2,
+    /// Cross-track unit vector n (e turned +90°).
     pub n: DVec2,
+    /// Time since the start of the run, s.
     pub t: f64,
 }
 
@@ -71,16 +75,22 @@ pub struct LawOutput {
     pub slot: DVec2,
     /// The fictitious target g_i.
     pub target: DVec2,
+    /// Forward speed: V_M behind or level with the slot, V_m ahead of it, m/s.
     pub v: f64,
+    /// Turn rate w_max · F (F ∈ {−1, 0, +1}), rad/s.
     pub w: f64,
 }
 
 /// Limits and lookahead: V_M, V_m, w_max, c.
 #[derive(Clone, Copy, Debug)]
 pub struct LawParams {
+    /// V_M, top speed, m/s.
     pub v_max: f64,
+    /// V_m, least speed, m/s.
     pub v_min: f64,
+    /// w_max, largest turn rate, rad/s.
     pub w_max: f64,
+    /// c, the fictitious target's lookahead, m.
     pub lookahead: f64,
 }
 

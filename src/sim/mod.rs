@@ -175,6 +175,7 @@ impl Sim {
         sim
     }
 
+    /// Number of robots.
     pub fn robot_count(&self) -> usize {
         self.kin.x.len()
     }
@@ -182,9 +183,11 @@ impl Sim {
     pub fn step_index(&self) -> u64 {
         self.step
     }
+    /// Steps in the whole run (duration / dt).
     pub fn steps(&self) -> u64 {
         self.steps
     }
+    /// Current time t = step · dt, s.
     pub fn time(&self) -> f64 {
         self.step as f64 * self.p.dt
     }

@@ -8,7 +8,9 @@ use crate::geometry::wrap_angle;
 /// A robot's pose and the controls applied to it, SI units (m, rad, m/s, rad/s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pose {
+    /// Position x, m.
     pub x: f64,
+    /// Position y, m.
     pub y: f64,
     /// Heading, radians counter-clockwise from +x, wrapped to (-π, π].
     pub theta: f64,

@@ -8,7 +8,9 @@ use glam::DVec2;
 /// The sensor's geometry: range r_s (m) and half the field of view (rad).
 #[derive(Clone, Copy, Debug)]
 pub struct SensorSpec {
+    /// Range r_s, m.
     pub range: f64,
+    /// Half the field of view, rad (the field of view is centred on the heading).
     pub half_fov: f64,
 }
 

@@ -152,14 +152,23 @@ impl Default for StepTotals {
 /// A robot's state quantity, named as telemetry names its column.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
+    /// Position x, m.
     X,
+    /// Position y, m.
     Y,
+    /// Heading θ, rad.
     Theta,
+    /// Forward speed v, m/s.
     V,
+    /// Turn rate w, rad/s.
     W,
+    /// Consensus heading θ̃, rad.
     ThetaC,
+    /// Consensus speed ṽ, m/s.
     VC,
+    /// Reference point X̃, m.
     RefX,
+    /// Reference point Ỹ, m.
     RefY,
 }
 
@@ -186,10 +195,13 @@ impl Quantity {
 pub struct NonFinite {
     /// 0-based robot index.
     pub robot: usize,
+    /// The step at which it was found.
     pub step: u64,
+    /// That step's time, s.
     pub t: f64,
     /// The quantity that stopped being finite.
     pub quantity: Quantity,
+    /// The value it took (infinite or NaN).
     pub value: f64,
 }
 

@@ -6,30 +6,40 @@ use super::formation::TravelFrame;
 use super::graph::Neighbours;
 use crate::frame::Mode;
 
+/// Max − min over robots of each consensus variable at the end.
 #[derive(Clone, Debug, Serialize)]
 pub struct Spread {
+    /// Spread of θ̃, rad.
     pub heading: f64,
+    /// Spread of ṽ, m/s.
     pub speed: f64,
+    /// Spread of X̃, m.
     pub ref_x: f64,
+    /// Spread of Ỹ, m.
     pub ref_y: f64,
 }
 
+/// `consensus`: robot 1's consensus variables at the end, and their spread.
 #[derive(Clone, Debug, Serialize)]
 pub struct ConsensusSummary {
     /// Robot 1's θ̃ at the end, rad.
     pub heading: f64,
     /// Robot 1's ṽ, m/s.
     pub speed: f64,
-    /// Robot 1's X̃, Ỹ, m.
+    /// Robot 1's X̃, m.
     pub ref_x: f64,
+    /// Robot 1's Ỹ, m.
     pub ref_y: f64,
     /// max − min over robots of each variable.
     pub spread: Spread,
 }
 
+/// `final`: the state at the last sample.
 #[derive(Clone, Debug, Serialize)]
 pub struct FinalSummary {
+    /// The formation error at the last sample, m.
     pub formation_error: f64,
+    /// max_i |θ_i| at the last sample, rad.
     pub max_abs_heading: f64,
     /// Max over robots of the time mean of |θ_i| over the last 5 s, rad.
     pub mean_abs_heading_last_5s: f64,
@@ -37,13 +47,18 @@ pub struct FinalSummary {
     pub mean_speed_last_5s: Vec<f64>,
 }
 
+/// `graph`: the communication graph's components, counted at t = 0 and at every talk.
 #[derive(Clone, Debug, Serialize)]
 pub struct GraphSummary {
+    /// Whether the graph never had more than one component.
     pub connected_throughout: bool,
+    /// The first of those times with more than one component, s; None if there was none.
     pub first_disconnected_at: Option<f64>,
+    /// The largest component count.
     pub max_components: usize,
 }
 
+/// `obstacles`: clearance, contacts and AVOID episodes.
 #[derive(Clone, Debug, Serialize)]
 pub struct ObstacleSummary {
     /// Least distance from a robot centre to an obstacle boundary over all steps, m.
@@ -65,27 +80,45 @@ pub struct ObstacleSummary {
 /// R (C_i − C_j) the formation asks for (R: the frame of travel at the mean θ̃).
 #[derive(Clone, Debug, Serialize)]
 pub struct PairSummary {
+    /// Robot i, 1-based.
     pub i: usize,
+    /// Robot j = i + 1, 1-based.
     pub j: usize,
+    /// x_i − x_j, m.
     pub dx: f64,
+    /// y_i − y_j, m.
     pub dy: f64,
+    /// x of R (C_i − C_j), m.
     pub expected_dx: f64,
+    /// y of R (C_i − C_j), m.
     pub expected_dy: f64,
 }
 
 /// `summary.json`: README.md ("Output files") and docs/algorithm.md define every field.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
+    /// The scenario's name.
     pub scenario: String,
+    /// Number of robots.
     pub robots: usize,
+    /// The run's step count (duration / dt).
     pub steps: u64,
+    /// The run's duration, steps · dt, s.
     pub duration: f64,
+    /// 64-bit FNV-1a hash of the final state, 16 hex digits.
     pub digest: String,
+    /// Robot 1's consensus variables at the end, and their spread.
     pub consensus: ConsensusSummary,
+    /// The state at the last sample (`final` in the JSON).
     #[serde(rename = "final")]
     pub final_: FinalSummary,
+    /// The first time from which the formation error stays below the threshold up to the
+    /// last sample, s (0 if it never was at or above it); None if the last sample is not
+    /// below it.
     pub formation_converged_at: Option<f64>,
+    /// The communication graph's components.
     pub graph: GraphSummary,
+    /// Obstacle clearance, contacts and AVOID episodes.
     pub obstacles: ObstacleSummary,
     /// Least centre distance between two robots, m: over all pairs and steps for up to
     /// 64 robots; over communication neighbours at talk times for larger swarms (null
@@ -93,6 +126,7 @@ pub struct Summary {
     pub robots_min_distance: Option<f64>,
     /// Times a pair of robots came closer than 2 body_radius.
     pub robot_collisions: usize,
+    /// Consecutive robots' offsets at the last sample, against the expected ones.
     pub pairs: Vec<PairSummary>,
 }
 

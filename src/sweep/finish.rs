@@ -18,7 +18,9 @@ use crate::output::dir::write_atomic;
 /// Runs named in a report: the first few, and how many in all.
 #[derive(Clone, Debug, Default)]
 pub struct RunList {
+    /// How many runs in all.
     pub count: u64,
+    /// The first few (point, replicate), at most 20.
     pub first: Vec<(u32, u64)>,
 }
 
@@ -47,11 +49,15 @@ impl RunList {
 /// What [`finish`] found.
 #[derive(Debug, Default)]
 pub struct Finished {
+    /// Rows written to the table (one per expected run).
     pub rows: u64,
+    /// Runs expected but not in the journal.
     pub missing: RunList,
+    /// Runs present more than once (the first copy is kept).
     pub duplicated: RunList,
     /// Rows that do not belong to the runs meant (another shard's, or another grid's).
     pub unexpected: RunList,
+    /// Per grid point statistics, every point.
     pub stats: Vec<PointStats>,
 }
 

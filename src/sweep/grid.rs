@@ -11,6 +11,7 @@ use super::key::{self, Shard};
 pub struct GridKey {
     /// The scenario key path as written (`obstacles.0.radius`).
     pub key: String,
+    /// Its values, in the order written.
     pub values: Vec<toml::Value>,
 }
 
@@ -36,11 +37,14 @@ impl ColumnType {
     }
 }
 
+/// What names and seeds the runs: the grid keys, replicates and master seed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunGrid {
     /// In alphabetical order of key: the first varies slowest.
     pub keys: Vec<GridKey>,
+    /// Random starts per grid point.
     pub replicates: u64,
+    /// The seed every run's seed is derived from.
     pub master_seed: u64,
 }
 
@@ -125,6 +129,7 @@ impl RunGrid {
         })
     }
 
+    /// The seed of replicate `r` at point `p` (see `key.rs`).
     pub fn seed(&self, p: usize, r: u64) -> u64 {
         key::run_seed(self.master_seed, &self.canonical(p), r)
     }

@@ -62,7 +62,9 @@ pub(crate) fn value_text(v: &toml::Value) -> String {
 /// `--shard K/N`: the K-th of N shards, 1-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Shard {
+    /// Which shard, 1 ≤ k ≤ n.
     pub k: u64,
+    /// Number of shards.
     pub n: u64,
 }
 

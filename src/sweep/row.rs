@@ -20,6 +20,7 @@ pub enum Failure {
 }
 
 impl Failure {
+    /// Every failure: `None`, then the others in the order they are checked.
     pub const ALL: [Failure; 7] = [
         Failure::None,
         Failure::NoStart,
@@ -43,6 +44,8 @@ impl Failure {
         }
     }
 
+    /// The failure whose `failure` column text is `s` (the empty text is
+    /// `Failure::None`); None if no failure has that name.
     pub fn from_name(s: &str) -> Option<Failure> {
         Failure::ALL.into_iter().find(|f| f.name() == s)
     }
@@ -51,30 +54,46 @@ impl Failure {
 /// What a run that started measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {
+    /// The summary's `formation_converged_at` at the criteria's threshold, s; None if
+    /// never.
     pub converged_at: Option<f64>,
+    /// Formation error at the end, m.
     pub formation_error: f64,
+    /// max_i |θ_i| at the end, rad.
     pub max_abs_heading: f64,
+    /// Least clearance, robot centre to obstacle boundary, m; None when there are no
+    /// obstacles or none ever came within reach of a robot.
     pub min_clearance: Option<f64>,
+    /// Times a robot body touched an obstacle.
     pub collisions: u64,
+    /// Times two robots came closer than 2 body radii.
     pub robot_collisions: u64,
+    /// FORM → AVOID switches, all robots together.
     pub avoid_episodes: u64,
+    /// Whether the communication graph never split.
     pub connected_throughout: bool,
+    /// Largest number of components of the communication graph.
     pub max_components: u64,
     /// First talk time at which the graph had more than one component, s.
     pub first_disconnected_at: Option<f64>,
     /// Robot 1's θ̃, ṽ, X̃, Ỹ at the end.
     pub consensus: [f64; 4],
+    /// The final state's digest (16 hex digits), equal to `simulate`'s.
     pub digest: String,
 }
 
 /// One run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
+    /// Grid point index, 0-based.
     pub point: u32,
+    /// Replicate index at the point, 0-based.
     pub replicate: u64,
+    /// The run's `sim.seed`.
     pub seed: u64,
     /// None when the run could not start.
     pub outcome: Option<Outcome>,
+    /// The first failure that applies; `Failure::None` when converged.
     pub failure: Failure,
     /// Wall-clock time of the run, ms (the only column that differs between two
     /// computations of the same run).
@@ -82,9 +101,11 @@ pub struct Row {
 }
 
 impl Row {
+    /// The run key (point, replicate): the table's sort order.
     pub fn key(&self) -> (u32, u64) {
         (self.point, self.replicate)
     }
+    /// Whether the run converged (no failure).
     pub fn converged(&self) -> bool {
         self.failure == Failure::None
     }

@@ -53,6 +53,7 @@ pub struct Point {
 /// A validated sweep file.
 #[derive(Clone, Debug)]
 pub struct Sweep {
+    /// The sweep file's path, as given.
     pub path: PathBuf,
     /// The sweep's name (default: the file stem); the default output is output/<name>.
     pub name: String,
@@ -60,7 +61,9 @@ pub struct Sweep {
     pub base: PathBuf,
     /// Keys (in alphabetical order), replicates and master seed.
     pub grid: RunGrid,
+    /// What counts as converged.
     pub criteria: Criteria,
+    /// Every grid point, in the grid's order.
     pub points: Vec<Point>,
     /// FNV-1a of the sweep file's and the base scenario's bytes: two shards or a
     /// resume belong to the same sweep when this agrees.

@@ -43,46 +43,71 @@ pub(crate) fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     Some(sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo]))
 }
 
+/// A closed interval [low, high].
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Interval {
+    /// Lower end.
     pub low: f64,
+    /// Upper end.
     pub high: f64,
 }
 
+/// Quantiles of converged_at over the converged runs, s (None when no run converged).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct ConvergedAt {
+    /// Median.
     pub p50: Option<f64>,
+    /// 90th percentile.
     pub p90: Option<f64>,
+    /// 99th percentile.
     pub p99: Option<f64>,
+    /// Largest.
     pub max: Option<f64>,
 }
 
+/// Quantiles of the least clearance over the runs that met an obstacle, m (None when
+/// no run did).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Clearance {
+    /// Least.
     pub min: Option<f64>,
+    /// 1st percentile.
     pub p1: Option<f64>,
+    /// Median.
     pub p50: Option<f64>,
 }
 
 /// One failure kind at one point: how many runs, and the first (lowest replicate).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct FailureKind {
+    /// The `failure` column's text (`no_start`, `collision`, ...).
     pub kind: &'static str,
+    /// Runs with this failure.
     pub runs: u64,
+    /// The lowest replicate that failed so.
     pub example_replicate: u64,
+    /// That replicate's seed.
     pub example_seed: u64,
 }
 
+/// One grid point's statistics (an entry of `stats.json`).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct PointStats {
+    /// The grid point's index, 0-based.
     pub point: usize,
     /// RunGrid key → value at this point.
     pub values: serde_json::Map<String, serde_json::Value>,
+    /// Runs at this point.
     pub n: u64,
+    /// Runs that converged (no failure).
     pub converged: u64,
+    /// converged / n; None when n = 0.
     pub converged_fraction: Option<f64>,
+    /// 95 % Wilson score interval of the converged fraction ([0, 1] when n = 0).
     pub converged_ci95: Interval,
+    /// converged_at quantiles over the converged runs.
     pub converged_at: ConvergedAt,
+    /// Least-clearance quantiles over the runs that met an obstacle.
     pub min_clearance: Clearance,
     /// Runs whose least clearance fell below `criteria.min_clearance`.
     pub collision_runs: u64,
@@ -92,6 +117,8 @@ pub struct PointStats {
     pub robot_contact_runs: u64,
     /// Runs whose communication graph split at some time.
     pub graph_split_runs: u64,
+    /// Each failure kind that occurred, with its count and first example, in the order of
+    /// [`Failure::ALL`](super::row::Failure::ALL).
     pub failures: Vec<FailureKind>,
 }
 

@@ -36,6 +36,7 @@ pub struct Series {
 }
 
 impl Series {
+    /// An empty record for a run of `cfg` (its first `MAX_PLOTTED` robots).
     pub fn new(cfg: &SimConfig) -> Series {
         let n = cfg.robot_count().min(MAX_PLOTTED);
         let empty = || vec![Vec::new(); n];

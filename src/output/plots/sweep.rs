@@ -17,7 +17,9 @@ pub(crate) const MAX_LINES: usize = 21;
 
 /// One grid key: its name and its values as labels.
 pub struct SweepAxis {
+    /// The scenario key path (`obstacles.0.radius`).
     pub key: String,
+    /// Its values as labels, in grid order (strings bare, others as TOML).
     pub values: Vec<String>,
 }
 
@@ -29,6 +31,7 @@ pub struct SweepPoint {
     pub choice: Vec<usize>,
     /// Runs whose values are drawn (all, or every k-th of a large point).
     pub runs_drawn: u64,
+    /// Runs converged / runs; None when the point has no runs.
     pub converged_fraction: Option<f64>,
     /// The 95 % Wilson interval of the converged fraction.
     pub ci95: (f64, f64),
@@ -40,8 +43,11 @@ pub struct SweepPoint {
 
 /// What each figure needs (plain data: the plots know nothing of sweeps).
 pub struct SweepData<'a> {
+    /// The sweep's name, for the titles.
     pub name: &'a str,
+    /// The grid keys, in the grid's order.
     pub axes: Vec<SweepAxis>,
+    /// Every grid point, in order.
     pub points: Vec<SweepPoint>,
     /// The run's duration (the time axis ends there).
     pub duration: f64,

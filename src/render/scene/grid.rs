@@ -13,13 +13,17 @@ use glam::DVec2;
 /// labels are. Its pattern is the same from frame to frame; only the view moves it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetreGrid {
+    /// The view the grid is seen through.
     pub view: View,
-    /// Metres between lines, and between labels (at least `step`).
+    /// Metres between lines.
     pub step: f64,
+    /// Metres between major lines, where the axis labels are (at least `step`).
     pub major: f64,
-    /// Linear RGBA of the background between lines, of the lines and of the major lines.
+    /// Linear RGBA of the background between lines.
     pub background: [f32; 4],
+    /// Linear RGBA of the (minor) lines.
     pub minor_color: [f32; 4],
+    /// Linear RGBA of the major lines.
     pub major_color: [f32; 4],
 }
 

@@ -13,16 +13,20 @@ use glam::Vec2;
 /// Text shown in the HUD besides what the frame carries.
 #[derive(Clone, Debug)]
 pub struct HudInfo<'a> {
+    /// The scenario's name, the status panel's first line.
     pub scenario: &'a str,
-    /// Frame number and the last frame number of the run.
+    /// The frame's number, 0-based.
     pub frame: usize,
+    /// The run's last frame number (frame count − 1).
     pub last_frame: usize,
 }
 
 /// Shapes and text that stay the same from frame to frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StaticLayer {
+    /// The shapes, drawn first.
     pub shapes: Vec<ShapeInstance>,
+    /// The text, over the shapes.
     pub glyphs: Vec<GlyphInstance>,
 }
 

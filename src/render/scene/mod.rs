@@ -75,14 +75,21 @@ impl Scene {
 
 /// Everything [`build`] draws from.
 pub struct Inputs<'a> {
+    /// The snapshot drawn.
     pub frame: &'a Frame,
+    /// World-to-pixel view of this frame.
     pub view: &'a View,
+    /// Past robot positions, for the trails layer.
     pub trails: &'a Trails,
     /// The obstacle outlines computed so far in this run (kept across frames).
     pub outlines: &'a Outlines,
+    /// The layers drawn.
     pub layers: LayerSet,
+    /// Colours and widths.
     pub style: &'a Style,
+    /// The glyph atlas the text is laid out with.
     pub atlas: &'a Atlas,
+    /// The HUD's text besides what the frame carries.
     pub hud: &'a HudInfo<'a>,
 }
 

@@ -25,6 +25,8 @@ impl Trails {
             capacity: (seconds * fps).round() as usize + 1,
         }
     }
+    /// Records every robot's position in `frame`, dropping the oldest entry when full
+    /// (keeps nothing when the capacity is one frame or less).
     pub fn push(&mut self, frame: &Frame) {
         if self.capacity <= 1 {
             return;
@@ -38,9 +40,11 @@ impl Trails {
         entry.extend(frame.robots.iter().map(|r| [r.x, r.y]));
         self.history.push_back(entry);
     }
+    /// Number of frames held.
     pub fn len(&self) -> usize {
         self.history.len()
     }
+    /// Whether no frame is held.
     pub fn is_empty(&self) -> bool {
         self.history.is_empty()
     }
