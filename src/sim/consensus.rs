@@ -88,12 +88,28 @@ impl Consensus {
 impl Consensus {
     /// The spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ.
     pub(crate) fn spreads(&self) -> [f64; 4] {
-        [
-            spread(&self.theta_c),
-            spread(&self.v_c),
-            spread(&self.ref_x),
-            spread(&self.ref_y),
-        ]
+        self.variables().map(spread)
+    }
+
+    /// Whether the spread of each variable is at most its `tolerance`: the same answer
+    /// as comparing [`Consensus::spreads`], but it stops at the first robot that
+    /// proves a variable unsettled (a talk of a swarm that has not agreed yet reads a
+    /// few values, not 4n).
+    pub(crate) fn spreads_within(&self, tolerance: [f64; 4]) -> bool {
+        self.variables().iter().zip(tolerance).all(|(v, tol)| {
+            let Some(&first) = v.first() else {
+                return true;
+            };
+            let (mut lo, mut hi) = (first, first);
+            v.iter().all(|&x| {
+                (lo, hi) = (lo.min(x), hi.max(x));
+                hi - lo <= tol
+            })
+        })
+    }
+
+    fn variables(&self) -> [&[f64]; 4] {
+        [&self.theta_c, &self.v_c, &self.ref_x, &self.ref_y]
     }
 }
 
@@ -121,6 +137,26 @@ pub fn spread(v: &[f64]) -> f64 {
 mod tests {
     use super::*;
     use crate::sim::graph::neighbours_brute;
+
+    #[test]
+    fn spreads_within_agrees_with_the_spreads() {
+        let c = Consensus::new(
+            vec![0.5, 0.2, 0.9],
+            vec![1.0, 1.0, 1.0],
+            vec![3.0, -1.0, 2.0],
+            vec![0.0, 0.0, 1e-9],
+        );
+        let s = c.spreads();
+        assert_eq!(s, [0.9 - 0.2, 0.0, 4.0, 1e-9]);
+        assert!(c.spreads_within(s));
+        for k in 0..4 {
+            let mut tol = s;
+            tol[k] = s[k] * 0.999;
+            // A variable whose spread is 0 is within any tolerance ≥ 0.
+            assert_eq!(c.spreads_within(tol), s[k] == 0.0, "variable {k}");
+        }
+        assert!(Consensus::new(vec![], vec![], vec![], vec![]).spreads_within([0.0; 4]));
+    }
 
     #[test]
     fn path_graph_reaches_the_degree_weighted_fixed_point() {

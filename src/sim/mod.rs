@@ -242,7 +242,8 @@ impl Sim {
             .components
             .count(&self.nb, &self.kin.x, &self.kin.y, self.comm_range);
         self.stats.graph_at(t, count);
-        self.stats.spreads_at(t, self.cons.spreads());
+        let settled = self.cons.spreads_within(self.stats.settle_tolerance());
+        self.stats.consensus_at(t, settled);
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
             let (stats, kin, nb, body) = (&mut self.stats, &self.kin, &self.nb, self.p.body_radius);
             Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb, body));

@@ -163,8 +163,9 @@ pub(super) struct Stats {
     /// Every pair that began a contact (with repeats; sorted and deduplicated when
     /// counted).
     contact_pairs: Vec<(u32, u32)>,
-    /// The spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ at t = 0.
-    initial_spread: [f64; 4],
+    /// [`SETTLED_FRACTION`] times the spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ
+    /// at t = 0.
+    settle_tolerance: [f64; 4],
     /// The first talk of the current run of talks at which every spread was at most
     /// [`SETTLED_FRACTION`] of its initial value; None while the last talk's was not.
     settled_since: Option<f64>,
@@ -172,7 +173,7 @@ pub(super) struct Stats {
 
 /// A consensus variable has settled when its spread is at most this fraction of its
 /// spread at t = 0.
-pub(crate) const SETTLED_FRACTION: f64 = 1e-6;
+const SETTLED_FRACTION: f64 = 1e-6;
 
 impl Stats {
     pub fn new(steps: u64, dt: f64, converged_error: f64) -> Self {
@@ -195,7 +196,7 @@ impl Stats {
             new_pairs: Vec::new(),
             robot_collisions: 0,
             contact_pairs: Vec::new(),
-            initial_spread: [0.0; 4],
+            settle_tolerance: [0.0; 4],
             settled_since: None,
         }
     }
@@ -209,17 +210,19 @@ impl Stats {
         self.window_count
     }
 
-    /// The consensus spreads at t = 0, the scale settling is judged against.
+    /// Sets the scale settling is judged against from the consensus spreads at t = 0.
     pub(crate) fn initial_spreads(&mut self, spreads: [f64; 4]) {
-        self.initial_spread = spreads;
+        self.settle_tolerance = spreads.map(|s0| SETTLED_FRACTION * s0);
     }
 
-    /// The consensus spreads after the talk at `t`.
-    pub(crate) fn spreads_at(&mut self, t: f64, spreads: [f64; 4]) {
-        let settled = spreads
-            .iter()
-            .zip(&self.initial_spread)
-            .all(|(s, s0)| *s <= SETTLED_FRACTION * s0);
+    /// The largest spread of each consensus variable that counts as settled.
+    pub(crate) fn settle_tolerance(&self) -> [f64; 4] {
+        self.settle_tolerance
+    }
+
+    /// Whether every consensus spread was within [`Stats::settle_tolerance`] after the
+    /// talk at `t`.
+    pub(crate) fn consensus_at(&mut self, t: f64, settled: bool) {
         if !settled {
             self.settled_since = None;
         } else if self.settled_since.is_none() {

@@ -249,26 +249,9 @@ impl LegendItem {
                     style.marker_width * k * 0.6,
                     style.robot(0, 0.6),
                 ));
-                let h = s * 0.8;
-                let q = [
-                    Vec2::new(c.x, c.y - h),
-                    Vec2::new(c.x + h, c.y),
-                    Vec2::new(c.x, c.y + h),
-                    Vec2::new(c.x - h, c.y),
-                ];
-                for i in 0..4 {
-                    out.push(ShapeInstance::capsule(
-                        q[i],
-                        q[(i + 1) % 4],
-                        style.marker_width * k,
-                        colour,
-                    ));
-                }
+                super::layers::diamond(c, s * 0.8, style.marker_width * k, colour, out);
             }
-            LegendItem::Crossing => {
-                out.push(ShapeInstance::disc(c, s * 0.6 + k, style.background));
-                out.push(ShapeInstance::disc(c, s * 0.6, style.hud_text));
-            }
+            LegendItem::Crossing => super::layers::crossing_mark(c, s * 0.6, k, style, out),
             LegendItem::Sensor => out.push(ShapeInstance::sector(
                 Vec2::new(c.x - s * 1.2, c.y),
                 0.0,

@@ -7,6 +7,7 @@ use crate::frame::Mode;
 use crate::obstacle::Shape;
 use crate::render::primitives::ShapeInstance;
 use crate::render::settings::SensorFill;
+use crate::render::style::Style;
 use glam::{DVec2, Vec2};
 
 /// Layer 2: one capsule per communication edge; none in level-of-detail mode once there
@@ -336,9 +337,27 @@ pub(super) fn crossings(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
     let r = (c.body * 0.45).max(2.0);
     for &(_, [x, y]) in &frame.crossings {
-        let p = view.to_px(x, y);
-        out.push(ShapeInstance::disc(p, r + c.k, style.background));
-        out.push(ShapeInstance::disc(p, r, style.hud_text));
+        crossing_mark(view.to_px(x, y), r, c.k, style, out);
+    }
+}
+
+/// A crossing mark of radius `r` px at `p`: a light dot in a dark rim `k` px wide.
+pub(super) fn crossing_mark(p: Vec2, r: f32, k: f32, style: &Style, out: &mut Vec<ShapeInstance>) {
+    out.push(ShapeInstance::disc(p, r + k, style.background));
+    out.push(ShapeInstance::disc(p, r, style.hud_text));
+}
+
+/// The outline of a diamond centred on `t`, `h` px from centre to corner, in strokes
+/// `width` px wide: the mark of an avoidance target T.
+pub(super) fn diamond(t: Vec2, h: f32, width: f32, colour: [f32; 4], out: &mut Vec<ShapeInstance>) {
+    let q = [
+        Vec2::new(t.x, t.y - h),
+        Vec2::new(t.x + h, t.y),
+        Vec2::new(t.x, t.y + h),
+        Vec2::new(t.x - h, t.y),
+    ];
+    for k in 0..4 {
+        out.push(ShapeInstance::capsule(q[k], q[(k + 1) % 4], width, colour));
     }
 }
 
@@ -359,17 +378,8 @@ pub(super) fn aims(c: &Ctx, out: &mut Vec<ShapeInstance>) {
             view.to_px(rb.x, rb.y),
             view.to_px(aim.target[0], aim.target[1]),
         );
-        let col = style.robot(i, 0.95);
         out.push(ShapeInstance::capsule(z, t, w * 0.6, style.robot(i, 0.6)));
-        let q = [
-            Vec2::new(t.x, t.y - h),
-            Vec2::new(t.x + h, t.y),
-            Vec2::new(t.x, t.y + h),
-            Vec2::new(t.x - h, t.y),
-        ];
-        for k in 0..4 {
-            out.push(ShapeInstance::capsule(q[k], q[(k + 1) % 4], w, col));
-        }
+        diamond(t, h, w, style.robot(i, 0.95), out);
     }
 }
 
