@@ -77,6 +77,16 @@ pub fn shape_offsets(
     Some(out)
 }
 
+/// The names [`shape_offsets`] knows.
+const SHAPES: [&str; 5] = ["line", "delta", "wedge", "grid", "circle"];
+
+/// The shape names, quoted, joined by `sep` and the last by `last`.
+fn shape_names(sep: &str, last: &str) -> String {
+    let [head @ .., tail] = SHAPES;
+    let head: Vec<String> = head.iter().map(|s| format!("{s:?}")).collect();
+    format!("{}{last}{tail:?}", head.join(sep))
+}
+
 /// The `[formation]` section: the slot offsets C_i (empty after a problem) and the
 /// frame of travel. `initial` gives the default count: as many robots as it lists poses.
 pub(super) fn formation(
@@ -87,7 +97,10 @@ pub(super) fn formation(
     let Some(f) = f else {
         p.add(
             "formation",
-            "is required: give formation.offsets = [[x, y], ...] or formation.shape = \"line\" | \"delta\" | \"wedge\" | \"grid\" | \"circle\"",
+            format!(
+                "is required: give formation.offsets = [[x, y], ...] or formation.shape = {}",
+                shape_names(" | ", " | ")
+            ),
         );
         return (Vec::new(), TravelMode::XAxis);
     };
@@ -112,7 +125,10 @@ pub(super) fn formation(
         (None, None) => {
             p.add(
                 "formation",
-                "needs offsets = [[x, y], ...] or shape = \"line\" | \"delta\" | \"wedge\" | \"grid\" | \"circle\"",
+                format!(
+                    "needs offsets = [[x, y], ...] or shape = {}",
+                    shape_names(" | ", " | ")
+                ),
             );
             Vec::new()
         }
@@ -181,7 +197,7 @@ fn generated(
         None => {
             p.add(
                 "formation.shape",
-                format!("must be \"line\", \"delta\", \"wedge\", \"grid\" or \"circle\" (got {shape:?})"),
+                format!("must be {} (got {shape:?})", shape_names(", ", " or ")),
             );
             Vec::new()
         }
@@ -261,6 +277,13 @@ mod tests {
             assert!(((a.x - b.x).hypot(a.y - b.y) - 1.0).abs() < 0.1);
         }
         assert!(shape_offsets("star", 4, 0.5, 0).is_none());
+        for name in SHAPES {
+            assert!(shape_offsets(name, 4, 0.5, 2).is_some(), "{name}");
+        }
+        assert_eq!(
+            shape_names(", ", " or "),
+            "\"line\", \"delta\", \"wedge\", \"grid\" or \"circle\""
+        );
     }
 
     #[test]
