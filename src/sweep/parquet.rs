@@ -53,6 +53,10 @@ impl ParquetRuns {
             u64n("collisions"),
             u64n("robot_collisions"),
             u64n("avoid_episodes"),
+            u64n("robot_pairs_in_contact"),
+            f64n("consensus_settled_at", true),
+            f64n("path_length", true),
+            f64n("control_effort", true),
             booln("connected_throughout", true),
             u64n("max_components"),
             f64n("first_disconnected_at", true),
@@ -170,6 +174,10 @@ impl ParquetRuns {
         cols.push(u64col(&|r| o(r).map(|o| o.collisions)));
         cols.push(u64col(&|r| o(r).map(|o| o.robot_collisions)));
         cols.push(u64col(&|r| o(r).map(|o| o.avoid_episodes)));
+        cols.push(u64col(&|r| o(r).map(|o| o.robot_pairs_in_contact)));
+        cols.push(f64col(&|r| o(r).and_then(|o| o.consensus_settled_at)));
+        cols.push(f64col(&|r| o(r).map(|o| o.path_length)));
+        cols.push(f64col(&|r| o(r).map(|o| o.control_effort)));
         cols.push(boolcol(&|r| o(r).map(|o| o.connected_throughout)));
         cols.push(u64col(&|r| o(r).map(|o| o.max_components)));
         cols.push(f64col(&|r| o(r).and_then(|o| o.first_disconnected_at)));

@@ -70,6 +70,15 @@ pub struct Outcome {
     pub robot_collisions: u64,
     /// FORM → AVOID switches, all robots together.
     pub avoid_episodes: u64,
+    /// Distinct robot pairs that ever came closer than 2 body radii.
+    pub robot_pairs_in_contact: u64,
+    /// The summary's consensus settling time, s; None if the consensus had not settled
+    /// at the end.
+    pub consensus_settled_at: Option<f64>,
+    /// Path length, mean over robots, m.
+    pub path_length: f64,
+    /// Control effort ∫|w| dt, mean over robots, rad.
+    pub control_effort: f64,
     /// Whether the communication graph never split.
     pub connected_throughout: bool,
     /// Largest number of components of the communication graph.

@@ -53,6 +53,11 @@ pub fn run(sweep: &Sweep, point: &Point, r: u64) -> Result<Row> {
     Ok(row)
 }
 
+/// The mean of per-robot values, summed in robot order (0 for no robots).
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
 /// The row's values from a summary, and the first failure that applies: a state that
 /// stopped being finite, a collision (clearance below `criteria.min_clearance`), then,
 /// for a formation that did not converge, a split graph, an error within twice the
@@ -83,6 +88,10 @@ pub(crate) fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> 
         collisions: s.obstacles.collisions as u64,
         robot_collisions: s.robot_collisions as u64,
         avoid_episodes: s.obstacles.avoid_episodes as u64,
+        robot_pairs_in_contact: s.robot_pairs_in_contact as u64,
+        consensus_settled_at: s.consensus_settled_at,
+        path_length: mean(&s.path_length),
+        control_effort: mean(&s.control_effort),
         connected_throughout: s.graph.connected_throughout,
         max_components: s.graph.max_components as u64,
         first_disconnected_at: s.graph.first_disconnected_at,

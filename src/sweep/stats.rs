@@ -117,6 +117,16 @@ pub struct PointStats {
     pub robot_contact_runs: u64,
     /// Runs whose communication graph split at some time.
     pub graph_split_runs: u64,
+    /// Robot pairs ever closer than two body radii, mean over the runs that started.
+    pub robot_pairs_in_contact_mean: Option<f64>,
+    /// Runs whose consensus settled (`consensus_settled_at` not null).
+    pub consensus_settled_runs: u64,
+    /// consensus_settled_at, mean over the runs whose consensus settled, s.
+    pub consensus_settled_at_mean: Option<f64>,
+    /// Path length per robot, mean over the runs that started, m.
+    pub path_length_mean: Option<f64>,
+    /// Control effort ∫|w| dt per robot, mean over the runs that started, rad.
+    pub control_effort_mean: Option<f64>,
     /// Each failure kind that occurred, with its count and first example, in the order of
     /// [`Failure::ALL`](super::row::Failure::ALL).
     pub failures: Vec<FailureKind>,
@@ -133,6 +143,13 @@ struct Acc {
     contact: u64,
     robot: u64,
     split: u64,
+    /// Runs that started, and their sums of pairs in contact, path length and effort.
+    started: u64,
+    pairs_sum: f64,
+    path_sum: f64,
+    effort_sum: f64,
+    settled: u64,
+    settled_sum: f64,
     failures: Vec<FailureKind>,
 }
 
@@ -157,6 +174,14 @@ impl Acc {
             self.contact += u64::from(o.collisions > 0);
             self.robot += u64::from(o.robot_collisions > 0);
             self.split += u64::from(!o.connected_throughout);
+            self.started += 1;
+            self.pairs_sum += o.robot_pairs_in_contact as f64;
+            self.path_sum += o.path_length;
+            self.effort_sum += o.control_effort;
+            if let Some(t) = o.consensus_settled_at {
+                self.settled += 1;
+                self.settled_sum += t;
+            }
         }
         if r.failure != Failure::None {
             match self
@@ -236,9 +261,19 @@ impl Acc {
             obstacle_contact_runs: self.contact,
             robot_contact_runs: self.robot,
             graph_split_runs: self.split,
+            robot_pairs_in_contact_mean: mean(self.pairs_sum, self.started),
+            consensus_settled_runs: self.settled,
+            consensus_settled_at_mean: mean(self.settled_sum, self.settled),
+            path_length_mean: mean(self.path_sum, self.started),
+            control_effort_mean: mean(self.effort_sum, self.started),
             failures: self.failures,
         }
     }
+}
+
+/// sum / n, None when n = 0.
+fn mean(sum: f64, n: u64) -> Option<f64> {
+    (n > 0).then(|| sum / n as f64)
 }
 
 /// Folds rows in point order into per-point statistics (every point, n = 0 included).
@@ -489,7 +524,10 @@ pub(crate) fn markdown(
     let _ = writeln!(
         s,
         "Converged: formation error below the criterion from `converged_at` to the end, no collision. \
-         95 % Wilson interval. converged_at over converged runs, s; min clearance over runs that met an obstacle, m.\n"
+         95 % Wilson interval. converged_at over converged runs, s; min clearance over runs that met an obstacle, m. \
+         Robot contacts: runs with two robots closer than two body radii; pairs: robot pairs in contact, mean per run. \
+         Settled: runs whose consensus settled (every spread below 10⁻⁶ of its start) and their mean settling time, s. \
+         Path and effort (∫|w| dt): per robot, mean over runs, m and rad.\n"
     );
     let mut head = vec!["point"];
     head.extend(&keys);
@@ -506,7 +544,12 @@ pub(crate) fn markdown(
         "clear p50",
         "collisions",
         "robot contacts",
+        "pairs",
         "splits",
+        "settled",
+        "settled at",
+        "path",
+        "effort",
     ]);
     let _ = writeln!(s, "| {} |", head.join(" | "));
     let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
@@ -531,7 +574,12 @@ pub(crate) fn markdown(
             fmt(st.min_clearance.p50, 3),
             st.collision_runs.to_string(),
             st.robot_contact_runs.to_string(),
+            fmt(st.robot_pairs_in_contact_mean, 2),
             st.graph_split_runs.to_string(),
+            st.consensus_settled_runs.to_string(),
+            fmt(st.consensus_settled_at_mean, 2),
+            fmt(st.path_length_mean, 1),
+            fmt(st.control_effort_mean, 1),
         ]);
         let _ = writeln!(s, "| {} |", cells.join(" | "));
     }
