@@ -75,6 +75,7 @@ pub(crate) struct InitialSection {
     pub center: Option<Vec<f64>>,
     pub jitter: Option<f64>,
     pub heading_range: Option<Vec<f64>>,
+    pub speed_range: Option<Vec<f64>>,
     pub require_connected: Option<bool>,
 }
 

@@ -76,6 +76,7 @@ fn explicit(p: &mut Problems, init: &InitialSection, s: &Context) -> Option<Vec<
         ("center", init.center.is_some()),
         ("jitter", init.jitter.is_some()),
         ("heading_range", init.heading_range.is_some()),
+        ("speed_range", init.speed_range.is_some()),
         ("require_connected", init.require_connected.is_some()),
     ] {
         if given {
@@ -168,8 +169,13 @@ enum Place {
 struct Draw {
     place: Place,
     heading_range: [f64; 2],
+    /// v(0) is uniform in [low, high), m/s.
+    speed_range: [f64; 2],
     require_connected: bool,
 }
+
+/// The largest initial speed `initial.speed_range` accepts, m/s.
+const MAX_INITIAL_SPEED: f64 = 1000.0;
 
 /// Default `initial.jitter` of `around_slots`, m.
 pub(crate) const DEFAULT_JITTER: f64 = 0.5;
@@ -234,9 +240,31 @@ fn random(p: &mut Problems, init: &InitialSection, s: &Context, around: bool) ->
             return None;
         }
     };
+    let speed_range = match &init.speed_range {
+        None => s.speeds,
+        Some(v)
+            if v.len() == 2
+                && v.iter().all(|x| x.is_finite())
+                && 0.0 <= v[0]
+                && v[0] <= v[1]
+                && v[1] <= MAX_INITIAL_SPEED =>
+        {
+            [v[0], v[1]]
+        }
+        Some(v) => {
+            p.add(
+                "initial.speed_range",
+                format!(
+                    "must be [low, high] in m/s, 0 ≤ low ≤ high ≤ {MAX_INITIAL_SPEED} (got {v:?})"
+                ),
+            );
+            return None;
+        }
+    };
     let d = Draw {
         place,
         heading_range,
+        speed_range,
         require_connected: init.require_connected.unwrap_or(true),
     };
     draw(p, &d, s)
@@ -246,7 +274,7 @@ fn random(p: &mut Problems, init: &InitialSection, s: &Context, around: bool) ->
 /// obstacle), θ, v; the whole draw repeated, continuing the stream, until connected.
 fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
     let n = s.n;
-    let [v_min, v_max] = s.speeds;
+    let [v_min, v_max] = d.speed_range;
     let [h0, h1] = d.heading_range;
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let mut draws = MAX_DRAWS;

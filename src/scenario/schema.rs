@@ -67,6 +67,7 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("center", Numbers),
             ("jitter", Number),
             ("heading_range", Numbers),
+            ("speed_range", Numbers),
             ("require_connected", Bool),
         ]),
     ),

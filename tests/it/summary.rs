@@ -94,3 +94,20 @@ fn consensus_settles_when_the_spreads_fall_a_millionfold() {
     assert_eq!(s.consensus_settled_at, Some(0.1));
     assert!(s.consensus.spread.heading <= 1e-6 * 1.0);
 }
+
+#[test]
+fn initial_speeds_are_drawn_from_speed_range() {
+    // One value for every robot: the speed consensus is that value exactly, whatever
+    // the graph does (every average of equal numbers is the number).
+    let text = "[formation]\nshape = \"line\"\n[initial]\nspeed_range = [0.375, 0.375]\n";
+    let s = run(text);
+    assert_eq!(s.consensus.speed, 0.375);
+    assert_eq!(s.consensus.spread.speed, 0.0);
+    // The default draws v(0) in [V_m, V_M): robot 1's first talk mixes values from it.
+    let d = run("[formation]\nshape = \"line\"\n");
+    assert!(
+        (0.2..1.5).contains(&d.consensus.speed),
+        "{}",
+        d.consensus.speed
+    );
+}

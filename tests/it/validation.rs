@@ -107,6 +107,15 @@ fn bad_obstacle_shapes_name_their_key_path_and_exit_2() {
 #[test]
 fn each_bad_key_names_itself_and_exits_2() {
     expect_problem(
+        "speed_range",
+        &[(
+            "initial",
+            "speed_range",
+            toml::Value::Array(vec![1.0.into(), 0.5.into()]),
+        )],
+        "initial.speed_range: must be [low, high] in m/s, 0 ≤ low ≤ high ≤ 1000 (got [1.0, 0.5])",
+    );
+    expect_problem(
         "vmin",
         &[("robots", "v_min", 1.7.into())],
         "robots.v_min: must be below robots.v_max (got 1.7 ≥ 1.5)",
