@@ -7,9 +7,10 @@ use formation_sim::sim::Sim;
 
 use crate::common::{load_with, repo, scenario_path};
 
-const SCENARIOS: [&str; 9] = [
+const SCENARIOS: [&str; 10] = [
     "line",
     "delta",
+    "delta_around_c",
     "delta_obstacle",
     "line_obstacle_angle",
     "delta_consensus",

@@ -553,3 +553,21 @@ fn a_damaged_manifest_is_refused() {
     }
     assert!(!dir.join("m").exists());
 }
+
+#[test]
+fn every_shipped_sweep_file_is_valid_as_typed() {
+    // A study must run on a fresh clone: its file, its base scenario and every grid
+    // point's scenario validate (what `sweep` checks before its first run).
+    let dir = crate::common::repo().join("sweeps");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 9, "{files:?}");
+    for f in files {
+        let o = sweep(&[s(&f), "--print-scenario", "0:0"]);
+        assert_eq!(o.status.code(), Some(0), "{}: {}", f.display(), stderr(&o));
+    }
+}
