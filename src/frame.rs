@@ -76,6 +76,28 @@ pub struct RobotFrame {
     /// In AVOID, the fictitious avoidance target T and its angles; None in FORM, and
     /// for the `angle` law while no crossing point is in view (then ψ = +1).
     pub aim: Option<AvoidAim>,
+    /// Whether its body touches (or is inside) an obstacle, and another robot's body.
+    pub contact: Contact,
+    /// Whether it crashed (contact model `stop`): halted for good.
+    pub crashed: bool,
+    /// Whether the separation law set its controls at this sample.
+    pub separating: bool,
+}
+
+/// What a robot's body touches at a sample: within 10⁻⁹ m of contact, or overlapping.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Contact {
+    /// An obstacle.
+    pub obstacle: bool,
+    /// Another robot.
+    pub robot: bool,
+}
+
+impl Contact {
+    /// Telemetry's `contact` column: 0 none, 1 an obstacle, 2 a robot, 3 both.
+    pub fn code(self) -> u8 {
+        u8::from(self.obstacle) | (u8::from(self.robot) << 1)
+    }
 }
 
 /// Everything needed to draw the world at one instant.

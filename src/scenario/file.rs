@@ -21,6 +21,9 @@ pub(crate) struct ScenarioFile {
     #[serde(default)]
     pub avoidance: AvoidanceSection,
     #[serde(default)]
+    pub physics: PhysicsSection,
+    pub separation: Option<SeparationSection>,
+    #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
     #[serde(default)]
     pub render: RenderSection,
@@ -93,6 +96,21 @@ pub(crate) struct AvoidanceSection {
     pub clearance: Option<f64>,
     pub gain: Option<f64>,
     pub saturation: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PhysicsSection {
+    pub obstacles: Option<String>,
+    pub robots: Option<String>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SeparationSection {
+    pub enabled: Option<bool>,
+    pub range: Option<f64>,
+    pub fov: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

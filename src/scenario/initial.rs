@@ -31,6 +31,9 @@ pub(super) struct Context<'a> {
     pub speeds: [f64; 2],
     pub comm_range: f64,
     pub body_radius: f64,
+    /// Whether robots' bodies may not overlap (`physics.robots` is not `pass`): then
+    /// overlapping starts are refused or drawn again.
+    pub solid_robots: bool,
     pub obstacles: &'a [Shape],
     /// C_i, one per robot (for `around_slots`).
     pub offsets: &'a [DVec2],
@@ -105,12 +108,85 @@ fn explicit(p: &mut Problems, init: &InitialSection, s: &Context) -> Option<Vec<
         return None;
     }
     let mut poses = Vec::with_capacity(n);
+    let mut placed = Placed::new(s);
     for (i, q) in list.iter().enumerate() {
         if let Some(pose) = explicit_pose(p, i, q, s) {
+            let z = DVec2::new(pose.x, pose.y);
+            if let Some(j) = placed.overlapping(z) {
+                p.add(
+                    &format!("initial.poses[{i}]"),
+                    format!(
+                        "robot {}'s body overlaps robot {}'s: their centres are {:.3} m apart, less than 2 × robots.body_radius = {} m (physics.robots = \"pass\" allows it)",
+                        i + 1,
+                        j + 1,
+                        z.distance(placed.at[j]),
+                        2.0 * s.body_radius
+                    ),
+                );
+            }
+            placed.insert(z);
             poses.push(pose);
         }
     }
     Some(poses)
+}
+
+/// The robots placed so far, bucketed in cells of 2R, to tell whether a new body
+/// overlaps one of them (only when robots are solid; otherwise nothing overlaps).
+struct Placed {
+    solid: bool,
+    /// 2R.
+    reach: f64,
+    at: Vec<DVec2>,
+    cells: std::collections::HashMap<(i64, i64), Vec<u32>>,
+}
+
+impl Placed {
+    fn new(s: &Context) -> Placed {
+        Placed {
+            solid: s.solid_robots,
+            reach: 2.0 * s.body_radius,
+            at: Vec::new(),
+            cells: std::collections::HashMap::new(),
+        }
+    }
+
+    fn cell(&self, z: DVec2) -> (i64, i64) {
+        (
+            libm::floor(z.x / self.reach) as i64,
+            libm::floor(z.y / self.reach) as i64,
+        )
+    }
+
+    /// The first placed robot (by index) whose body a body at `z` would overlap.
+    fn overlapping(&self, z: DVec2) -> Option<usize> {
+        if !self.solid {
+            return None;
+        }
+        let (cx, cy) = self.cell(z);
+        let mut first: Option<u32> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let Some(list) = self.cells.get(&(cx.saturating_add(dx), cy.saturating_add(dy))) else {
+                    continue;
+                };
+                for &j in list {
+                    if z.distance(self.at[j as usize]) < self.reach && first.is_none_or(|f| j < f) {
+                        first = Some(j);
+                    }
+                }
+            }
+        }
+        first.map(|j| j as usize)
+    }
+
+    fn insert(&mut self, z: DVec2) {
+        if self.solid {
+            let c = self.cell(z);
+            self.cells.entry(c).or_default().push(self.at.len() as u32);
+        }
+        self.at.push(z);
+    }
 }
 
 /// `initial.poses[i]`: `None` only when it is not four numbers (other problems are
@@ -299,9 +375,11 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
     }
     for _draw in 1..=draws {
         let mut poses = Vec::with_capacity(n);
+        let mut placed = Placed::new(s);
         for i in 0..n {
-            // A region covered by obstacles ends here, after MAX_REDRAWS redraws.
-            let Some(z) = free_position(&mut rng, d.place, i, s) else {
+            // A region covered by obstacles (or robots) ends here, after MAX_REDRAWS
+            // redraws.
+            let Some(z) = free_position(&mut rng, d.place, i, s, &placed) else {
                 let key = match d.place {
                     Place::Region(_) => "initial.region",
                     Place::AroundSlots { .. } => "initial.jitter",
@@ -309,12 +387,14 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
                 p.add(
                     key,
                     format!(
-                        "robot {}: found no point outside the obstacles in {MAX_REDRAWS} tries",
-                        i + 1
+                        "robot {}: found no point outside the obstacles{} in {MAX_REDRAWS} tries",
+                        i + 1,
+                        if s.solid_robots { " and the other robots' bodies" } else { "" }
                     ),
                 );
                 return None;
             };
+            placed.insert(z);
             let theta = h0 + (h1 - h0) * unit(&mut rng);
             let v = v_min + (v_max - v_min) * unit(&mut rng);
             poses.push(Pose {
@@ -366,9 +446,15 @@ fn describe(o: &Shape) -> String {
     }
 }
 
-/// A uniform position for robot `i` clear of the obstacles: the first draw and up to
-/// [`MAX_REDRAWS`] more, or `None`.
-fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> Option<DVec2> {
+/// A uniform position for robot `i` clear of the obstacles and (solid robots) of the
+/// bodies `placed` so far: the first draw and up to [`MAX_REDRAWS`] more, or `None`.
+fn free_position(
+    rng: &mut ChaCha8Rng,
+    place: Place,
+    i: usize,
+    s: &Context,
+    placed: &Placed,
+) -> Option<DVec2> {
     let mut tries = 0;
     loop {
         let z = match place {
@@ -379,7 +465,7 @@ fn free_position(rng: &mut ChaCha8Rng, place: Place, i: usize, s: &Context) -> O
                 center + s.offsets[i] + in_unit_disc(rng) * jitter
             }
         };
-        if s.clear_at(z) {
+        if s.clear_at(z) && placed.overlapping(z).is_none() {
             return Some(z);
         }
         tries += 1;
@@ -417,6 +503,7 @@ mod tests {
             speeds: [0.2, 1.5],
             comm_range: 2.0,
             body_radius: 0.1,
+            solid_robots: true,
             obstacles,
             offsets: &OFFSETS,
         }

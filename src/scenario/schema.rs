@@ -82,6 +82,14 @@ const SCHEMA: &[(&str, Kind)] = &[
         ]),
     ),
     (
+        "physics",
+        Section(&[("obstacles", Str), ("robots", Str)]),
+    ),
+    (
+        "separation",
+        Section(&[("enabled", Bool), ("range", Number), ("fov", Number)]),
+    ),
+    (
         "obstacles",
         Tables(&[
             ("center", Numbers),

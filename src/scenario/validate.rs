@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use super::file::{
+    PhysicsSection, SeparationSection,
     AvoidanceSection, ObstacleSection, RenderSection, RobotsSection, ScenarioFile, SensorSection,
     SimSection,
 };
@@ -23,7 +24,10 @@ use crate::output::telemetry::{TelemetryFormat, TelemetrySettings};
 use crate::render::settings::{
     frame_too_big, Camera, Layer, LayerSet, RenderSettings, SensorFill, MAX_FRAME_BYTES,
 };
-use crate::sim::{AvoidConfig, AvoidLaw, RobotParams, SensorSpec, SimConfig};
+use crate::sim::{
+    AvoidConfig, AvoidLaw, ContactModel, Physics, RobotParams, SensorSpec, SeparationSpec,
+    SimConfig,
+};
 use glam::DVec2;
 
 /// A TOML syntax error as a problem line: where, what, and for a duplicate key (whose
@@ -123,6 +127,8 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
     let robots = robots(&mut p, &f.robots);
     let (offsets, travel) = formation(&mut p, f.formation.as_ref(), &f.initial);
     let (sensor, avoidance) = sensing(&mut p, &f.sensor, &f.avoidance, &robots);
+    let physics = physics(&mut p, &f.physics);
+    let separation = separation(&mut p, f.separation.as_ref(), &robots, timing.dt);
     let obstacles = obstacles(&mut p, &f.obstacles);
     let render = render(&mut p, &f.render);
     let mut telemetry = match f.telemetry.every {
@@ -162,6 +168,7 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
             speeds: [robots.v_min, robots.v_max],
             comm_range: robots.comm_range,
             body_radius: robots.body_radius,
+            solid_robots: physics.robots.solid(),
             obstacles: &obstacles,
             offsets: &offsets,
         };
@@ -190,6 +197,8 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
             sensor,
             avoidance,
             obstacles,
+            physics,
+            separation,
             converged_error: crate::sim::CONVERGED_ERROR,
         },
         name,
@@ -371,6 +380,58 @@ fn sensing(
         saturation,
     };
     (sensor, avoidance)
+}
+
+/// The `[physics]` section: the contact model against obstacles and between robots.
+fn physics(p: &mut Problems, s: &PhysicsSection) -> Physics {
+    let mut model = |key: &str, v: &Option<String>| match v.as_deref() {
+        None => ContactModel::default(),
+        Some(name) => ContactModel::from_name(name).unwrap_or_else(|| {
+            p.add(
+                key,
+                format!("must be \"stop\", \"slide\" or \"pass\" (got {name:?})"),
+            );
+            ContactModel::default()
+        }),
+    };
+    Physics {
+        obstacles: model("physics.obstacles", &s.obstacles),
+        robots: model("physics.robots", &s.robots),
+    }
+}
+
+/// The `[separation]` section: on when present (unless `enabled = false`), with a range
+/// that must exceed two body radii (default: the head-on safe range) and a field of
+/// view in degrees (default 120).
+fn separation(
+    p: &mut Problems,
+    s: Option<&SeparationSection>,
+    robots: &RobotParams,
+    dt: f64,
+) -> Option<SeparationSpec> {
+    let s = s?;
+    let safe = SeparationSpec::safe_range(robots.body_radius, robots.v_min, robots.v_max, robots.w_max, dt);
+    let range = p.positive("separation.range", s.range, safe);
+    if range <= 2.0 * robots.body_radius {
+        p.add(
+            "separation.range",
+            format!(
+                "must exceed 2 × robots.body_radius = {} m, or robots touch before they see each other (got {range})",
+                2.0 * robots.body_radius
+            ),
+        );
+    }
+    let fov = p.positive("separation.fov", s.fov, 120.0);
+    if fov > 360.0 {
+        p.add(
+            "separation.fov",
+            format!("must be at most 360 degrees (got {fov})"),
+        );
+    }
+    s.enabled.unwrap_or(true).then(|| SeparationSpec {
+        range,
+        half_fov: fov.min(360.0).to_radians() / 2.0,
+    })
 }
 
 /// The `[[obstacles]]` tables: each a disc (`center`, `radius`), a `polygon` or a `wall`

@@ -4,9 +4,11 @@
 use glam::DVec2;
 
 pub use super::avoidance::AvoidLaw;
+pub use super::contact::{ContactModel, Physics};
 pub use super::formation::TravelMode;
 pub use super::robot::Pose;
 pub use super::sensor::SensorSpec;
+pub use super::separation::SeparationSpec;
 use crate::obstacle::Shape;
 
 /// Robot limits and parameters (docs/algorithm.md, "Robots" and "Formation control law").
@@ -20,7 +22,8 @@ pub struct RobotParams {
     pub w_max: f64,
     /// r_c, m (default 2.0).
     pub comm_range: f64,
-    /// Body radius for collision counting (and drawing), m (default 0.1).
+    /// Body radius R, m (default 0.1): the disc that contacts use (`[physics]`) and
+    /// that is drawn.
     pub body_radius: f64,
     /// c, the lookahead of the fictitious target, m (default 2 V_M / w_max).
     pub lookahead: f64,
@@ -68,6 +71,10 @@ pub struct SimConfig {
     pub avoidance: AvoidConfig,
     /// The obstacles (they do not move); empty when there are none.
     pub obstacles: Vec<Shape>,
+    /// What bodies do on contact with obstacles and with each other (`[physics]`).
+    pub physics: Physics,
+    /// The inter-robot separation law, when the scenario turns it on.
+    pub separation: Option<SeparationSpec>,
     /// Formation error under which the formation counts as converged, m
     /// ([`super::CONVERGED_ERROR`] for scenarios; a sweep's `criteria.formation_error`).
     pub converged_error: f64,

@@ -19,18 +19,24 @@
 pub mod avoidance;
 pub mod config;
 pub mod consensus;
+pub mod contact;
 pub mod formation;
 pub mod graph;
 pub(crate) mod obstacle_index;
 pub mod robot;
 pub mod sensor;
+pub mod separation;
 mod state;
 mod step;
 mod summary;
 
-pub use config::{AvoidConfig, AvoidLaw, Pose, RobotParams, SensorSpec, SimConfig, TravelMode};
+pub use config::{
+    AvoidConfig, AvoidLaw, ContactModel, Physics, Pose, RobotParams, SensorSpec,
+    SeparationSpec, SimConfig, TravelMode,
+};
+pub use contact::{Crash, Hit};
 pub use summary::{
-    ConsensusSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
+    ConsensusSummary, ContactSummary, CrashSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
 };
 
 use crate::frame::{Frame, RobotFrame};
@@ -65,6 +71,23 @@ struct Params {
     obstacles: std::sync::Arc<[Shape]>,
     index: ObstacleIndex,
     turn: Turn,
+    physics: Physics,
+    separation: Option<SeparationSpec>,
+}
+
+/// Scratch of the body contacts and the separation law, reused from step to step.
+#[derive(Default)]
+struct BodyScratch {
+    /// Pairs within 2R, found again at each pass of the correction.
+    search: NeighbourSearch,
+    pairs: Neighbours,
+    /// Each robot's push in the current pass.
+    pushes: Vec<DVec2>,
+    /// Robots within the separation range.
+    sep_search: NeighbourSearch,
+    sep_pairs: Neighbours,
+    /// Each robot's separation turn at this sample: +1, −1, or 0 (none).
+    sep_turn: Vec<i8>,
 }
 
 /// The whole simulation state. After [`Sim::new`] and after every [`Sim::step`] the
@@ -93,6 +116,7 @@ pub struct Sim {
     totals: Vec<StepTotals>,
     /// Set when a robot's state stops being finite; the run stops there.
     failure: Option<NonFinite>,
+    bodies: BodyScratch,
 }
 
 impl Sim {
@@ -143,11 +167,14 @@ impl Sim {
                 travel: cfg.travel,
                 body_radius: r.body_radius,
                 obstacles: cfg.obstacles.clone().into(),
+                // Sensing reaches r_s + d_o; a body's contact reaches R.
                 index: ObstacleIndex::new(
                     &cfg.obstacles,
-                    cfg.sensor.range + cfg.avoidance.standoff,
+                    (cfg.sensor.range + cfg.avoidance.standoff).max(r.body_radius),
                 ),
                 turn: Turn::new(r.w_max, cfg.dt),
+                physics: cfg.physics,
+                separation: cfg.separation,
             },
             steps: cfg.steps,
             talk_every: cfg.talk_every,
@@ -166,12 +193,15 @@ impl Sim {
             pool,
             totals: Vec::new(),
             failure: None,
+            bodies: BodyScratch::default(),
         };
         sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
         sim.find_neighbours();
         sim.stats.graph_at(0.0, graph::components(&sim.nb));
         sim.stats.initial_spreads(sim.cons.spreads());
+        sim.stats.contacts_as(cfg.physics, r.body_radius, cfg.talk_every);
+        sim.separation_turns();
         sim.decide(false);
         sim
     }
@@ -220,10 +250,18 @@ impl Sim {
             return;
         }
         self.step += 1;
-        if self.step.is_multiple_of(self.talk_every) {
-            // The talk reads every robot's new position: integrate all of them first.
+        let talk = self.step.is_multiple_of(self.talk_every);
+        if talk || self.p.physics.robots.solid() || self.p.separation.is_some() {
+            // The talk, the bodies' contacts and the separation law read other robots'
+            // new positions: integrate all of them first.
             self.integrate();
-            self.talk();
+            if self.p.physics.robots.solid() {
+                self.resolve_bodies();
+            }
+            if talk {
+                self.talk();
+            }
+            self.separation_turns();
             self.decide(false);
         } else {
             // Integration and the decision fused, robot by robot.
@@ -245,8 +283,8 @@ impl Sim {
         let settled = self.cons.spreads_within(self.stats.settle_tolerance());
         self.stats.consensus_at(t, settled);
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
-            let (stats, kin, nb, body) = (&mut self.stats, &self.kin, &self.nb, self.p.body_radius);
-            Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb, body));
+            let (stats, kin, nb) = (&mut self.stats, &self.kin, &self.nb);
+            Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb));
         }
     }
 
@@ -320,8 +358,32 @@ impl Sim {
         out
     }
 
+    /// Whether each robot's body touches another's now (centres within 2R + 10⁻⁹ m).
+    fn robot_contacts(&self) -> Vec<bool> {
+        let n = self.robot_count();
+        let mut touching = vec![false; n];
+        let mut pairs = Neighbours::default();
+        let touch = 2.0 * self.p.body_radius + contact::TOUCH_TOL;
+        graph::neighbours_grid(
+            &self.kin.x,
+            &self.kin.y,
+            touch,
+            &mut graph::GridScratch::default(),
+            &mut pairs,
+        );
+        for (i, j) in pairs.edges() {
+            if self.position(i).distance(self.position(j)) < touch {
+                touching[i] = true;
+                touching[j] = true;
+            }
+        }
+        touching
+    }
+
     /// The snapshot of the current sample.
     pub fn frame(&self) -> Frame {
+        let touching = self.robot_contacts();
+        let touch_obstacle = self.p.body_radius + contact::TOUCH_TOL;
         let robots = (0..self.robot_count())
             .map(|i| {
                 let r = &self.robots[i];
@@ -350,6 +412,12 @@ impl Sim {
                         ),
                         avoidance::Behaviour::Form => None,
                     },
+                    contact: crate::frame::Contact {
+                        obstacle: r.clearance < touch_obstacle,
+                        robot: touching[i],
+                    },
+                    crashed: r.crashed(),
+                    separating: r.flags & state::SEPARATING != 0,
                 }
             })
             .collect();

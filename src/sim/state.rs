@@ -23,6 +23,8 @@ pub(super) struct Robot {
     pub clearance: f64,
     /// Whether the body touched an obstacle at the last sample (to count collisions).
     pub touching: bool,
+    /// [`CRASHED`], [`NEW_CRASH`], [`SEPARATING`].
+    pub flags: u8,
     /// Sums over the last-5-s window of |θ_i| and v_i.
     pub sum_abs_theta: f64,
     pub sum_v: f64,
@@ -45,11 +47,26 @@ impl Default for Robot {
             sensing: false,
             clearance: f64::INFINITY,
             touching: false,
+            flags: 0,
             sum_abs_theta: 0.0,
             sum_v: 0.0,
             sum_v_applied: 0.0,
             sum_abs_w: 0.0,
         }
+    }
+}
+
+/// [`Robot::flags`]: the robot crashed (contact model `stop`) and never moves again.
+pub(super) const CRASHED: u8 = 1;
+/// [`Robot::flags`]: it crashed into an obstacle in this step's move, not recorded yet.
+pub(super) const NEW_CRASH: u8 = 2;
+/// [`Robot::flags`]: the separation law sets its controls at this sample.
+pub(super) const SEPARATING: u8 = 4;
+
+impl Robot {
+    /// Whether it crashed.
+    pub fn crashed(&self) -> bool {
+        self.flags & CRASHED != 0
     }
 }
 
@@ -132,6 +149,10 @@ pub(super) struct StepTotals {
     pub longest_avoid: Option<(f64, usize)>,
     /// Robots whose body came to touch an obstacle.
     pub collisions: usize,
+    /// Robots whose body touches an obstacle at this sample.
+    pub touching: usize,
+    /// Robots that crashed into an obstacle in this step's move.
+    pub new_crashes: usize,
     pub min_clearance: f64,
     /// Σ z_i and Σ R C_i over the chunk (for the formation error's means).
     pub sum_position: DVec2,
@@ -147,6 +168,8 @@ impl Default for StepTotals {
             episodes: 0,
             longest_avoid: None,
             collisions: 0,
+            touching: 0,
+            new_crashes: 0,
             min_clearance: f64::INFINITY,
             sum_position: DVec2::ZERO,
             sum_offset: DVec2::ZERO,

@@ -7,9 +7,10 @@ use rayon::prelude::*;
 
 use super::avoidance::{self, Behaviour};
 use super::consensus::Consensus;
+use super::contact::{self, ContactModel, Crash, Hit};
 use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
-use super::state::{NonFinite, Quantity, Robot, StepTotals};
+use super::state::{NonFinite, Quantity, Robot, StepTotals, CRASHED, NEW_CRASH, SEPARATING};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
 use glam::DVec2;
 
@@ -29,6 +30,11 @@ struct Shared<'a> {
     in_window: bool,
     /// Whether this sample's controls will be applied (every sample but the last).
     applied: bool,
+    /// Each robot's separation turn (empty when the law is off).
+    sep_turn: &'a [i8],
+    /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
+    /// [`contact::TOUCH_TOL`] where bodies rest on boundaries.
+    touch: f64,
 }
 
 impl Sim {
@@ -47,6 +53,13 @@ impl Sim {
             step: self.step,
             in_window: self.stats.in_window(self.step),
             applied: self.step < self.steps,
+            sep_turn: &self.bodies.sep_turn,
+            touch: self.p.body_radius
+                + if self.p.physics.obstacles.solid() {
+                    contact::TOUCH_TOL
+                } else {
+                    0.0
+                },
         };
         let chunks = self.robots.len().div_ceil(CHUNK);
         let work = |((ci, kin), chunk): ((usize, robot::KinSlices), &mut [Robot])| {
@@ -90,9 +103,16 @@ impl Sim {
                 self.stats.longest_avoid(long, i);
             }
             self.stats.collisions += o.collisions;
+            self.stats.touching_obstacles(o.touching);
             self.stats.min_clearance = self.stats.min_clearance.min(o.min_clearance);
         }
+        let crashed_chunks: Vec<usize> = (0..totals.len())
+            .filter(|&c| totals[c].new_crashes > 0)
+            .collect();
         self.totals = totals;
+        for c in crashed_chunks {
+            self.record_obstacle_crashes(c * CHUNK..((c + 1) * CHUNK).min(self.robot_count()));
+        }
         let (mz, mc) = (
             DVec2::new(sum_z.x / n, sum_z.y / n),
             DVec2::new(sum_c.x / n, sum_c.y / n),
@@ -100,9 +120,128 @@ impl Sim {
         let err2 = self.max_deviation2(mz, mc);
         self.stats.record(self.step, libm::sqrt(err2));
         if self.robot_count() <= PAIRS_EVERY_STEP_MAX {
-            self.stats
-                .pairs_all(&self.kin.x, &self.kin.y, self.p.body_radius);
+            self.stats.pairs_all(&self.kin.x, &self.kin.y);
         }
+    }
+
+    /// The robots of `range` that crashed into an obstacle in this step's move: each
+    /// recorded with the obstacle its body touches (the nearest).
+    fn record_obstacle_crashes(&mut self, range: std::ops::Range<usize>) {
+        for i in range {
+            if self.robots[i].flags & NEW_CRASH == 0 {
+                continue;
+            }
+            self.robots[i].flags &= !NEW_CRASH;
+            let z = self.position(i);
+            let mut best = (f64::INFINITY, 0);
+            for &k in self.p.index.near(z) {
+                let c = self.p.obstacles[k as usize].clearance(z);
+                if c < best.0 {
+                    best = (c, k);
+                }
+            }
+            self.stats.crash(Crash {
+                robot: i as u32,
+                step: self.step,
+                hit: Hit::Obstacle(best.1),
+            });
+        }
+    }
+
+    /// The robot–robot contacts after every robot moved (contact model `stop` or
+    /// `slide`), by simultaneous passes: each pass finds the pairs within 2R, computes
+    /// every robot's push from the positions at the start of the pass
+    /// ([`contact::push_from`], summed over its partners in index order) and applies all
+    /// of them, each push followed by the body's obstacle correction. Passes repeat
+    /// while some pair overlaps by more than [`contact::TOUCH_TOL`], up to
+    /// [`contact::MAX_PASSES`]. Crashed robots do not move. Under `stop`, every robot
+    /// pushed in a pass crashes, recorded against its first partner in index order.
+    /// The result depends only on positions and indices, not on threads.
+    pub(super) fn resolve_bodies(&mut self) {
+        let n = self.robot_count();
+        let r = self.p.body_radius;
+        let stop = self.p.physics.robots == ContactModel::Stop;
+        let mut b = std::mem::take(&mut self.bodies);
+        for _pass in 0..contact::MAX_PASSES {
+            let kin = &self.kin;
+            Self::in_pool(&self.pool, || b.search.find(&kin.x, &kin.y, 2.0 * r, &mut b.pairs));
+            if b.pairs.list.is_empty() {
+                break;
+            }
+            b.pushes.clear();
+            b.pushes.resize(n, DVec2::ZERO);
+            let mut hits: Vec<(usize, u32)> = Vec::new();
+            for i in 0..n {
+                if self.robots[i].crashed() || b.pairs.of(i).is_empty() {
+                    continue;
+                }
+                let zi = self.position(i);
+                let mut sum = DVec2::ZERO;
+                let mut first = None;
+                for &j in b.pairs.of(i) {
+                    let j_fixed = self.robots[j as usize].crashed();
+                    let push = contact::push_from(zi, self.position(j as usize), i, j as usize, r, j_fixed);
+                    if push != DVec2::ZERO {
+                        sum += push;
+                        first.get_or_insert(j);
+                    }
+                }
+                if let Some(j) = first {
+                    b.pushes[i] = sum;
+                    hits.push((i, j));
+                }
+            }
+            if hits.is_empty() {
+                break;
+            }
+            for &(i, j) in &hits {
+                let safe = self.position(i);
+                let mut z = safe + b.pushes[i];
+                if self.p.physics.obstacles.solid() {
+                    let near = self.p.index.near(z);
+                    if let Some((q, k)) = contact::push_out(&self.p.obstacles, near, z, safe, r) {
+                        z = q;
+                        if self.p.physics.obstacles == ContactModel::Stop && !self.robots[i].crashed() {
+                            self.robots[i].flags |= CRASHED;
+                            self.stats.crash(Crash {
+                                robot: i as u32,
+                                step: self.step,
+                                hit: Hit::Obstacle(k),
+                            });
+                        }
+                    }
+                }
+                self.kin.x[i] = z.x;
+                self.kin.y[i] = z.y;
+                if stop && !self.robots[i].crashed() {
+                    self.robots[i].flags |= CRASHED;
+                    self.stats.crash(Crash {
+                        robot: i as u32,
+                        step: self.step,
+                        hit: Hit::Robot(j),
+                    });
+                }
+            }
+        }
+        self.bodies = b;
+    }
+
+    /// The separation law's turn for every robot at the current positions (nothing
+    /// when the law is off).
+    pub(super) fn separation_turns(&mut self) {
+        let Some(spec) = self.p.separation else {
+            return;
+        };
+        let n = self.robot_count();
+        let mut b = std::mem::take(&mut self.bodies);
+        let kin = &self.kin;
+        Self::in_pool(&self.pool, || b.sep_search.find(&kin.x, &kin.y, spec.range, &mut b.sep_pairs));
+        b.sep_turn.clear();
+        b.sep_turn.extend((0..n).map(|i| {
+            let others = b.sep_pairs.of(i).iter().map(|&j| self.position(j as usize));
+            super::separation::turn(&spec, self.position(i), self.heading(i), others)
+        }));
+        self.bodies = b;
     }
 
     /// Robot i's `quantity` now.
@@ -148,19 +287,73 @@ impl Sim {
         }
     }
 
-    /// Step (6): every robot to t + dt with its controls held.
+    /// Step (6): every robot to t + dt with its controls held, and (contact model
+    /// `stop` or `slide`) its body against the obstacles.
     pub(super) fn integrate(&mut self) {
-        let (turn, robots) = (&self.p.turn, &self.robots);
+        let (p, robots) = (&self.p, &mut self.robots);
         let n = robots.len();
-        let work = |(ci, k): (usize, robot::KinSlices)| {
-            let rs = &robots[ci * CHUNK..];
-            robot::rotate_chunk(turn, k, |i| (rs[i].v, rs[i].w));
+        if !p.physics.obstacles.solid() {
+            let robots = &*robots;
+            let work = |(ci, k): (usize, robot::KinSlices)| {
+                let rs = &robots[ci * CHUNK..];
+                robot::rotate_chunk(&p.turn, k, |i| (rs[i].v, rs[i].w));
+            };
+            if n <= CHUNK {
+                self.kin.chunks_mut(CHUNK).enumerate().for_each(work);
+            } else {
+                let kin = &mut self.kin;
+                Self::in_pool(&self.pool, || kin.par_chunks_mut(CHUNK).for_each(work));
+            }
+            return;
+        }
+        let work = |((_, mut k), rs): ((usize, robot::KinSlices), &mut [Robot])| {
+            for (i, r) in rs.iter_mut().enumerate() {
+                move_body(p, i, &mut k, r);
+            }
         };
         if n <= CHUNK {
-            self.kin.chunks_mut(CHUNK).enumerate().for_each(work);
+            self.kin
+                .chunks_mut(CHUNK)
+                .enumerate()
+                .zip(robots.chunks_mut(CHUNK))
+                .for_each(work);
         } else {
             let kin = &mut self.kin;
-            Self::in_pool(&self.pool, || kin.par_chunks_mut(CHUNK).for_each(work));
+            Self::in_pool(&self.pool, || {
+                kin.par_chunks_mut(CHUNK)
+                    .zip(robots.par_chunks_mut(CHUNK))
+                    .for_each(work)
+            });
+        }
+    }
+}
+
+/// Step (6) for robot `k` of a chunk, then, when obstacles are solid, its body against
+/// the obstacles near it ([`contact::push_out`], from where it was); under `stop` a
+/// body that touched one crashes. A crashed robot does not move (v = w = 0).
+#[inline(always)]
+fn move_body(p: &Params, k: usize, kin: &mut robot::KinSlices, r: &mut Robot) {
+    let safe = DVec2::new(kin.x[k], kin.y[k]);
+    robot::advance(
+        &p.turn,
+        (&mut kin.x[k], &mut kin.y[k], &mut kin.theta[k]),
+        (&mut kin.cos[k], &mut kin.sin[k]),
+        r.v,
+        r.w,
+    );
+    if !p.physics.obstacles.solid() || r.crashed() {
+        return;
+    }
+    let z = DVec2::new(kin.x[k], kin.y[k]);
+    let near = p.index.near(z);
+    if near.is_empty() {
+        return;
+    }
+    if let Some((q, _)) = contact::push_out(&p.obstacles, near, z, safe, p.body_radius) {
+        kin.x[k] = q.x;
+        kin.y[k] = q.y;
+        if p.physics.obstacles == ContactModel::Stop {
+            r.flags |= CRASHED | NEW_CRASH;
         }
     }
 }
@@ -178,24 +371,14 @@ fn decide_chunk(
     let fixed = formation::travel_frame(p.travel, 0.0);
     let formation_frame = TravelFrame::of_formation(p.travel, s.mean_theta_c);
     let no_obstacles = p.obstacles.is_empty();
-    let robot::KinSlices {
-        x: xs,
-        y: ys,
-        theta: ths,
-        cos: coss,
-        sin: sins,
-    } = kin;
+    let mut kin = kin;
     for (k, r) in chunk.iter_mut().enumerate() {
         let i = first + k;
         if s.integrate_first {
-            robot::advance(
-                &p.turn,
-                (&mut xs[k], &mut ys[k], &mut ths[k]),
-                (&mut coss[k], &mut sins[k]),
-                r.v,
-                r.w,
-            );
+            move_body(p, k, &mut kin, r);
         }
+        out.new_crashes += usize::from(r.flags & NEW_CRASH != 0);
+        let (xs, ys, ths, coss, sins) = (&kin.x, &kin.y, &kin.theta, &kin.cos, &kin.sin);
         let z = DVec2::new(xs[k], ys[k]);
         let u = DVec2::new(coss[k], sins[k]);
         let th = ths[k];
@@ -228,6 +411,17 @@ fn decide_chunk(
         } else {
             sense_and_switch(s, i, (z, u), &law, near, r, &mut out)
         };
+        if let Some(&turn) = s.sep_turn.get(i) {
+            if turn != 0 {
+                (r.v, r.w) = (p.law.v_min, f64::from(turn) * p.law.w_max);
+                r.flags |= SEPARATING;
+            } else {
+                r.flags &= !SEPARATING;
+            }
+        }
+        if r.crashed() {
+            (r.v, r.w) = (0.0, 0.0);
+        }
         // Statistics.
         if s.in_window {
             r.sum_abs_theta += th.abs();
@@ -238,10 +432,11 @@ fn decide_chunk(
             r.sum_abs_w += r.w.abs();
         }
         out.min_clearance = out.min_clearance.min(least);
-        let touch = least < p.body_radius;
+        let touch = least < s.touch;
         if touch && !r.touching {
             out.collisions += 1;
         }
+        out.touching += usize::from(touch);
         r.touching = touch;
         let rc = formation_frame.expected_offset(s.offsets[i]);
         out.sum_position += z;

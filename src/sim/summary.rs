@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use super::contact::{Crash, Hit, Physics};
 use super::formation::TravelFrame;
 use super::graph::Neighbours;
 use crate::frame::Mode;
@@ -76,6 +77,44 @@ pub struct ObstacleSummary {
     pub longest_avoid_robot: Option<usize>,
 }
 
+/// One robot that crashed (contact model `stop`).
+#[derive(Clone, Debug, Serialize)]
+pub struct CrashSummary {
+    /// The robot, 1-based.
+    pub robot: usize,
+    /// When, s.
+    pub t: f64,
+    /// The obstacle it hit, 0-based as the scenario's `obstacles.k`; null when it hit a
+    /// robot.
+    pub obstacle: Option<usize>,
+    /// The robot it hit, 1-based; null when it hit an obstacle.
+    pub other_robot: Option<usize>,
+}
+
+/// `contacts`: what bodies did (docs/algorithm.md, "Bodies and contact"). Contact
+/// counts themselves are `obstacles.collisions`, `robot_collisions` and
+/// `robot_pairs_in_contact`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContactSummary {
+    /// The contact model against obstacles: `stop`, `slide` or `pass`.
+    pub obstacles: &'static str,
+    /// The contact model between robots.
+    pub robots: &'static str,
+    /// Robots that crashed, in time order (then robot order).
+    pub crashed: Vec<CrashSummary>,
+    /// Robot-seconds with a body touching an obstacle, s.
+    pub obstacle_contact_time: f64,
+    /// Pair-seconds with two bodies touching, s (measured where `robots_min_distance`
+    /// is: every step up to 64 robots, at talk times for larger swarms).
+    pub robot_contact_time: f64,
+    /// The deepest a body ever was inside an obstacle, R − least clearance, m (0 when
+    /// none was; null without obstacles).
+    pub deepest_obstacle_penetration: Option<f64>,
+    /// The most two bodies ever overlapped, 2R − least centre distance, m (0 when none
+    /// did; null when no two robots were ever measured).
+    pub deepest_robot_overlap: Option<f64>,
+}
+
 /// Consecutive robots i, j = i + 1 at the last sample: their offset and the offset
 /// R (C_i − C_j) the formation asks for (R: the frame of travel at the mean θ̃).
 #[derive(Clone, Debug, Serialize)]
@@ -120,11 +159,14 @@ pub struct Summary {
     pub graph: GraphSummary,
     /// Obstacle clearance, contacts and AVOID episodes.
     pub obstacles: ObstacleSummary,
+    /// What bodies did: the contact models, crashes, time in contact, depths.
+    pub contacts: ContactSummary,
     /// Least centre distance between two robots, m: over all pairs and steps for up to
     /// 64 robots; over communication neighbours at talk times for larger swarms (null
     /// when no two robots were ever neighbours).
     pub robots_min_distance: Option<f64>,
-    /// Times a pair of robots came closer than 2 body_radius.
+    /// Times a pair of robots came to touch (centres closer than 2 body_radius, or
+    /// within 10⁻⁹ m of it where bodies are solid).
     pub robot_collisions: usize,
     /// Distinct pairs of robots that ever came closer than 2 body_radius (counted
     /// where `robots_min_distance` is measured).
@@ -163,6 +205,18 @@ pub(super) struct Stats {
     /// Every pair that began a contact (with repeats; sorted and deduplicated when
     /// counted).
     contact_pairs: Vec<(u32, u32)>,
+    /// Squared centre distance under which two robots touch.
+    touch2: f64,
+    /// Time each pair check stands for: dt every step, T_c at talks, s.
+    pair_interval: [f64; 2],
+    /// Robot-steps touching an obstacle, and pair-seconds touching.
+    obstacle_touch_steps: u64,
+    robot_contact_time: f64,
+    /// Robots that crashed, in the order found.
+    crashes: Vec<Crash>,
+    physics: Physics,
+    body_radius: f64,
+    dt: f64,
     /// [`SETTLED_FRACTION`] times the spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ
     /// at t = 0.
     settle_tolerance: [f64; 4],
@@ -196,9 +250,43 @@ impl Stats {
             new_pairs: Vec::new(),
             robot_collisions: 0,
             contact_pairs: Vec::new(),
+            touch2: 0.0,
+            pair_interval: [dt, dt],
+            obstacle_touch_steps: 0,
+            robot_contact_time: 0.0,
+            crashes: Vec::new(),
+            physics: Physics::default(),
+            body_radius: 0.0,
+            dt,
             settle_tolerance: [0.0; 4],
             settled_since: None,
         }
+    }
+
+    /// Sets how contacts are judged: bodies of radius `body_radius` touch within 2R
+    /// (within 2R + [`super::contact::TOUCH_TOL`] when robots are solid, as resting
+    /// contacts sit at 2R up to rounding).
+    pub(crate) fn contacts_as(&mut self, physics: Physics, body_radius: f64, talk_every: u64) {
+        let tol = if physics.robots.solid() {
+            super::contact::TOUCH_TOL
+        } else {
+            0.0
+        };
+        let touch = 2.0 * body_radius + tol;
+        self.touch2 = touch * touch;
+        self.pair_interval = [self.dt, talk_every as f64 * self.dt];
+        self.physics = physics;
+        self.body_radius = body_radius;
+    }
+
+    /// `count` robots touch an obstacle at this sample.
+    pub(crate) fn touching_obstacles(&mut self, count: usize) {
+        self.obstacle_touch_steps += count as u64;
+    }
+
+    /// A robot crashed.
+    pub(crate) fn crash(&mut self, c: Crash) {
+        self.crashes.push(c);
     }
 
     /// Whether samples at `step` count towards the last-5-s means.
@@ -266,23 +354,18 @@ impl Stats {
     }
 
     /// Every pair, every step (small groups).
-    pub(crate) fn pairs_all(&mut self, x: &[f64], y: &[f64], body_radius: f64) {
+    pub(crate) fn pairs_all(&mut self, x: &[f64], y: &[f64]) {
         let n = x.len();
-        self.pairs_from(
-            (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))),
-            x,
-            y,
-            body_radius,
-        );
+        self.pairs_from((0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))), x, y);
     }
 
     /// The communication neighbours' pairs (swarms, at talk times), robots in parallel
     /// chunks whose results are joined in order (min is exact in any order; contacts
     /// stay sorted).
-    pub(crate) fn pairs_over(&mut self, x: &[f64], y: &[f64], nb: &Neighbours, body_radius: f64) {
+    pub(crate) fn pairs_over(&mut self, x: &[f64], y: &[f64], nb: &Neighbours) {
         use rayon::prelude::*;
         let n = nb.robots();
-        let contact2 = 4.0 * body_radius * body_radius;
+        let contact2 = self.touch2;
         let chunk = |range: std::ops::Range<usize>, contacts: &mut Vec<(u32, u32)>| {
             let mut best = f64::INFINITY;
             for i in range {
@@ -321,20 +404,14 @@ impl Stats {
             }
             best
         };
-        self.finish_pairs(best);
+        self.finish_pairs(best, self.pair_interval[1]);
     }
 
     /// Least distance and new contacts over `pairs` (i < j, in increasing order).
-    fn pairs_from(
-        &mut self,
-        pairs: impl Iterator<Item = (usize, usize)>,
-        x: &[f64],
-        y: &[f64],
-        body_radius: f64,
-    ) {
+    fn pairs_from(&mut self, pairs: impl Iterator<Item = (usize, usize)>, x: &[f64], y: &[f64]) {
         self.new_pairs.clear();
         let mut best = f64::INFINITY;
-        let contact2 = 4.0 * body_radius * body_radius;
+        let contact2 = self.touch2;
         for (i, j) in pairs {
             let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
             let d2 = dx * dx + dy * dy;
@@ -343,10 +420,12 @@ impl Stats {
                 self.new_pairs.push((i as u32, j as u32));
             }
         }
-        self.finish_pairs(best);
+        self.finish_pairs(best, self.pair_interval[0]);
     }
 
-    fn finish_pairs(&mut self, best2: f64) {
+    /// The pairs in `new_pairs` touch now, a check that stands for `interval` s.
+    fn finish_pairs(&mut self, best2: f64, interval: f64) {
+        self.robot_contact_time += self.new_pairs.len() as f64 * interval;
         if best2.is_finite() {
             let d = libm::sqrt(best2);
             self.min_distance = Some(self.min_distance.map_or(d, |m| m.min(d)));
@@ -460,6 +539,7 @@ impl super::Sim {
                 longest_avoid_episode: longest.map_or(0.0, |l| l.0),
                 longest_avoid_robot: longest.map(|l| l.1 + 1),
             },
+            contacts: self.contact_summary(),
             robots_min_distance: st.min_distance,
             robot_collisions: st.robot_collisions,
             robot_pairs_in_contact: st.pairs_in_contact(),
@@ -475,6 +555,45 @@ impl super::Sim {
                 .map(|r| r.sum_abs_w * self.p.dt)
                 .collect(),
             pairs,
+        }
+    }
+}
+
+impl super::Sim {
+    /// The `contacts` section.
+    fn contact_summary(&self) -> ContactSummary {
+        let st = &self.stats;
+        let r = st.body_radius;
+        let mut crashes = st.crashes.clone();
+        crashes.sort_by_key(|c| (c.step, c.robot));
+        ContactSummary {
+            obstacles: st.physics.obstacles.name(),
+            robots: st.physics.robots.name(),
+            crashed: crashes
+                .iter()
+                .map(|c| CrashSummary {
+                    robot: c.robot as usize + 1,
+                    t: c.step as f64 * self.p.dt,
+                    obstacle: match c.hit {
+                        Hit::Obstacle(k) => Some(k as usize),
+                        Hit::Robot(_) => None,
+                    },
+                    other_robot: match c.hit {
+                        Hit::Robot(j) => Some(j as usize + 1),
+                        Hit::Obstacle(_) => None,
+                    },
+                })
+                .collect(),
+            obstacle_contact_time: st.obstacle_touch_steps as f64 * self.p.dt,
+            robot_contact_time: st.robot_contact_time,
+            deepest_obstacle_penetration: (!self.p.obstacles.is_empty()).then(|| {
+                if st.min_clearance.is_finite() {
+                    (r - st.min_clearance).max(0.0)
+                } else {
+                    0.0
+                }
+            }),
+            deepest_robot_overlap: st.min_distance.map(|d| (2.0 * r - d).max(0.0)),
         }
     }
 }

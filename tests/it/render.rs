@@ -218,6 +218,9 @@ fn heading_arrows_point_the_way_theta_says() {
         sensing: false,
         clearance: f64::INFINITY,
         aim: None,
+        contact: Default::default(),
+        crashed: false,
+        separating: false,
     };
     // Robot 1 heads up (+y), robot 2 heads right (+x); 20 px bodies.
     let f = Frame {

@@ -216,6 +216,9 @@ pub(super) mod tests {
             sensing,
             clearance: 1.0,
             aim: None,
+            contact: Default::default(),
+            crashed: false,
+            separating: false,
         }
     }
 
