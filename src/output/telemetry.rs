@@ -64,7 +64,7 @@ impl Default for TelemetrySettings {
 }
 
 pub(crate) const HEADER: &str =
-    "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance,phi,phi_o,delta_phi,avoid_x,avoid_y";
+    "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance,phi,phi_o,delta_phi,avoid_x,avoid_y,contact,crashed,separating";
 
 enum Sink {
     Csv(BufWriter<File>),
@@ -150,7 +150,7 @@ impl Telemetry {
                 }
                 let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
                 match &r.aim {
-                    Some(a) => writeln!(
+                    Some(a) => write!(
                         out,
                         ",{},{},{},{},{}",
                         cell(a.phi),
@@ -158,9 +158,16 @@ impl Telemetry {
                         a.delta_phi,
                         a.target[0],
                         a.target[1]
-                    ),
-                    None => writeln!(out, ",,,,,"),
+                    )?,
+                    None => write!(out, ",,,,,")?,
                 }
+                writeln!(
+                    out,
+                    ",{},{},{}",
+                    r.contact.code(),
+                    u8::from(r.crashed),
+                    u8::from(r.separating)
+                )
             });
             res.map_err(|e| Error::io(format!("cannot write '{}'", self.tmp.display()), e))?;
         }
@@ -192,6 +199,10 @@ struct ParquetRows {
     clearance: Vec<Option<f64>>,
     /// phi, phi_o, delta_phi, avoid_x, avoid_y (null outside AVOID).
     aim: [Vec<Option<f64>>; 5],
+    /// contact (0–3), crashed, separating.
+    contact: Vec<u8>,
+    crashed: Vec<bool>,
+    separating: Vec<bool>,
     tmp: PathBuf,
 }
 
@@ -206,6 +217,8 @@ impl ParquetRows {
             let (ty, null) = match name {
                 "robot" => (DataType::UInt32, false),
                 "mode" => (DataType::Utf8, false),
+                "contact" => (DataType::UInt8, false),
+                "crashed" | "separating" => (DataType::Boolean, false),
                 "clearance" | "phi" | "phi_o" | "delta_phi" | "avoid_x" | "avoid_y" => {
                     (DataType::Float64, true)
                 }
@@ -231,6 +244,9 @@ impl ParquetRows {
             mode: Vec::new(),
             clearance: Vec::new(),
             aim: Default::default(),
+            contact: Vec::new(),
+            crashed: Vec::new(),
+            separating: Vec::new(),
             tmp: tmp.to_path_buf(),
         })
     }
@@ -269,6 +285,9 @@ impl ParquetRows {
             for (col, v) in self.aim.iter_mut().zip(vals) {
                 col.push(v);
             }
+            self.contact.push(r.contact.code());
+            self.crashed.push(r.crashed);
+            self.separating.push(r.separating);
             if self.t.len() >= PARQUET_BATCH {
                 self.flush()?;
             }
@@ -277,7 +296,10 @@ impl ParquetRows {
     }
 
     fn flush(&mut self) -> Result<()> {
-        use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array};
+        use arrow_array::{
+            ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
+            UInt8Array,
+        };
         if self.t.is_empty() {
             return Ok(());
         }
@@ -300,6 +322,10 @@ impl ParquetRows {
         ))));
         for c in &mut self.aim {
             cols.push(Arc::new(Float64Array::from(std::mem::take(c))));
+        }
+        cols.push(Arc::new(UInt8Array::from(std::mem::take(&mut self.contact))));
+        for c in [&mut self.crashed, &mut self.separating] {
+            cols.push(Arc::new(BooleanArray::from(std::mem::take(c))));
         }
         let fail = |e: &dyn std::fmt::Display| {
             Error::Runtime(format!("cannot write '{}': {e}", self.tmp.display()))

@@ -26,13 +26,15 @@ pub enum Layer {
     Aims,
     /// Robot bodies, outlines and heading arrows.
     Robots,
+    /// Bodies in contact (an amber ring) and crashed robots (a cross).
+    Contacts,
     /// The HUD panels and legend.
     Hud,
 }
 
 impl Layer {
     /// Every layer, back to front.
-    pub const ALL: [Layer; 11] = [
+    pub const ALL: [Layer; 12] = [
         Layer::Grid,
         Layer::Trails,
         Layer::Edges,
@@ -43,6 +45,7 @@ impl Layer {
         Layer::Targets,
         Layer::Aims,
         Layer::Robots,
+        Layer::Contacts,
         Layer::Hud,
     ];
 
@@ -59,6 +62,7 @@ impl Layer {
             Layer::Targets => "targets",
             Layer::Aims => "aims",
             Layer::Robots => "robots",
+            Layer::Contacts => "contacts",
             Layer::Hud => "hud",
         }
     }

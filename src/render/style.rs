@@ -78,6 +78,10 @@ pub struct Style {
     pub avoid_outline: [f32; 4],
     /// Heading arrows on the robots.
     pub arrow: [f32; 4],
+    /// The ring around a body in contact with an obstacle or another body.
+    pub contact: [f32; 4],
+    /// The cross over a crashed robot.
+    pub crashed: [f32; 4],
     /// HUD panels (opaque).
     pub hud_panel: [f32; 4],
     /// HUD text.
@@ -113,6 +117,8 @@ impl Default for Style {
             robot_outline: srgb(0x05070A, 1.0),
             avoid_outline: srgb(0xFF2D55, 1.0),
             arrow: srgb(0x0E1117, 0.9),
+            contact: srgb(0xFFB000, 1.0),
+            crashed: srgb(0xF2F4F8, 1.0),
             // Opaque: the HUD panels are `ShapeInstance::fill` rectangles, drawn without
             // blending (`Kind::Fill`), which ignore alpha.
             hud_panel: srgb(0x0A0D12, 1.0),

@@ -402,7 +402,7 @@ fn physics(p: &mut Problems, s: &PhysicsSection) -> Physics {
 
 /// The `[separation]` section: on when present (unless `enabled = false`), with a range
 /// that must exceed two body radii (default: the head-on safe range) and a field of
-/// view in degrees (default 120).
+/// view in degrees (default 180).
 fn separation(
     p: &mut Problems,
     s: Option<&SeparationSection>,
@@ -421,7 +421,7 @@ fn separation(
             ),
         );
     }
-    let fov = p.positive("separation.fov", s.fov, 120.0);
+    let fov = p.positive("separation.fov", s.fov, 180.0);
     if fov > 360.0 {
         p.add(
             "separation.fov",

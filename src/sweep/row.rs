@@ -9,6 +9,8 @@ pub enum Failure {
     NoStart,
     /// A robot's state stopped being finite.
     NonFinite,
+    /// A robot crashed (contact model `stop`).
+    Crash,
     /// The least clearance fell below `criteria.min_clearance`.
     Collision,
     /// Not converged, and the communication graph split during the run.
@@ -21,10 +23,11 @@ pub enum Failure {
 
 impl Failure {
     /// Every failure: `None`, then the others in the order they are checked.
-    pub const ALL: [Failure; 7] = [
+    pub const ALL: [Failure; 8] = [
         Failure::None,
         Failure::NoStart,
         Failure::NonFinite,
+        Failure::Crash,
         Failure::Collision,
         Failure::GraphSplit,
         Failure::NearThreshold,
@@ -37,6 +40,7 @@ impl Failure {
             Failure::None => "",
             Failure::NoStart => "no_start",
             Failure::NonFinite => "non_finite",
+            Failure::Crash => "crash",
             Failure::Collision => "collision",
             Failure::GraphSplit => "graph_split",
             Failure::NearThreshold => "near_threshold",
@@ -72,6 +76,8 @@ pub struct Outcome {
     pub avoid_episodes: u64,
     /// Distinct robot pairs that ever came closer than 2 body radii.
     pub robot_pairs_in_contact: u64,
+    /// Robots that crashed (contact model `stop`).
+    pub crashed: u64,
     /// The summary's consensus settling time, s; None if the consensus had not settled
     /// at the end.
     pub consensus_settled_at: Option<f64>,

@@ -59,7 +59,7 @@ fn mean(v: &[f64]) -> f64 {
 }
 
 /// The row's values from a summary, and the first failure that applies: a state that
-/// stopped being finite, a collision (clearance below `criteria.min_clearance`), then,
+/// stopped being finite, a crash (a robot halted by contact model `stop`), a collision (clearance below `criteria.min_clearance`), then,
 /// for a formation that did not converge, a split graph, an error within twice the
 /// threshold (the heading-lattice band, docs/algorithm.md), or plainly not converged.
 pub(crate) fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> (Outcome, Failure) {
@@ -69,6 +69,8 @@ pub(crate) fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> 
         .is_some_and(|m| m < c.min_clearance);
     let failure = if non_finite {
         Failure::NonFinite
+    } else if !s.contacts.crashed.is_empty() {
+        Failure::Crash
     } else if collided {
         Failure::Collision
     } else if s.formation_converged_at.is_some() {
@@ -89,6 +91,7 @@ pub(crate) fn judge(s: &crate::sim::Summary, non_finite: bool, c: &Criteria) -> 
         robot_collisions: s.robot_collisions as u64,
         avoid_episodes: s.obstacles.avoid_episodes as u64,
         robot_pairs_in_contact: s.robot_pairs_in_contact as u64,
+        crashed: s.contacts.crashed.len() as u64,
         consensus_settled_at: s.consensus_settled_at,
         path_length: mean(&s.path_length),
         control_effort: mean(&s.control_effort),

@@ -3,8 +3,8 @@
 //! - converged fraction k/n with the 95 % Wilson score interval;
 //! - converged_at over the converged runs: p50, p90, p99, max;
 //! - min clearance over the runs that met an obstacle: min, p1, p50;
-//! - counts of runs with a collision (criteria), obstacle contact, robot contact and a
-//!   split graph, and each failure kind with one example run.
+//! - counts of runs with a collision (criteria), obstacle contact, robot contact, a
+//!   crash and a split graph, and each failure kind with one example run.
 //!
 //! Quantiles interpolate linearly between the closest ranks (numpy's default, R's type
 //! 7). Rows come in point order, so one point's values are held at a time.
@@ -119,6 +119,8 @@ pub struct PointStats {
     pub graph_split_runs: u64,
     /// Robot pairs ever closer than two body radii, mean over the runs that started.
     pub robot_pairs_in_contact_mean: Option<f64>,
+    /// Runs in which a robot crashed (contact model `stop`).
+    pub crash_runs: u64,
     /// Runs whose consensus settled (`consensus_settled_at` not null).
     pub consensus_settled_runs: u64,
     /// consensus_settled_at, mean over the runs whose consensus settled, s.
@@ -143,6 +145,7 @@ struct Acc {
     contact: u64,
     robot: u64,
     split: u64,
+    crash: u64,
     /// Runs that started, and their sums of pairs in contact, path length and effort.
     started: u64,
     pairs_sum: f64,
@@ -174,6 +177,7 @@ impl Acc {
             self.contact += u64::from(o.collisions > 0);
             self.robot += u64::from(o.robot_collisions > 0);
             self.split += u64::from(!o.connected_throughout);
+            self.crash += u64::from(o.crashed > 0);
             self.started += 1;
             self.pairs_sum += o.robot_pairs_in_contact as f64;
             self.path_sum += o.path_length;
@@ -262,6 +266,7 @@ impl Acc {
             robot_contact_runs: self.robot,
             graph_split_runs: self.split,
             robot_pairs_in_contact_mean: mean(self.pairs_sum, self.started),
+            crash_runs: self.crash,
             consensus_settled_runs: self.settled,
             consensus_settled_at_mean: mean(self.settled_sum, self.settled),
             path_length_mean: mean(self.path_sum, self.started),
@@ -545,6 +550,7 @@ pub(crate) fn markdown(
         "collisions",
         "robot contacts",
         "pairs",
+        "crashes",
         "splits",
         "settled",
         "settled at",
@@ -575,6 +581,7 @@ pub(crate) fn markdown(
             st.collision_runs.to_string(),
             st.robot_contact_runs.to_string(),
             fmt(st.robot_pairs_in_contact_mean, 2),
+            st.crash_runs.to_string(),
             st.graph_split_runs.to_string(),
             st.consensus_settled_runs.to_string(),
             fmt(st.consensus_settled_at_mean, 2),

@@ -141,10 +141,12 @@ enum LegendItem {
     Edge,
     Obstacle,
     Clearance,
+    Contact,
+    Crashed,
 }
 
 impl LegendItem {
-    const ALL: [LegendItem; 10] = [
+    const ALL: [LegendItem; 12] = [
         LegendItem::Robot,
         LegendItem::Avoid,
         LegendItem::Slot,
@@ -155,6 +157,8 @@ impl LegendItem {
         LegendItem::Edge,
         LegendItem::Obstacle,
         LegendItem::Clearance,
+        LegendItem::Contact,
+        LegendItem::Crashed,
     ];
 
     /// Whether the frame shows this mark: its layer is drawn (and, for slots and
@@ -180,6 +184,15 @@ impl LegendItem {
                     && c.frame.obstacles.iter().any(|o| o.as_disc().is_none())
             }
             LegendItem::Clearance => c.layers.contains(Layer::Obstacles),
+            // Last, and only while the frame shows one: a run without contacts keeps
+            // its legend, and one that has them does not shift the entries above.
+            LegendItem::Contact => {
+                c.layers.contains(Layer::Contacts)
+                    && c.frame.robots.iter().any(|r| r.contact.obstacle || r.contact.robot)
+            }
+            LegendItem::Crashed => {
+                c.layers.contains(Layer::Contacts) && c.frame.robots.iter().any(|r| r.crashed)
+            }
         }
     }
 
@@ -195,6 +208,8 @@ impl LegendItem {
             LegendItem::Edge => "comm. edge",
             LegendItem::Obstacle => "obstacle",
             LegendItem::Clearance => "clearance d_o",
+            LegendItem::Contact => "body in contact",
+            LegendItem::Crashed => "crashed",
         }
     }
 
@@ -294,6 +309,15 @@ impl LegendItem {
                 0.55,
                 style.standoff_ring,
             )),
+            LegendItem::Contact => {
+                let w = (2.0 * k).max(1.2);
+                out.push(ShapeInstance::disc(c, s, colour));
+                out.push(ShapeInstance::ring(c, s + w, w, style.contact));
+            }
+            LegendItem::Crashed => {
+                out.push(ShapeInstance::disc(c, s, colour));
+                super::layers::crash_mark(c, s, (2.0 * k).max(1.2), style, out);
+            }
         }
     }
 }

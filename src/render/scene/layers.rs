@@ -441,3 +441,51 @@ pub(super) fn robots(c: &Ctx, out: &mut Vec<ShapeInstance>) {
         ));
     }
 }
+
+/// Bodies in contact and crashed robots: an amber ring just outside each body that
+/// touches an obstacle or another body, and a cross with a dark rim over each crashed
+/// robot. Drawn at every level of detail: a contact is what a viewer must not miss.
+pub(super) fn contacts(c: &Ctx, out: &mut Vec<ShapeInstance>) {
+    let Ctx {
+        frame,
+        view,
+        style,
+        k,
+        body,
+        ..
+    } = *c;
+    let w = (2.0 * k).max(1.2);
+    for rb in &frame.robots {
+        if rb.contact.obstacle || rb.contact.robot {
+            out.push(ShapeInstance::ring(
+                view.to_px(rb.x, rb.y),
+                body + w,
+                w,
+                style.contact,
+            ));
+        }
+    }
+    for rb in frame.robots.iter().filter(|r| r.crashed) {
+        crash_mark(view.to_px(rb.x, rb.y), body, w, style, out);
+    }
+}
+
+/// The mark of a crashed robot at `p`: a light cross `h` px from centre to tip, strokes
+/// `w` px wide on a dark rim.
+pub(super) fn crash_mark(p: Vec2, h: f32, w: f32, style: &Style, out: &mut Vec<ShapeInstance>) {
+    let h = h * 0.75;
+    for (colour, width) in [(style.arrow, w * 2.2), (style.crashed, w)] {
+        out.push(ShapeInstance::capsule(
+            Vec2::new(p.x - h, p.y - h),
+            Vec2::new(p.x + h, p.y + h),
+            width,
+            colour,
+        ));
+        out.push(ShapeInstance::capsule(
+            Vec2::new(p.x - h, p.y + h),
+            Vec2::new(p.x + h, p.y - h),
+            width,
+            colour,
+        ));
+    }
+}

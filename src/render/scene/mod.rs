@@ -148,7 +148,7 @@ impl<'a> Ctx<'a> {
 
 /// The layers drawn as shapes, back to front, each with what draws it.
 type LayerFn = fn(&Ctx, &mut Vec<ShapeInstance>);
-const SHAPE_LAYERS: [(Layer, LayerFn); 9] = [
+const SHAPE_LAYERS: [(Layer, LayerFn); 10] = [
     (Layer::Trails, trails::draw),
     (Layer::Edges, layers::edges),
     (Layer::Sensors, layers::sensors),
@@ -158,6 +158,7 @@ const SHAPE_LAYERS: [(Layer, LayerFn); 9] = [
     (Layer::Targets, layers::targets),
     (Layer::Aims, layers::aims),
     (Layer::Robots, layers::robots),
+    (Layer::Contacts, layers::contacts),
 ];
 
 /// Builds what one frame draws into `out` (cleared first).
