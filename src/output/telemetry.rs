@@ -297,8 +297,7 @@ impl ParquetRows {
 
     fn flush(&mut self) -> Result<()> {
         use arrow_array::{
-            ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array,
-            UInt8Array,
+            ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt8Array,
         };
         if self.t.is_empty() {
             return Ok(());
@@ -323,7 +322,9 @@ impl ParquetRows {
         for c in &mut self.aim {
             cols.push(Arc::new(Float64Array::from(std::mem::take(c))));
         }
-        cols.push(Arc::new(UInt8Array::from(std::mem::take(&mut self.contact))));
+        cols.push(Arc::new(UInt8Array::from(std::mem::take(
+            &mut self.contact,
+        ))));
         for c in [&mut self.crashed, &mut self.separating] {
             cols.push(Arc::new(BooleanArray::from(std::mem::take(c))));
         }

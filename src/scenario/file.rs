@@ -111,6 +111,8 @@ pub(crate) struct SeparationSection {
     pub enabled: Option<bool>,
     pub range: Option<f64>,
     pub fov: Option<f64>,
+    pub close: Option<f64>,
+    pub margin: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

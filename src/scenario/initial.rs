@@ -167,7 +167,10 @@ impl Placed {
         let mut first: Option<u32> = None;
         for dx in -1..=1 {
             for dy in -1..=1 {
-                let Some(list) = self.cells.get(&(cx.saturating_add(dx), cy.saturating_add(dy))) else {
+                let Some(list) = self
+                    .cells
+                    .get(&(cx.saturating_add(dx), cy.saturating_add(dy)))
+                else {
                     continue;
                 };
                 for &j in list {
@@ -389,7 +392,11 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
                     format!(
                         "robot {}: found no point outside the obstacles{} in {MAX_REDRAWS} tries",
                         i + 1,
-                        if s.solid_robots { " and the other robots' bodies" } else { "" }
+                        if s.solid_robots {
+                            " and the other robots' bodies"
+                        } else {
+                            ""
+                        }
                     ),
                 );
                 return None;

@@ -81,13 +81,16 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("saturation", Number),
         ]),
     ),
-    (
-        "physics",
-        Section(&[("obstacles", Str), ("robots", Str)]),
-    ),
+    ("physics", Section(&[("obstacles", Str), ("robots", Str)])),
     (
         "separation",
-        Section(&[("enabled", Bool), ("range", Number), ("fov", Number)]),
+        Section(&[
+            ("enabled", Bool),
+            ("range", Number),
+            ("fov", Number),
+            ("close", Number),
+            ("margin", Number),
+        ]),
     ),
     (
         "obstacles",

@@ -5,9 +5,8 @@
 use std::path::Path;
 
 use super::file::{
-    PhysicsSection, SeparationSection,
-    AvoidanceSection, ObstacleSection, RenderSection, RobotsSection, ScenarioFile, SensorSection,
-    SimSection,
+    AvoidanceSection, ObstacleSection, PhysicsSection, RenderSection, RobotsSection, ScenarioFile,
+    SensorSection, SeparationSection, SimSection,
 };
 use super::initial::{self, initial_poses};
 use super::limits::{folder_name_problem, MAX_MAGNITUDE, MAX_SIDE, MAX_STEPS, MAX_VERTICES};
@@ -24,6 +23,7 @@ use crate::output::telemetry::{TelemetryFormat, TelemetrySettings};
 use crate::render::settings::{
     frame_too_big, Camera, Layer, LayerSet, RenderSettings, SensorFill, MAX_FRAME_BYTES,
 };
+use crate::sim::separation;
 use crate::sim::{
     AvoidConfig, AvoidLaw, ContactModel, Physics, RobotParams, SensorSpec, SeparationSpec,
     SimConfig,
@@ -400,9 +400,10 @@ fn physics(p: &mut Problems, s: &PhysicsSection) -> Physics {
     }
 }
 
-/// The `[separation]` section: on when present (unless `enabled = false`), with a range
-/// that must exceed two body radii (default: the head-on safe range) and a field of
-/// view in degrees (default 180).
+/// The `[separation]` section: on when present (unless `enabled = false`). `range`
+/// (default 2R + 2ρ + 2 V_M·dt) must exceed two body radii, `close` (default
+/// 2R + ρ + V_M·dt, at most `range`) too; `fov` in degrees (default 180); `margin` ≥ 0
+/// (default 0.05 m).
 fn separation(
     p: &mut Problems,
     s: Option<&SeparationSection>,
@@ -410,15 +411,30 @@ fn separation(
     dt: f64,
 ) -> Option<SeparationSpec> {
     let s = s?;
-    let safe = SeparationSpec::safe_range(robots.body_radius, robots.v_min, robots.v_max, robots.w_max, dt);
-    let range = p.positive("separation.range", s.range, safe);
-    if range <= 2.0 * robots.body_radius {
+    let limits = separation::Limits {
+        body_radius: robots.body_radius,
+        v_min: robots.v_min,
+        v_max: robots.v_max,
+        w_max: robots.w_max,
+        dt,
+    };
+    let two_r = 2.0 * robots.body_radius;
+    let range = p.positive("separation.range", s.range, limits.head_on());
+    let close = p.positive("separation.close", s.close, limits.standing().min(range));
+    for (key, v) in [("separation.range", range), ("separation.close", close)] {
+        if v <= two_r {
+            p.add(
+                key,
+                format!(
+                    "must exceed 2 × robots.body_radius = {two_r} m, or robots touch before they react (got {v})"
+                ),
+            );
+        }
+    }
+    if close > range {
         p.add(
-            "separation.range",
-            format!(
-                "must exceed 2 × robots.body_radius = {} m, or robots touch before they see each other (got {range})",
-                2.0 * robots.body_radius
-            ),
+            "separation.close",
+            format!("must be at most separation.range = {range} m (got {close})"),
         );
     }
     let fov = p.positive("separation.fov", s.fov, 180.0);
@@ -428,9 +444,22 @@ fn separation(
             format!("must be at most 360 degrees (got {fov})"),
         );
     }
+    let margin = match s.margin {
+        None => 0.05,
+        Some(m) if m.is_finite() && m >= 0.0 => m,
+        Some(m) => {
+            p.add(
+                "separation.margin",
+                format!("must be a distance of 0 m or more (got {m})"),
+            );
+            0.05
+        }
+    };
     s.enabled.unwrap_or(true).then(|| SeparationSpec {
         range,
         half_fov: fov.min(360.0).to_radians() / 2.0,
+        close,
+        reach: two_r + margin,
     })
 }
 

@@ -30,7 +30,8 @@ pub enum ContactModel {
 
 impl ContactModel {
     /// Every model, as scenario files spell them.
-    pub const ALL: [ContactModel; 3] = [ContactModel::Stop, ContactModel::Slide, ContactModel::Pass];
+    pub const ALL: [ContactModel; 3] =
+        [ContactModel::Stop, ContactModel::Slide, ContactModel::Pass];
 
     /// The name scenario files and summaries use.
     pub fn name(self) -> &'static str {
@@ -187,8 +188,8 @@ mod tests {
     #[test]
     fn a_body_inside_a_disc_lands_on_its_contact_circle_keeping_its_direction() {
         let o = [disc()];
-        let (q, k) = push_out(&o, &[0], DVec2::new(1.05, 0.0), DVec2::new(1.2, 0.0), 0.1)
-            .expect("touching");
+        let (q, k) =
+            push_out(&o, &[0], DVec2::new(1.05, 0.0), DVec2::new(1.2, 0.0), 0.1).expect("touching");
         assert_eq!(k, 0);
         assert!((q - DVec2::new(1.1, 0.0)).length() < 1e-12, "{q}");
         assert!(push_out(&o, &[0], DVec2::new(1.2, 0.0), DVec2::new(1.2, 0.0), 0.1).is_none());
@@ -236,6 +237,9 @@ mod tests {
         assert!((pa + pb).length() < 1e-15);
         let all = push_from(a, b, 0, 1, 0.1, true);
         assert!(((a + all) - b).length() - 0.2 < 1e-12);
-        assert_eq!(push_from(a, DVec2::new(0.3, 0.0), 0, 1, 0.1, false), DVec2::ZERO);
+        assert_eq!(
+            push_from(a, DVec2::new(0.3, 0.0), 0, 1, 0.1, false),
+            DVec2::ZERO
+        );
     }
 }

@@ -31,12 +31,13 @@ mod step;
 mod summary;
 
 pub use config::{
-    AvoidConfig, AvoidLaw, ContactModel, Physics, Pose, RobotParams, SensorSpec,
-    SeparationSpec, SimConfig, TravelMode,
+    AvoidConfig, AvoidLaw, ContactModel, Physics, Pose, RobotParams, SensorSpec, SeparationSpec,
+    SimConfig, TravelMode,
 };
 pub use contact::{Crash, Hit};
 pub use summary::{
-    ConsensusSummary, ContactSummary, CrashSummary, FinalSummary, GraphSummary, ObstacleSummary, PairSummary, Spread, Summary,
+    ConsensusSummary, ContactSummary, CrashSummary, FinalSummary, GraphSummary, ObstacleSummary,
+    PairSummary, Spread, Summary,
 };
 
 use crate::frame::{Frame, RobotFrame};
@@ -86,8 +87,8 @@ struct BodyScratch {
     /// Robots within the separation range.
     sep_search: NeighbourSearch,
     sep_pairs: Neighbours,
-    /// Each robot's separation turn at this sample: +1, −1, or 0 (none).
-    sep_turn: Vec<i8>,
+    /// Each robot's separation reaction at this sample.
+    sep_turn: Vec<separation::Reaction>,
 }
 
 /// The whole simulation state. After [`Sim::new`] and after every [`Sim::step`] the
@@ -200,7 +201,8 @@ impl Sim {
         sim.find_neighbours();
         sim.stats.graph_at(0.0, graph::components(&sim.nb));
         sim.stats.initial_spreads(sim.cons.spreads());
-        sim.stats.contacts_as(cfg.physics, r.body_radius, cfg.talk_every);
+        sim.stats
+            .contacts_as(cfg.physics, r.body_radius, cfg.talk_every);
         sim.separation_turns();
         sim.decide(false);
         sim

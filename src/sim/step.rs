@@ -10,6 +10,7 @@ use super::consensus::Consensus;
 use super::contact::{self, ContactModel, Crash, Hit};
 use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
+use super::separation::{Reaction, Side};
 use super::state::{NonFinite, Quantity, Robot, StepTotals, CRASHED, NEW_CRASH, SEPARATING};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
 use glam::DVec2;
@@ -30,8 +31,8 @@ struct Shared<'a> {
     in_window: bool,
     /// Whether this sample's controls will be applied (every sample but the last).
     applied: bool,
-    /// Each robot's separation turn (empty when the law is off).
-    sep_turn: &'a [i8],
+    /// Each robot's separation reaction (empty when the law is off).
+    sep_turn: &'a [Reaction],
     /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
     /// [`contact::TOUCH_TOL`] where bodies rest on boundaries.
     touch: f64,
@@ -164,7 +165,9 @@ impl Sim {
         let mut b = std::mem::take(&mut self.bodies);
         for _pass in 0..contact::MAX_PASSES {
             let kin = &self.kin;
-            Self::in_pool(&self.pool, || b.search.find(&kin.x, &kin.y, 2.0 * r, &mut b.pairs));
+            Self::in_pool(&self.pool, || {
+                b.search.find(&kin.x, &kin.y, 2.0 * r, &mut b.pairs)
+            });
             if b.pairs.list.is_empty() {
                 break;
             }
@@ -180,7 +183,14 @@ impl Sim {
                 let mut first = None;
                 for &j in b.pairs.of(i) {
                     let j_fixed = self.robots[j as usize].crashed();
-                    let push = contact::push_from(zi, self.position(j as usize), i, j as usize, r, j_fixed);
+                    let push = contact::push_from(
+                        zi,
+                        self.position(j as usize),
+                        i,
+                        j as usize,
+                        r,
+                        j_fixed,
+                    );
                     if push != DVec2::ZERO {
                         sum += push;
                         first.get_or_insert(j);
@@ -201,7 +211,9 @@ impl Sim {
                     let near = self.p.index.near(z);
                     if let Some((q, k)) = contact::push_out(&self.p.obstacles, near, z, safe, r) {
                         z = q;
-                        if self.p.physics.obstacles == ContactModel::Stop && !self.robots[i].crashed() {
+                        if self.p.physics.obstacles == ContactModel::Stop
+                            && !self.robots[i].crashed()
+                        {
                             self.robots[i].flags |= CRASHED;
                             self.stats.crash(Crash {
                                 robot: i as u32,
@@ -226,7 +238,7 @@ impl Sim {
         self.bodies = b;
     }
 
-    /// The separation law's turn for every robot at the current positions (nothing
+    /// The separation law's reaction of every robot at the current positions (nothing
     /// when the law is off).
     pub(super) fn separation_turns(&mut self) {
         let Some(spec) = self.p.separation else {
@@ -235,11 +247,14 @@ impl Sim {
         let n = self.robot_count();
         let mut b = std::mem::take(&mut self.bodies);
         let kin = &self.kin;
-        Self::in_pool(&self.pool, || b.sep_search.find(&kin.x, &kin.y, spec.range, &mut b.sep_pairs));
+        Self::in_pool(&self.pool, || {
+            b.sep_search
+                .find(&kin.x, &kin.y, spec.range, &mut b.sep_pairs)
+        });
         b.sep_turn.clear();
         b.sep_turn.extend((0..n).map(|i| {
             let others = b.sep_pairs.of(i).iter().map(|&j| self.position(j as usize));
-            super::separation::turn(&spec, self.position(i), self.heading(i), others)
+            super::separation::react(&spec, self.position(i), self.heading(i), others)
         }));
         self.bodies = b;
     }
@@ -411,12 +426,19 @@ fn decide_chunk(
         } else {
             sense_and_switch(s, i, (z, u), &law, near, r, &mut out)
         };
-        if let Some(&turn) = s.sep_turn.get(i) {
-            if turn != 0 {
-                (r.v, r.w) = (p.law.v_min, f64::from(turn) * p.law.w_max);
-                r.flags |= SEPARATING;
-            } else {
-                r.flags &= !SEPARATING;
+        if let Some(&reaction) = s.sep_turn.get(i) {
+            let turn = match reaction {
+                Reaction::None => None,
+                Reaction::Slow => Some(r.w),
+                Reaction::Turn(Side::Left) => Some(p.law.w_max),
+                Reaction::Turn(Side::Right) => Some(-p.law.w_max),
+            };
+            match turn {
+                Some(w) => {
+                    (r.v, r.w) = (p.law.v_min, w);
+                    r.flags |= SEPARATING;
+                }
+                None => r.flags &= !SEPARATING,
             }
         }
         if r.crashed() {

@@ -188,7 +188,10 @@ impl LegendItem {
             // its legend, and one that has them does not shift the entries above.
             LegendItem::Contact => {
                 c.layers.contains(Layer::Contacts)
-                    && c.frame.robots.iter().any(|r| r.contact.obstacle || r.contact.robot)
+                    && c.frame
+                        .robots
+                        .iter()
+                        .any(|r| r.contact.obstacle || r.contact.robot)
             }
             LegendItem::Crashed => {
                 c.layers.contains(Layer::Contacts) && c.frame.robots.iter().any(|r| r.crashed)
