@@ -12,6 +12,7 @@ use super::file::InitialSection;
 use super::problems::Problems;
 use crate::geometry::wrap_angle;
 use crate::obstacle::Shape;
+use crate::sim::contact::TOUCH_TOL;
 use crate::sim::graph::components_of;
 use crate::sim::Pose;
 use glam::DVec2;
@@ -158,7 +159,8 @@ impl Placed {
         )
     }
 
-    /// The first placed robot (by index) whose body a body at `z` would overlap.
+    /// The first placed robot (by index) whose body a body at `z` would overlap (by
+    /// more than [`TOUCH_TOL`]: bodies may touch).
     fn overlapping(&self, z: DVec2) -> Option<usize> {
         if !self.solid {
             return None;
@@ -174,7 +176,9 @@ impl Placed {
                     continue;
                 };
                 for &j in list {
-                    if z.distance(self.at[j as usize]) < self.reach && first.is_none_or(|f| j < f) {
+                    if z.distance(self.at[j as usize]) < self.reach - TOUCH_TOL
+                        && first.is_none_or(|f| j < f)
+                    {
                         first = Some(j);
                     }
                 }
@@ -392,7 +396,7 @@ fn draw(p: &mut Problems, d: &Draw, s: &Context) -> Option<Vec<Pose>> {
                     format!(
                         "robot {}: found no point outside the obstacles{} in {MAX_REDRAWS} tries",
                         i + 1,
-                        if s.solid_robots {
+                        if s.solid_robots && i > 0 {
                             " and the other robots' bodies"
                         } else {
                             ""
@@ -510,7 +514,7 @@ mod tests {
             speeds: [0.2, 1.5],
             comm_range: 2.0,
             body_radius: 0.1,
-            solid_robots: true,
+            solid_robots: false,
             obstacles,
             offsets: &OFFSETS,
         }
@@ -636,5 +640,73 @@ mod tests {
                 "initial.poses[2]: speed must be within [robots.v_min, robots.v_max] = [0.2, 1.5] (got 9)",
             ]
         );
+    }
+
+    #[test]
+    fn solid_robots_refuse_overlapping_explicit_poses() {
+        let init = InitialSection {
+            poses: Some(vec![
+                vec![0.0, 0.0, 0.0, 1.0],
+                vec![0.15, 0.0, 0.0, 1.0],
+                vec![0.5, 0.0, 0.0, 1.0],
+                vec![0.7, 0.0, 0.0, 1.0],
+            ]),
+            ..Default::default()
+        };
+        let solid = Context {
+            solid_robots: true,
+            ..context(&[])
+        };
+        let mut p = Problems::new();
+        initial_poses(&mut p, &init, &solid);
+        assert_eq!(
+            p.into_messages(),
+            ["initial.poses[1]: robot 2's body overlaps robot 1's: their centres are 0.150 m apart, less than 2 × robots.body_radius = 0.2 m (physics.robots = \"pass\" allows it)"],
+            "robots 3 and 4 touch (0.2 m apart) but do not overlap"
+        );
+        let mut p = Problems::new();
+        assert!(initial_poses(&mut p, &init, &context(&[])).is_some());
+        assert!(p.is_empty(), "point robots may overlap");
+    }
+
+    #[test]
+    fn solid_robots_are_drawn_apart_and_point_robots_keep_their_draw() {
+        // 40 robots in a 1.5 m square: bodies of 0.1 m overlap in most draws.
+        let offsets = vec![DVec2::ZERO; 40];
+        let init = InitialSection {
+            region: Some(vec![vec![0.0, 0.0], vec![1.5, 1.5]]),
+            ..Default::default()
+        };
+        let points = Context {
+            n: 40,
+            offsets: &offsets,
+            ..context(&[])
+        };
+        let solid = Context {
+            solid_robots: true,
+            ..points
+        };
+        let draw = |c: &Context| {
+            let mut p = Problems::new();
+            let poses = initial_poses(&mut p, &init, c).expect("drawn");
+            poses
+                .iter()
+                .map(|q| DVec2::new(q.x, q.y))
+                .collect::<Vec<_>>()
+        };
+        let least = |z: &[DVec2]| {
+            let mut m = f64::INFINITY;
+            for i in 0..z.len() {
+                for j in i + 1..z.len() {
+                    m = m.min(z[i].distance(z[j]));
+                }
+            }
+            m
+        };
+        let (a, b) = (draw(&points), draw(&solid));
+        assert!(least(&a) < 0.2, "the point draw overlaps ({})", least(&a));
+        assert!(least(&b) >= 0.2, "solid bodies overlap ({})", least(&b));
+        // Robot 1 is never drawn again: it has nothing to overlap.
+        assert_eq!(a[0], b[0]);
     }
 }

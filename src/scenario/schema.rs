@@ -531,7 +531,7 @@ mod tests {
         assert_eq!(
             p,
             [
-                "bogus (line 1, column 1): unknown key `bogus`; the top level takes name, sim, robots, formation, initial, sensor, avoidance, obstacles, render, telemetry",
+                "bogus (line 1, column 1): unknown key `bogus`; the top level takes name, sim, robots, formation, initial, sensor, avoidance, physics, separation, obstacles, render, telemetry",
                 "sim.dt (line 3, column 6): must be a number (got a string)",
                 "robots.v_max (line 6, column 9): must be a number (got a string)",
                 "obstacles.0.center.1 (line 8, column 14): must be a number (got a string)",

@@ -72,7 +72,7 @@ impl Physics {
 
 /// Distances within this of contact count as contact, m: a corrected body rests at the
 /// contact boundary up to rounding, on either side of it.
-pub(crate) const TOUCH_TOL: f64 = 1e-9;
+pub const TOUCH_TOL: f64 = 1e-9;
 
 /// Simultaneous passes of the robot–robot correction in one step, at most (each pass
 /// finds the overlapping pairs again). An isolated pair is resolved in one pass; the
@@ -233,10 +233,10 @@ mod tests {
         let (a, b) = (DVec2::new(0.0, 0.0), DVec2::new(0.15, 0.0));
         let pa = push_from(a, b, 0, 1, 0.1, false);
         let pb = push_from(b, a, 1, 0, 0.1, false);
-        assert!(((a + pa) - (b + pb)).length() - 0.2 < 1e-12);
+        assert!((((a + pa) - (b + pb)).length() - 0.2).abs() < 1e-12);
         assert!((pa + pb).length() < 1e-15);
         let all = push_from(a, b, 0, 1, 0.1, true);
-        assert!(((a + all) - b).length() - 0.2 < 1e-12);
+        assert!((((a + all) - b).length() - 0.2).abs() < 1e-12);
         assert_eq!(
             push_from(a, DVec2::new(0.3, 0.0), 0, 1, 0.1, false),
             DVec2::ZERO

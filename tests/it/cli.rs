@@ -72,7 +72,7 @@ fn simulate_writes_the_summary_and_telemetry_contracts() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance,phi,phi_o,delta_phi,avoid_x,avoid_y"
+        "t,robot,x,y,theta,v,w,mode,theta_c,v_c,ref_x,ref_y,target_x,target_y,clearance,phi,phi_o,delta_phi,avoid_x,avoid_y,contact,crashed,separating"
     );
     // 30 fps over 50 s: 1501 samples × 5 robots; robots numbered 1..5.
     let rows: Vec<&str> = lines.collect();

@@ -7,7 +7,7 @@ use formation_sim::sim::Sim;
 
 use crate::common::{load_with, repo, scenario_path};
 
-const SCENARIOS: [&str; 10] = [
+const SCENARIOS: [&str; 11] = [
     "line",
     "delta",
     "delta_around_c",
@@ -18,6 +18,7 @@ const SCENARIOS: [&str; 10] = [
     "corridor",
     "u_trap",
     "field",
+    "dense",
 ];
 
 #[test]

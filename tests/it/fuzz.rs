@@ -128,12 +128,16 @@ fn apply(text: &str, m: &Mutation) -> Vec<u8> {
 
 /// Every number in summary.json is finite; null only where the contract allows it.
 fn assert_finite(v: &serde_json::Value, key: &str) {
-    const NULLABLE: [&str; 5] = [
+    const NULLABLE: [&str; 9] = [
         "formation_converged_at",
         "first_disconnected_at",
         "min_clearance",
         "robots_min_distance",
         "longest_avoid_robot",
+        "deepest_obstacle_penetration",
+        "deepest_robot_overlap",
+        "obstacle",
+        "other_robot",
     ];
     match v {
         serde_json::Value::Null => assert!(NULLABLE.contains(&key), "{key} is null"),

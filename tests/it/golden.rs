@@ -281,7 +281,30 @@ fn a_colour_changed_by_ten_levels_on_one_layer_is_caught() {
 
 #[test]
 fn any_one_layer_dropped_is_caught() {
-    for layer in Layer::ALL {
+    // The reference frame has no contact: the contacts layer is checked on a frame with
+    // one body in contact and one crashed robot, against itself with the layer.
+    let mark = |f: &mut Frame, _: &View| {
+        f.robots[0].contact.obstacle = true;
+        f.robots[4].crashed = true;
+    };
+    let with = |layers: LayerSet| {
+        let mut s = shipped("delta_obstacle");
+        s.render.layers = layers;
+        render_at(&s, 13.2, &Style::default(), mark)
+    };
+    let (Some(all), Some(without)) = (
+        with(LayerSet::ALL),
+        with(LayerSet::ALL.without(Layer::Contacts)),
+    ) else {
+        return;
+    };
+    let tol = Tolerance::default();
+    let c = compare::compare(&all, &without, tol.threshold).unwrap();
+    assert!(
+        !c.within(&tol),
+        "dropping the contacts layer was not caught: {c:?}"
+    );
+    for layer in Layer::ALL.into_iter().filter(|&l| l != Layer::Contacts) {
         let mut s = shipped("delta_obstacle");
         s.render.layers = LayerSet::ALL.without(layer);
         let Some(got) = render_at(&s, 13.2, &Style::default(), |_, _| {}) else {

@@ -1,6 +1,7 @@
 //! The one integration-test binary (so wgpu links once). Index:
 //!
 //! - `claims`      the paper's claims (review eq. 5, Table 5) over many seeds
+//! - `contact`     bodies: no penetration or overlap (proptest), crashes stay put, threads, point-robot digests
 //! - `obstacles`   avoidance: clearance, AVOID episodes, re-forming; the angle law's limits
 //! - `shapes`      polygons and walls: clearance both ways, re-forming, the U trap reported, no contact in the demo, plots
 //! - `validation`  bad scenarios: each message names its key; exit code 2; nothing written
@@ -25,6 +26,7 @@
 mod claims;
 mod cli;
 mod common;
+mod contact;
 mod determinism;
 mod fuzz;
 mod golden;

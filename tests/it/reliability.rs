@@ -143,9 +143,12 @@ fn the_fuzz_corpus_is_rejected_or_warned_about() {
             Some(2),
         ),
         (
+            // 10^4 bodies of radius 0.1 m cover twice the 16 m² square: with solid
+            // robots (the default) the draw is refused, naming the first that found no
+            // room.
             "case04_grid_10000_in_4m",
-            0,
-            "telemetry.csv would take about",
+            2,
+            "found no point outside the obstacles and the other robots' bodies",
             None,
         ),
         (

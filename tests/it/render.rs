@@ -183,10 +183,15 @@ fn obstacle_fill_at_its_centre_and_layers_switch_off() {
     // Without the obstacles layer the disc's centre shows no fill.
     let no_obstacles = draw(&mut r, &f, &v, obstacles_only.without(Layer::Obstacles));
     assert!(!near(no_obstacles.px(ox, oy), fill, 3));
-    // Every layer leaves pixels of its own: dropping any one changes the frame.
+    // Every layer leaves pixels of its own: dropping any one changes the frame (robot 1
+    // touching something and robot 2 crashed, so that the contacts layer draws).
+    let mut marked = f.clone();
+    marked.robots[0].contact.robot = true;
+    marked.robots[1].crashed = true;
+    let all = draw_with(&mut r, &marked, &v, &trails, LayerSet::ALL);
     for layer in Layer::ALL {
         let name = layer.name();
-        let without = draw_with(&mut r, &f, &v, &trails, LayerSet::ALL.without(layer));
+        let without = draw_with(&mut r, &marked, &v, &trails, LayerSet::ALL.without(layer));
         let changed = without
             .rgba
             .iter()

@@ -91,6 +91,8 @@ fn the_thousand_robot_swarm_builds_its_formation_connected() {
         .unwrap_or_else(|| panic!("not converged: error {}", summary.final_.formation_error));
     assert!(at < s.sim.steps as f64 * s.sim.dt, "converged at {at} s");
     assert!(summary.final_.formation_error < 0.05);
+    // Bodies: touching, never overlapping.
+    assert!(summary.contacts.deepest_robot_overlap.unwrap() < 1e-3);
 }
 
 #[test]

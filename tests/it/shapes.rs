@@ -41,21 +41,29 @@ fn the_rotated_square_is_passed_at_d_o_and_the_delta_reforms() {
 }
 
 #[test]
-fn the_doorway_is_passed_without_touching_a_wall() {
+fn the_doorway_is_passed_without_touching_a_wall_or_a_robot() {
+    // Bodies and the separation law: the robots fall in behind each other in the gap.
     let s = holds_clearance_and_reforms("corridor");
-    // The outer robot whose wall lies dead ahead follows it the long way round: its
-    // episode is the longest.
-    assert_eq!(s.obstacles.longest_avoid_robot, Some(5));
+    assert_eq!(s.robot_pairs_in_contact, 0);
+    // Without the separation law the same bodies jam (the start asks robot 1 to cross
+    // the line) and never re-form, pressed together for much of the run.
+    let jam = summary("corridor", &[("separation", "enabled", false.into())]);
+    assert!(jam.formation_converged_at.is_none());
+    assert!(jam.contacts.robot_contact_time > 10.0, "{:?}", jam.contacts);
+    assert!(jam.contacts.deepest_robot_overlap.unwrap() < 1e-3);
 }
 
 #[test]
-fn twenty_robots_cross_fifteen_mixed_obstacles() {
-    let s = holds_clearance_and_reforms("field");
-    assert!(
-        s.obstacles.avoid_episodes >= 20,
-        "{}",
-        s.obstacles.avoid_episodes
-    );
+fn twenty_robots_cross_fifteen_mixed_obstacles_without_touching() {
+    // The separation law overrides AVOID near other robots, so the clearance may dip
+    // below the sliding law's band, but nothing is hit and no two bodies touch.
+    let s = summary("field", &[]);
+    let o = &s.obstacles;
+    assert_eq!(o.collisions, 0);
+    assert!(o.min_clearance.unwrap() > 0.3, "{:?}", o.min_clearance);
+    assert!(o.avoid_episodes >= 20, "{}", o.avoid_episodes);
+    assert_eq!(s.robot_pairs_in_contact, 0);
+    assert!(s.formation_converged_at.is_some());
 }
 
 #[test]
@@ -73,10 +81,21 @@ fn the_u_pocket_is_reported_not_hidden() {
     assert!(o.longest_avoid_robot.is_some());
     // The whole run: the nearest-point law cannot turn inside the pocket's 90° concave
     // corners (turning radius 0.75 m > d_o) and hits its back; the summary says so.
+    // Bodies stop at the wall (clearance = one body radius, up to rounding) and slide
+    // out of the pocket, and the formation re-forms beyond it.
     let full = summary("u_trap", &[]);
+    let r = 0.1;
     assert!(full.obstacles.collisions > 0);
-    assert!(full.obstacles.min_clearance.unwrap() < 0.0);
+    let least = full.obstacles.min_clearance.unwrap();
+    assert!((least - r).abs() < 1e-6, "least clearance {least}");
+    assert!(full.contacts.obstacle_contact_time > 0.0);
+    assert!(full.contacts.deepest_obstacle_penetration.unwrap() < 1e-6);
     assert!(full.obstacles.longest_avoid_episode > o.longest_avoid_episode);
+    assert!(full.formation_converged_at.is_some());
+    // As point robots they drive into the wall and out through it.
+    let points = summary("u_trap", &[("physics", "obstacles", "pass".into())]);
+    assert!(points.obstacles.min_clearance.unwrap() < 0.0);
+    assert!(points.contacts.deepest_obstacle_penetration.unwrap() > 0.25);
 }
 
 #[test]
@@ -85,7 +104,10 @@ fn the_angle_law_is_trapped_by_the_square_and_simulate_says_so() {
     let scn = dir.join("polygon_angle.toml");
     let text = std::fs::read_to_string(scenario_path("polygon_obstacle"))
         .unwrap()
-        .replace("law = \"sliding\"", "law = \"angle\"");
+        .replace("law = \"sliding\"", "law = \"angle\"")
+        // As point robots: with bodies the angle law's robots slide along the square
+        // instead of staying trapped inside it.
+        + "\n[physics]\nobstacles = \"pass\"\nrobots = \"pass\"\n";
     std::fs::write(&scn, text).unwrap();
     let out = run(&[
         "simulate",

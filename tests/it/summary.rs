@@ -73,12 +73,12 @@ fn bang_bang_turning_costs_w_max_per_second() {
 
 #[test]
 fn pairs_in_contact_count_each_pair_once() {
-    // Robots 1 and 2 start 0.15 m apart (closer than 2 × 0.1 m) and drive apart to
-    // slots 1 m apart; robot 3 stays clear. One pair touched, however long.
+    // Point robots 1 and 2 start 0.15 m apart (closer than 2 × 0.1 m) and drive apart
+    // to slots 1 m apart; robot 3 stays clear. One pair touched, however long.
     let text = explicit(
         "[[0.0, 0.0, 0.0, 1.0], [0.0, 0.15, 0.0, 1.0], [0.0, -1.5, 0.0, 1.0]]",
         "[[0.0, 0.0], [0.0, 1.0], [0.0, -1.5]]",
-    );
+    ) + "[physics]\nrobots = \"pass\"\n";
     let s = run(&text);
     assert!(s.robot_collisions >= 1);
     assert_eq!(s.robot_pairs_in_contact, 1);

@@ -442,8 +442,7 @@ pub(super) fn robots(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
 }
 
-/// Bodies in contact and crashed robots: an amber ring just outside each body that
-/// touches an obstacle or another body, and a cross with a dark rim over each crashed
+/// Bodies in contact and crashed robots: an amber ring around each body that touches an obstacle or another body, and a cross with a dark rim over each crashed
 /// robot. Drawn at every level of detail: a contact is what a viewer must not miss.
 pub(super) fn contacts(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     let Ctx {
@@ -457,9 +456,10 @@ pub(super) fn contacts(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     let w = (2.0 * k).max(1.2);
     for rb in &frame.robots {
         if rb.contact.obstacle || rb.contact.robot {
+            // Outside the AVOID ring (body + 0.9 × 2.6 k), so both show.
             out.push(ShapeInstance::ring(
                 view.to_px(rb.x, rb.y),
-                body + w,
+                body + 3.6 * w,
                 w,
                 style.contact,
             ));
