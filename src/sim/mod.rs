@@ -84,6 +84,9 @@ struct BodyScratch {
     pairs: Neighbours,
     /// Each robot's push in the current pass.
     pushes: Vec<DVec2>,
+    /// Robots whose push in this step met an obstacle: their partners take the whole
+    /// of a later pass's push.
+    pinned: Vec<bool>,
     /// Robots within the separation range.
     sep_search: NeighbourSearch,
     sep_pairs: Neighbours,

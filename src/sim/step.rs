@@ -155,7 +155,8 @@ impl Sim {
     /// ([`contact::push_from`], summed over its partners in index order) and applies all
     /// of them, each push followed by the body's obstacle correction. Passes repeat
     /// while some pair overlaps by more than [`contact::TOUCH_TOL`], up to
-    /// [`contact::MAX_PASSES`]. Crashed robots do not move. Under `stop`, every robot
+    /// [`contact::MAX_PASSES`]. Crashed robots do not move, and a robot whose push met
+    /// an obstacle counts as fixed for its partners in the later passes of the step. Under `stop`, every robot
     /// pushed in a pass crashes, recorded against its first partner in index order.
     /// The result depends only on positions and indices, not on threads.
     pub(super) fn resolve_bodies(&mut self) {
@@ -163,6 +164,8 @@ impl Sim {
         let r = self.p.body_radius;
         let stop = self.p.physics.robots == ContactModel::Stop;
         let mut b = std::mem::take(&mut self.bodies);
+        b.pinned.clear();
+        b.pinned.resize(n, false);
         for _pass in 0..contact::MAX_PASSES {
             let kin = &self.kin;
             Self::in_pool(&self.pool, || {
@@ -182,7 +185,7 @@ impl Sim {
                 let mut sum = DVec2::ZERO;
                 let mut first = None;
                 for &j in b.pairs.of(i) {
-                    let j_fixed = self.robots[j as usize].crashed();
+                    let j_fixed = self.robots[j as usize].crashed() || b.pinned[j as usize];
                     let push = contact::push_from(
                         zi,
                         self.position(j as usize),
@@ -211,6 +214,7 @@ impl Sim {
                     let near = self.p.index.near(z);
                     if let Some((q, k)) = contact::push_out(&self.p.obstacles, near, z, safe, r) {
                         z = q;
+                        b.pinned[i] = true;
                         if self.p.physics.obstacles == ContactModel::Stop
                             && !self.robots[i].crashed()
                         {
