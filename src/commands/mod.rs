@@ -171,6 +171,35 @@ fn print_claims(s: &Summary) {
             o.in_avoid_at_end, o.longest_avoid_episode
         );
     }
+    let c = &s.contacts;
+    if s.robot_pairs_in_contact > 0 || s.obstacles.collisions > 0 || !c.crashed.is_empty() {
+        let kind = if c.robots == "pass" {
+            "overlapped (point robots)"
+        } else {
+            "touched"
+        };
+        eprintln!(
+            "  bodies ({} against obstacles, {} between robots): {} robot pairs {kind}, {:.1} pair-s; {:.1} robot-s against obstacles",
+            c.obstacles,
+            c.robots,
+            s.robot_pairs_in_contact,
+            c.robot_contact_time,
+            c.obstacle_contact_time
+        );
+    }
+    if let Some(first) = c.crashed.first() {
+        let hit = match (first.obstacle, first.other_robot) {
+            (Some(k), _) => format!("obstacles.{k}"),
+            (_, Some(j)) => format!("robot {j}"),
+            _ => "something".into(),
+        };
+        eprintln!(
+            "  warning: {} robots crashed (physics = \"stop\"); the first, robot {}, hit {hit} at t = {:.2} s",
+            c.crashed.len(),
+            first.robot,
+            first.t
+        );
+    }
     eprintln!("  digest {}", s.digest);
 }
 

@@ -117,7 +117,7 @@ impl Default for Style {
             robot_outline: srgb(0x05070A, 1.0),
             avoid_outline: srgb(0xFF2D55, 1.0),
             arrow: srgb(0x0E1117, 0.9),
-            contact: srgb(0xFFB000, 1.0),
+            contact: srgb(0xF2F4F8, 0.95),
             crashed: srgb(0xF2F4F8, 1.0),
             // Opaque: the HUD panels are `ShapeInstance::fill` rectangles, drawn without
             // blending (`Kind::Fill`), which ignore alpha.
