@@ -246,3 +246,52 @@ fn the_separation_law_keeps_the_dense_start_apart() {
     assert_eq!(apart.robot_pairs_in_contact, 0);
     assert!(scenario_path("dense").exists());
 }
+
+#[test]
+fn no_shipped_scenario_with_bodies_shows_a_body_inside_a_wall_or_another() {
+    // Every shipped scenario that does not ask for point robots, run to its end (the
+    // swarms of 10^4 and more are left to their headers: minutes each).
+    let mut checked = 0;
+    for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let s = scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let p = s.sim.physics;
+        if !p.obstacles.solid() || !p.robots.solid() || s.robot_count() > 2000 {
+            continue;
+        }
+        let mut sim = Sim::new(&s.sim);
+        sim.run_to_end();
+        let c = sim.summary().contacts;
+        let inside = c.deepest_obstacle_penetration.unwrap_or(0.0);
+        let overlap = c.deepest_robot_overlap.unwrap_or(0.0);
+        assert!(inside < SLACK, "{name}: a body {inside} m inside an obstacle");
+        assert!(overlap < SLACK, "{name}: two bodies overlap by {overlap} m");
+        checked += 1;
+    }
+    assert!(checked >= 7, "only {checked} scenarios with bodies");
+}
+
+#[test]
+fn crashed_robots_of_the_dense_start_stay_where_they_crashed() {
+    // A fixed case beside the generated ones, so the property is known to be exercised.
+    let s = load_with("dense", &[("physics", "robots", "stop".into())]);
+    let mut sim = Sim::new(&s.sim);
+    let mut at: Vec<Option<(f64, f64)>> = vec![None; s.robot_count()];
+    while !sim.done() {
+        sim.step();
+        for (i, rb) in sim.frame().robots.iter().enumerate() {
+            match at[i] {
+                Some(p) => assert_eq!(p, (rb.x, rb.y), "robot {} moved after its crash", i + 1),
+                None if rb.crashed => at[i] = Some((rb.x, rb.y)),
+                None => {}
+            }
+        }
+    }
+    let summary = sim.summary();
+    assert!(!summary.contacts.crashed.is_empty(), "nobody crashed");
+    assert_eq!(
+        summary.contacts.crashed.len(),
+        at.iter().filter(|a| a.is_some()).count()
+    );
+}
