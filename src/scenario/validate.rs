@@ -434,7 +434,11 @@ fn separation(
     if close > range {
         p.add(
             "separation.close",
-            format!("must be at most separation.range = {range} m (got {close})"),
+            // The default range is a sum of products: shown to the nanometre.
+            format!(
+                "must be at most separation.range = {} m (got {close})",
+                libm::round(range * 1e9) / 1e9
+            ),
         );
     }
     let fov = p.positive("separation.fov", s.fov, 180.0);

@@ -265,7 +265,10 @@ fn no_shipped_scenario_with_bodies_shows_a_body_inside_a_wall_or_another() {
         let c = sim.summary().contacts;
         let inside = c.deepest_obstacle_penetration.unwrap_or(0.0);
         let overlap = c.deepest_robot_overlap.unwrap_or(0.0);
-        assert!(inside < SLACK, "{name}: a body {inside} m inside an obstacle");
+        assert!(
+            inside < SLACK,
+            "{name}: a body {inside} m inside an obstacle"
+        );
         assert!(overlap < SLACK, "{name}: two bodies overlap by {overlap} m");
         checked += 1;
     }

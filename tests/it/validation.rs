@@ -146,6 +146,46 @@ fn each_bad_key_names_itself_and_exits_2() {
         "avoidance.law: must be \"sliding\" or \"angle\" (got \"slidng\")",
     );
     expect_problem(
+        "physics",
+        &[("physics", "robots", "bounce".into())],
+        "physics.robots: must be \"stop\", \"slide\" or \"pass\" (got \"bounce\")",
+    );
+    expect_problem(
+        "separation_range",
+        &[("separation", "range", 0.15.into())],
+        "separation.range: must exceed 2 × robots.body_radius = 0.2 m, or robots touch before they react (got 0.15)",
+    );
+    expect_problem(
+        "separation_close",
+        &[("separation", "close", 0.6.into())],
+        "separation.close: must be at most separation.range = 0.43 m (got 0.6)",
+    );
+    expect_problem(
+        "separation_margin",
+        &[("separation", "margin", (-0.1).into())],
+        "separation.margin: must be a distance of 0 m or more (got -0.1)",
+    );
+    expect_problem(
+        "overlapping_start",
+        &[
+            ("physics", "robots", "slide".into()),
+            ("initial", "mode", "explicit".into()),
+            (
+                "initial",
+                "poses",
+                toml::Value::Array(
+                    [[0.0, 0.0], [0.1, 0.0], [1.0, 0.0], [1.5, 0.0], [2.0, 0.0]]
+                        .iter()
+                        .map(|&[x, y]| {
+                            toml::Value::Array(vec![x.into(), y.into(), 0.0.into(), 1.0.into()])
+                        })
+                        .collect(),
+                ),
+            ),
+        ],
+        "initial.poses[1]: robot 2's body overlaps robot 1's",
+    );
+    expect_problem(
         "radius",
         &[("obstacles", "radius", (-1.0).into())],
         "obstacles.0.radius: must be positive (got -1)",
