@@ -11,11 +11,14 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use formation_sim::scenario;
 use formation_sim::sim::Sim;
 
-fn scenario(n: usize, obstacles: usize) -> scenario::Scenario {
+/// A scattered grid formation of `n` robots among `obstacles` discs, with the contact
+/// model `physics` (`pass`: point robots, as the numpy baseline; `slide`: bodies).
+fn scenario(n: usize, obstacles: usize, physics: &str) -> scenario::Scenario {
     let side = (n as f64).sqrt() * 1.2;
     let mut toml = format!(
         "[sim]\nduration = 100000.0\n[formation]\nshape = \"grid\"\ncount = {n}\nspacing = 1.0\n\
-         [initial]\nregion = [[0.0, 0.0], [{side}, {side}]]\nrequire_connected = false\n"
+         [initial]\nregion = [[0.0, 0.0], [{side}, {side}]]\nrequire_connected = false\n\
+         [physics]\nobstacles = \"{physics}\"\nrobots = \"{physics}\"\n"
     );
     let k = (obstacles as f64).sqrt().ceil() as usize;
     for o in 0..obstacles {
@@ -32,11 +35,11 @@ fn scenario(n: usize, obstacles: usize) -> scenario::Scenario {
 }
 
 fn bench(c: &mut Criterion) {
-    for obstacles in [0usize, 100] {
-        let mut g = c.benchmark_group(if obstacles == 0 {
-            "sim_formation"
-        } else {
-            "sim_100_obstacles"
+    for (obstacles, physics) in [(0usize, "pass"), (100, "pass"), (0, "slide")] {
+        let mut g = c.benchmark_group(match (obstacles, physics) {
+            (0, "pass") => "sim_formation",
+            (0, _) => "sim_formation_bodies",
+            _ => "sim_100_obstacles",
         });
         g.sample_size(10);
         // Five robots cannot share their 2.7 m square with 100 obstacles.
@@ -49,7 +52,7 @@ fn bench(c: &mut Criterion) {
             // Ten steps per iteration: one talk (neighbour search + consensus) each.
             let steps = 10u64;
             g.throughput(Throughput::Elements(n as u64 * steps));
-            let scn = scenario(n, obstacles);
+            let scn = scenario(n, obstacles, physics);
             let mut sim = Sim::new(&scn.sim);
             g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
                 b.iter(|| {

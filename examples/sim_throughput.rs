@@ -1,7 +1,8 @@
 //! Simulation throughput: `cargo run --release --example sim_throughput -- N STEPS
-//! [OBSTACLES] [THREADS]` builds an N-robot grid formation scattered at the density of
-//! the numpy baseline (scripts/formation_numpy.py: side = 1.2·√N), optionally
+//! [OBSTACLES] [THREADS] [BODIES]` builds an N-robot grid formation scattered at the
+//! density of the numpy baseline (scripts/formation_numpy.py: side = 1.2·√N), optionally
 //! with OBSTACLES random discs, runs STEPS steps and prints robot-steps per second.
+//! Point robots (`[physics]` pass), as the baseline is, unless BODIES is 1 (slide).
 
 #![allow(
     clippy::print_stdout,
@@ -19,10 +20,12 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let arg = |i: usize, d: usize| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(d);
     let (n, steps, obstacles, threads) = (arg(0, 10_000), arg(1, 100), arg(2, 0), arg(3, 0));
+    let physics = if arg(4, 0) == 1 { "slide" } else { "pass" };
     let side = (n as f64).sqrt() * 1.2;
     let mut toml = format!(
         "name = \"throughput\"\n[sim]\nduration = {}\ndt = 0.01\n[formation]\nshape = \"grid\"\ncount = {n}\nspacing = 1.0\n\
-         [initial]\nregion = [[0.0, 0.0], [{side}, {side}]]\nrequire_connected = false\n",
+         [initial]\nregion = [[0.0, 0.0], [{side}, {side}]]\nrequire_connected = false\n\
+         [physics]\nobstacles = \"{physics}\"\nrobots = \"{physics}\"\n",
         steps as f64 * 0.01
     );
     // Obstacles on a regular lattice (cell centres) over the right half of the region
