@@ -82,6 +82,8 @@ pub struct RobotFrame {
     pub crashed: bool,
     /// Whether the separation law set its controls at this sample.
     pub separating: bool,
+    /// Whether it failed (`[faults]`): it neither moves nor talks.
+    pub failed: bool,
 }
 
 /// What a robot's body touches at a sample: within 10⁻⁹ m of contact, or overlapping.

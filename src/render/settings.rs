@@ -26,7 +26,7 @@ pub enum Layer {
     Aims,
     /// Robot bodies, outlines and heading arrows.
     Robots,
-    /// Bodies in contact (a white ring) and crashed robots (a cross).
+    /// Bodies in contact (a white ring), crashed and failed robots (a cross).
     Contacts,
     /// The HUD panels and legend.
     Hud,

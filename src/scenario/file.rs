@@ -24,6 +24,8 @@ pub(crate) struct ScenarioFile {
     pub physics: PhysicsSection,
     pub separation: Option<SeparationSection>,
     #[serde(default)]
+    pub faults: FaultsSection,
+    #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
     #[serde(default)]
     pub render: RenderSection,
@@ -67,6 +69,11 @@ pub(crate) struct FormationSection {
     pub spacing: Option<f64>,
     pub columns: Option<i64>,
     pub heading: Option<String>,
+    pub method: Option<String>,
+    pub leader: Option<i64>,
+    pub leader_speed: Option<f64>,
+    pub gain: Option<f64>,
+    pub point_distance: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -103,6 +110,14 @@ pub(crate) struct AvoidanceSection {
 pub(crate) struct PhysicsSection {
     pub obstacles: Option<String>,
     pub robots: Option<String>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FaultsSection {
+    pub fail_robot: Option<i64>,
+    pub fail_at: Option<f64>,
+    pub message_loss: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

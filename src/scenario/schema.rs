@@ -56,6 +56,11 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("spacing", Number),
             ("columns", Integer),
             ("heading", Str),
+            ("method", Str),
+            ("leader", Integer),
+            ("leader_speed", Number),
+            ("gain", Number),
+            ("point_distance", Number),
         ]),
     ),
     (
@@ -90,6 +95,14 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("fov", Number),
             ("close", Number),
             ("margin", Number),
+        ]),
+    ),
+    (
+        "faults",
+        Section(&[
+            ("fail_robot", Integer),
+            ("fail_at", Number),
+            ("message_loss", Number),
         ]),
     ),
     (
@@ -531,7 +544,7 @@ mod tests {
         assert_eq!(
             p,
             [
-                "bogus (line 1, column 1): unknown key `bogus`; the top level takes name, sim, robots, formation, initial, sensor, avoidance, physics, separation, obstacles, render, telemetry",
+                "bogus (line 1, column 1): unknown key `bogus`; the top level takes name, sim, robots, formation, initial, sensor, avoidance, physics, separation, faults, obstacles, render, telemetry",
                 "sim.dt (line 3, column 6): must be a number (got a string)",
                 "robots.v_max (line 6, column 9): must be a number (got a string)",
                 "obstacles.0.center.1 (line 8, column 14): must be a number (got a string)",

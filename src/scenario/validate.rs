@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use super::file::{
-    AvoidanceSection, ObstacleSection, PhysicsSection, RenderSection, RobotsSection, ScenarioFile,
-    SensorSection, SeparationSection, SimSection,
+    AvoidanceSection, FaultsSection, FormationSection, ObstacleSection, PhysicsSection,
+    RenderSection, RobotsSection, ScenarioFile, SensorSection, SeparationSection, SimSection,
 };
 use super::initial::{self, initial_poses};
 use super::limits::{folder_name_problem, MAX_MAGNITUDE, MAX_SIDE, MAX_STEPS, MAX_VERTICES};
@@ -25,8 +25,8 @@ use crate::render::settings::{
 };
 use crate::sim::separation;
 use crate::sim::{
-    AvoidConfig, AvoidLaw, ContactModel, Physics, RobotParams, SensorSpec, SeparationSpec,
-    SimConfig,
+    AvoidConfig, AvoidLaw, ContactModel, FaultSpec, Method, Physics, PointControl, RobotParams,
+    SensorSpec, SeparationSpec, SimConfig,
 };
 use glam::DVec2;
 
@@ -127,6 +127,8 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
     let robots = robots(&mut p, &f.robots);
     let (offsets, travel) = formation(&mut p, f.formation.as_ref(), &f.initial);
     let (sensor, avoidance) = sensing(&mut p, &f.sensor, &f.avoidance, &robots);
+    let (method, point) = method(&mut p, f.formation.as_ref(), &robots, offsets.len());
+    let faults = faults(&mut p, &f.faults, &timing, offsets.len());
     let physics = physics(&mut p, &f.physics);
     let separation = separation(&mut p, f.separation.as_ref(), &robots, timing.dt);
     let obstacles = obstacles(&mut p, &f.obstacles);
@@ -199,6 +201,9 @@ fn validate(f: ScenarioFile, path: &Path, resolve_initial: bool) -> Result<Scena
             obstacles,
             physics,
             separation,
+            method,
+            point,
+            faults,
             converged_error: crate::sim::CONVERGED_ERROR,
         },
         name,
@@ -380,6 +385,128 @@ fn sensing(
         saturation,
     };
     (sensor, avoidance)
+}
+
+/// `formation.method` and the keys of the other methods: `leader` (1-based, default 1)
+/// and `leader_speed` (default (V_m + V_M) / 2) for leader–follower, `gain` (1/s,
+/// default 1) and `point_distance` (m, default 0.25) for both.
+fn method(
+    p: &mut Problems,
+    f: Option<&FormationSection>,
+    robots: &RobotParams,
+    n: usize,
+) -> (Method, PointControl) {
+    let d = FormationSection::default();
+    let f = f.unwrap_or(&d);
+    let point = PointControl {
+        gain: p.positive("formation.gain", f.gain, 1.0),
+        offset: p.positive("formation.point_distance", f.point_distance, 0.25),
+        v_min: robots.v_min,
+        v_max: robots.v_max,
+        w_max: robots.w_max,
+    };
+    let name = f.method.as_deref().unwrap_or("savkin");
+    let lf_keys = [
+        ("leader", f.leader.is_some()),
+        ("leader_speed", f.leader_speed.is_some()),
+    ];
+    if name != "leader_follower" {
+        for (key, given) in lf_keys {
+            if given {
+                p.add(
+                    &format!("formation.{key}"),
+                    "only applies to method = \"leader_follower\"",
+                );
+            }
+        }
+    }
+    let method = match name {
+        "savkin" => Method::Savkin,
+        "displacement" => Method::Displacement,
+        "leader_follower" => {
+            let leader = match f.leader {
+                None => 0,
+                Some(k) if k >= 1 && (k as u64) <= n.max(1) as u64 => (k - 1) as usize,
+                Some(k) => {
+                    p.add(
+                        "formation.leader",
+                        format!("must be a robot, 1 to {n} (got {k})"),
+                    );
+                    0
+                }
+            };
+            let mid = 0.5 * (robots.v_min + robots.v_max);
+            let speed = p.positive("formation.leader_speed", f.leader_speed, mid);
+            if speed < robots.v_min || speed > robots.v_max {
+                p.add(
+                    "formation.leader_speed",
+                    format!(
+                        "must be within [robots.v_min, robots.v_max] = [{}, {}] (got {speed})",
+                        robots.v_min, robots.v_max
+                    ),
+                );
+            }
+            Method::LeaderFollower { leader, speed }
+        }
+        other => {
+            p.add(
+                "formation.method",
+                format!(
+                    "must be \"savkin\", \"leader_follower\" or \"displacement\" (got {other:?})"
+                ),
+            );
+            Method::Savkin
+        }
+    };
+    (method, point)
+}
+
+/// The `[faults]` section: `fail_robot` (1-based; 0 for none) with `fail_at` (s, from 0
+/// to the duration), and `message_loss` (a probability).
+fn faults(p: &mut Problems, f: &FaultsSection, timing: &Timing, n: usize) -> FaultSpec {
+    let mut spec = FaultSpec {
+        seed: timing.seed,
+        ..FaultSpec::default()
+    };
+    match (f.fail_robot, f.fail_at) {
+        // 0: no robot fails (so that a sweep can vary the key).
+        (None, None) | (Some(0), _) => {}
+        (Some(k), Some(at)) => {
+            let ok_robot = k >= 1 && (k as u64) <= n as u64;
+            if !ok_robot {
+                p.add(
+                    "faults.fail_robot",
+                    format!("must be a robot, 1 to {n} (got {k})"),
+                );
+            }
+            let ok_time = at.is_finite() && at >= 0.0 && at <= timing.duration;
+            if !ok_time {
+                p.add(
+                    "faults.fail_at",
+                    format!(
+                        "must be a time from 0 to sim.duration = {} s (got {at})",
+                        timing.duration
+                    ),
+                );
+            }
+            if ok_robot && ok_time {
+                spec.fail = Some(((k - 1) as usize, libm::round(at / timing.dt) as u64));
+            }
+        }
+        (Some(_), None) => p.add("faults.fail_at", "is required with faults.fail_robot"),
+        (None, Some(_)) => p.add("faults.fail_robot", "is required with faults.fail_at"),
+    }
+    if let Some(q) = f.message_loss {
+        if q.is_finite() && (0.0..=1.0).contains(&q) {
+            spec.message_loss = q;
+        } else {
+            p.add(
+                "faults.message_loss",
+                format!("must be a probability from 0 to 1 (got {q})"),
+            );
+        }
+    }
+    spec
 }
 
 /// The `[physics]` section: the contact model against obstacles and between robots.

@@ -5,7 +5,9 @@ use glam::DVec2;
 
 pub use super::avoidance::AvoidLaw;
 pub use super::contact::{ContactModel, Physics};
+pub use super::faults::FaultSpec;
 pub use super::formation::TravelMode;
+pub use super::methods::{Method, PointControl};
 pub use super::robot::Pose;
 pub use super::sensor::SensorSpec;
 pub use super::separation::SeparationSpec;
@@ -75,6 +77,12 @@ pub struct SimConfig {
     pub physics: Physics,
     /// The inter-robot separation law, when the scenario turns it on.
     pub separation: Option<SeparationSpec>,
+    /// The formation law (`formation.method`, default Savkin's).
+    pub method: Method,
+    /// Gain and off-axle distance of the leader–follower and displacement laws.
+    pub point: PointControl,
+    /// A robot that fails, and lost messages (`[faults]`).
+    pub faults: FaultSpec,
     /// Formation error under which the formation counts as converged, m
     /// ([`super::CONVERGED_ERROR`] for scenarios; a sweep's `criteria.formation_error`).
     pub converged_error: f64,

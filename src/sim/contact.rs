@@ -79,6 +79,10 @@ pub const TOUCH_TOL: f64 = 1e-9;
 /// passes only run while some pair still overlaps by more than [`TOUCH_TOL`].
 pub(crate) const MAX_PASSES: usize = 16;
 
+/// A pair the passes leave overlapping by more than this is put back where it was
+/// before the step, m (`Sim::put_back_unparted`).
+pub(crate) const PUT_BACK_TOL: f64 = 1e-4;
+
 /// Passes of the obstacle correction of one body (a body in a concave corner may be
 /// pushed out of one edge into another).
 const OBSTACLE_PASSES: usize = 4;

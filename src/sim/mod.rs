@@ -20,8 +20,11 @@ pub mod avoidance;
 pub mod config;
 pub mod consensus;
 pub mod contact;
+pub mod faults;
 pub mod formation;
 pub mod graph;
+mod method_step;
+pub mod methods;
 pub(crate) mod obstacle_index;
 pub mod robot;
 pub mod sensor;
@@ -31,13 +34,13 @@ mod step;
 mod summary;
 
 pub use config::{
-    AvoidConfig, AvoidLaw, ContactModel, Physics, Pose, RobotParams, SensorSpec, SeparationSpec,
-    SimConfig, TravelMode,
+    AvoidConfig, AvoidLaw, ContactModel, FaultSpec, Method, Physics, PointControl, Pose,
+    RobotParams, SensorSpec, SeparationSpec, SimConfig, TravelMode,
 };
 pub use contact::{Crash, Hit};
 pub use summary::{
-    ConsensusSummary, ContactSummary, CrashSummary, FinalSummary, GraphSummary, ObstacleSummary,
-    PairSummary, Spread, Summary,
+    ConsensusSummary, ContactSummary, CrashSummary, FaultSummary, FinalSummary, GraphSummary,
+    ObstacleSummary, PairSummary, Spread, Summary,
 };
 
 use crate::frame::{Frame, RobotFrame};
@@ -74,6 +77,27 @@ struct Params {
     turn: Turn,
     physics: Physics,
     separation: Option<SeparationSpec>,
+    method: Method,
+    point: PointControl,
+    faults: FaultSpec,
+    comm_range: f64,
+}
+
+/// The state of the leader–follower and displacement laws and of the faults.
+#[derive(Default)]
+struct MethodState {
+    /// Each robot's controls and target from its method at this sample (empty for
+    /// Savkin's law): (v, w, target).
+    out: Vec<(f64, f64, DVec2)>,
+    /// What each follower last sensed of its leader, and when (s).
+    memory: Vec<Option<(methods::LeaderState, f64)>>,
+    /// The neighbours each robot heard at the last talk (failed robots and lost
+    /// messages taken out); used only when a fault is set.
+    heard: Neighbours,
+    /// Talks so far (the losses are drawn per talk).
+    talks: u64,
+    /// Messages lost so far.
+    lost: u64,
 }
 
 /// Scratch of the body contacts and the separation law, reused from step to step.
@@ -87,6 +111,10 @@ struct BodyScratch {
     /// Robots whose push in this step met an obstacle: their partners take the whole
     /// of a later pass's push.
     pinned: Vec<bool>,
+    /// Every robot's position before this step's move, and whether it was put back
+    /// there (a pair the passes could not part).
+    before: Vec<DVec2>,
+    put_back: Vec<bool>,
     /// Robots within the separation range.
     sep_search: NeighbourSearch,
     sep_pairs: Neighbours,
@@ -121,6 +149,7 @@ pub struct Sim {
     /// Set when a robot's state stops being finite; the run stops there.
     failure: Option<NonFinite>,
     bodies: BodyScratch,
+    methods: MethodState,
 }
 
 impl Sim {
@@ -179,6 +208,10 @@ impl Sim {
                 turn: Turn::new(r.w_max, cfg.dt),
                 physics: cfg.physics,
                 separation: cfg.separation,
+                method: cfg.method,
+                point: cfg.point,
+                faults: cfg.faults,
+                comm_range: r.comm_range,
             },
             steps: cfg.steps,
             talk_every: cfg.talk_every,
@@ -198,6 +231,7 @@ impl Sim {
             totals: Vec::new(),
             failure: None,
             bodies: BodyScratch::default(),
+            methods: MethodState::default(),
         };
         sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
@@ -206,7 +240,10 @@ impl Sim {
         sim.stats.initial_spreads(sim.cons.spreads());
         sim.stats
             .contacts_as(cfg.physics, r.body_radius, cfg.talk_every);
+        sim.stats.faults_as(cfg.faults);
+        sim.fail_if_due();
         sim.separation_turns();
+        sim.method_controls();
         sim.decide(false);
         sim
     }
@@ -256,9 +293,22 @@ impl Sim {
         }
         self.step += 1;
         let talk = self.step.is_multiple_of(self.talk_every);
-        if talk || self.p.physics.robots.solid() || self.p.separation.is_some() {
+        self.fail_if_due();
+        let others = self.p.method != Method::Savkin || self.p.separation.is_some();
+        if talk || self.p.physics.robots.solid() || others {
             // The talk, the bodies' contacts and the separation law read other robots'
             // new positions: integrate all of them first.
+            if self.p.physics.robots.solid() {
+                let b = &mut self.bodies;
+                b.before.clear();
+                b.before.extend(
+                    self.kin
+                        .x
+                        .iter()
+                        .zip(&self.kin.y)
+                        .map(|(&x, &y)| DVec2::new(x, y)),
+                );
+            }
             self.integrate();
             if self.p.physics.robots.solid() {
                 self.resolve_bodies();
@@ -267,6 +317,7 @@ impl Sim {
                 self.talk();
             }
             self.separation_turns();
+            self.method_controls();
             self.decide(false);
         } else {
             // Integration and the decision fused, robot by robot.
@@ -277,7 +328,10 @@ impl Sim {
     /// Step (1) of a talk time: neighbours, the consensus update, graph statistics.
     fn talk(&mut self) {
         self.find_neighbours();
-        let (cons, nb) = (&mut self.cons, &self.nb);
+        self.methods.talks += 1;
+        let heard = self.hear();
+        let cons = &mut self.cons;
+        let nb = if heard { &self.methods.heard } else { &self.nb };
         Self::in_pool(&self.pool, || cons.update(nb));
         self.mean_theta_c = self.chunked_mean(|c, i| c.cons.theta_c[i]);
         let t = self.time();
@@ -423,6 +477,7 @@ impl Sim {
                     },
                     crashed: r.crashed(),
                     separating: r.flags & state::SEPARATING != 0,
+                    failed: r.flags & state::FAILED != 0,
                 }
             })
             .collect();

@@ -62,11 +62,17 @@ pub(super) const CRASHED: u8 = 1;
 pub(super) const NEW_CRASH: u8 = 2;
 /// [`Robot::flags`]: the separation law sets its controls at this sample.
 pub(super) const SEPARATING: u8 = 4;
+/// [`Robot::flags`]: the robot failed (`[faults]`): it neither moves nor talks.
+pub(super) const FAILED: u8 = 8;
 
 impl Robot {
     /// Whether it crashed.
     pub fn crashed(&self) -> bool {
         self.flags & CRASHED != 0
+    }
+    /// Whether it stands still for good: crashed or failed.
+    pub fn halted(&self) -> bool {
+        self.flags & (CRASHED | FAILED) != 0
     }
 }
 

@@ -33,6 +33,8 @@ struct Shared<'a> {
     applied: bool,
     /// Each robot's separation reaction (empty when the law is off).
     sep_turn: &'a [Reaction],
+    /// Each robot's (v, w, target) from a method other than Savkin's (empty for it).
+    method_out: &'a [(f64, f64, DVec2)],
     /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
     /// [`contact::TOUCH_TOL`] where bodies rest on boundaries.
     touch: f64,
@@ -55,6 +57,7 @@ impl Sim {
             in_window: self.stats.in_window(self.step),
             applied: self.step < self.steps,
             sep_turn: &self.bodies.sep_turn,
+            method_out: &self.methods.out,
             touch: self.p.body_radius
                 + if self.p.physics.obstacles.solid() {
                     contact::TOUCH_TOL
@@ -118,8 +121,15 @@ impl Sim {
             DVec2::new(sum_z.x / n, sum_z.y / n),
             DVec2::new(sum_c.x / n, sum_c.y / n),
         );
-        let err2 = self.max_deviation2(mz, mc);
+        let err2 = if self.stats.any_failed() {
+            self.survivor_deviation2()
+        } else {
+            self.max_deviation2(mz, mc)
+        };
         self.stats.record(self.step, libm::sqrt(err2));
+        if self.step == self.stats.window_start() {
+            self.stats.window_centroid = Some(self.survivor_centroid());
+        }
         if self.robot_count() <= PAIRS_EVERY_STEP_MAX {
             self.stats.pairs_all(&self.kin.x, &self.kin.y);
         }
@@ -178,14 +188,14 @@ impl Sim {
             b.pushes.resize(n, DVec2::ZERO);
             let mut hits: Vec<(usize, u32)> = Vec::new();
             for i in 0..n {
-                if self.robots[i].crashed() || b.pairs.of(i).is_empty() {
+                if self.robots[i].halted() || b.pairs.of(i).is_empty() {
                     continue;
                 }
                 let zi = self.position(i);
                 let mut sum = DVec2::ZERO;
                 let mut first = None;
                 for &j in b.pairs.of(i) {
-                    let j_fixed = self.robots[j as usize].crashed() || b.pinned[j as usize];
+                    let j_fixed = self.robots[j as usize].halted() || b.pinned[j as usize];
                     let push = contact::push_from(
                         zi,
                         self.position(j as usize),
@@ -239,7 +249,48 @@ impl Sim {
                 }
             }
         }
+        self.put_back_unparted(&mut b);
         self.bodies = b;
+    }
+
+    /// The last resort of the robot correction: every robot of a pair the passes left
+    /// overlapping by more than [`contact::PUT_BACK_TOL`] goes back to where it was
+    /// before this step's move (it stalls for a step), all such robots at once, until
+    /// no such pair is left. Where they were, nothing overlapped, so this ends, at worst
+    /// with every robot back in place; a wedge of walls that two bodies are pushed into
+    /// is where it is needed.
+    fn put_back_unparted(&mut self, b: &mut super::BodyScratch) {
+        let n = self.robot_count();
+        if b.before.len() != n {
+            return;
+        }
+        let limit = 2.0 * self.p.body_radius - contact::PUT_BACK_TOL;
+        b.put_back.clear();
+        b.put_back.resize(n, false);
+        loop {
+            let kin = &self.kin;
+            let r2 = 2.0 * self.p.body_radius;
+            Self::in_pool(&self.pool, || {
+                b.search.find(&kin.x, &kin.y, r2, &mut b.pairs)
+            });
+            let mut back = Vec::new();
+            for (i, j) in b.pairs.edges() {
+                if self.position(i).distance(self.position(j)) < limit {
+                    for k in [i, j] {
+                        if !b.put_back[k] && self.position(k) != b.before[k] {
+                            back.push(k);
+                        }
+                    }
+                }
+            }
+            if back.is_empty() {
+                return;
+            }
+            for k in back {
+                b.put_back[k] = true;
+                (self.kin.x[k], self.kin.y[k]) = (b.before[k].x, b.before[k].y);
+            }
+        }
     }
 
     /// The separation law's reaction of every robot at the current positions (nothing
@@ -360,7 +411,7 @@ fn move_body(p: &Params, k: usize, kin: &mut robot::KinSlices, r: &mut Robot) {
         r.v,
         r.w,
     );
-    if !p.physics.obstacles.solid() || r.crashed() {
+    if !p.physics.obstacles.solid() || r.halted() {
         return;
     }
     let z = DVec2::new(kin.x[k], kin.y[k]);
@@ -405,19 +456,28 @@ fn decide_chunk(
             TravelMode::XAxis => fixed,
             TravelMode::Consensus => formation::travel_frame(p.travel, s.cons.theta_c[i]),
         };
-        let law = formation::control(
-            &p.law,
-            &LawInput {
-                z,
-                u,
-                reference: DVec2::new(s.cons.ref_x[i], s.cons.ref_y[i]),
-                speed: s.cons.v_c[i],
-                offset: s.offsets[i],
-                e,
-                n: nrm,
-                t: s.t,
+        let law = match s.method_out.get(i) {
+            // Another method decided the controls before this pass (`method_controls`).
+            Some(&(v, w, target)) => formation::LawOutput {
+                slot: target,
+                target,
+                v,
+                w,
             },
-        );
+            None => formation::control(
+                &p.law,
+                &LawInput {
+                    z,
+                    u,
+                    reference: DVec2::new(s.cons.ref_x[i], s.cons.ref_y[i]),
+                    speed: s.cons.v_c[i],
+                    offset: s.offsets[i],
+                    e,
+                    n: nrm,
+                    t: s.t,
+                },
+            ),
+        };
         r.slot = law.slot;
         r.target = law.target;
         let near: &[u32] = if no_obstacles { &[] } else { p.index.near(z) };
@@ -445,7 +505,7 @@ fn decide_chunk(
                 None => r.flags &= !SEPARATING,
             }
         }
-        if r.crashed() {
+        if r.halted() {
             (r.v, r.w) = (0.0, 0.0);
         }
         // Statistics.

@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use super::contact::{Crash, Hit, Physics};
+use super::faults::FaultSpec;
 use super::formation::TravelFrame;
 use super::graph::Neighbours;
 use crate::frame::Mode;
@@ -46,6 +47,9 @@ pub struct FinalSummary {
     pub mean_abs_heading_last_5s: f64,
     /// Time mean of v_i over the last 5 s, per robot, m/s.
     pub mean_speed_last_5s: Vec<f64>,
+    /// How fast the formation as a whole travelled over the last 5 s: the distance its
+    /// centroid (of the robots still working) moved, over the time, m/s.
+    pub travel_speed_last_5s: f64,
 }
 
 /// `graph`: the communication graph's components, counted at t = 0 and at every talk.
@@ -75,6 +79,27 @@ pub struct ObstacleSummary {
     pub longest_avoid_episode: f64,
     /// Which robot (1-based) had it; null when there was none.
     pub longest_avoid_robot: Option<usize>,
+}
+
+/// `faults`: the robot that failed, the lost messages, and the recovery.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaultSummary {
+    /// The formation law: `savkin`, `leader_follower` or `displacement`.
+    pub method: &'static str,
+    /// The robot that failed (1-based) and when, s; null when none did.
+    pub failed_robot: Option<usize>,
+    /// When it failed, s.
+    pub failed_at: Option<f64>,
+    /// The largest formation error (over the robots still working) from the failure to
+    /// the end, m.
+    pub max_error_after_failure: Option<f64>,
+    /// When the formation was back: the later of the failure and
+    /// `formation_converged_at`; null when it did not converge.
+    pub recovered_at: Option<f64>,
+    /// The probability of losing a message.
+    pub message_loss: f64,
+    /// Messages lost, all talks together.
+    pub messages_lost: u64,
 }
 
 /// One robot that crashed (contact model `stop`).
@@ -161,6 +186,8 @@ pub struct Summary {
     pub obstacles: ObstacleSummary,
     /// What bodies did: the contact models, crashes, time in contact, depths.
     pub contacts: ContactSummary,
+    /// The formation law, the failed robot and the lost messages.
+    pub faults: FaultSummary,
     /// Least centre distance between two robots, m: over all pairs and steps for up to
     /// 64 robots; over communication neighbours at talk times for larger swarms (null
     /// when no two robots were ever neighbours).
@@ -217,6 +244,12 @@ pub(super) struct Stats {
     physics: Physics,
     body_radius: f64,
     dt: f64,
+    /// The robot that failed and the step; the largest error since.
+    failed: Option<(usize, u64)>,
+    peak_after_failure: f64,
+    /// The centroid of the working robots when the last-5-s window began.
+    pub window_centroid: Option<glam::DVec2>,
+    faults: FaultSpec,
     /// [`SETTLED_FRACTION`] times the spreads (max − min over robots) of θ̃, ṽ, X̃, Ỹ
     /// at t = 0.
     settle_tolerance: [f64; 4],
@@ -258,6 +291,10 @@ impl Stats {
             physics: Physics::default(),
             body_radius: 0.0,
             dt,
+            failed: None,
+            peak_after_failure: 0.0,
+            window_centroid: None,
+            faults: FaultSpec::default(),
             settle_tolerance: [0.0; 4],
             settled_since: None,
         }
@@ -279,6 +316,21 @@ impl Stats {
         self.body_radius = body_radius;
     }
 
+    /// The run's faults.
+    pub(crate) fn faults_as(&mut self, faults: FaultSpec) {
+        self.faults = faults;
+    }
+
+    /// Robot `i` failed at `step`.
+    pub(crate) fn failed(&mut self, i: usize, step: u64) {
+        self.failed = Some((i, step));
+    }
+
+    /// Whether a robot has failed.
+    pub(crate) fn any_failed(&self) -> bool {
+        self.failed.is_some()
+    }
+
     /// `count` robots touch an obstacle at this sample.
     pub(crate) fn touching_obstacles(&mut self, count: usize) {
         self.obstacle_touch_steps += count as u64;
@@ -292,6 +344,11 @@ impl Stats {
     /// Whether samples at `step` count towards the last-5-s means.
     pub(crate) fn in_window(&self, step: u64) -> bool {
         step >= self.window_start
+    }
+
+    /// The first step of the last-5-s window.
+    pub(crate) fn window_start(&self) -> u64 {
+        self.window_start
     }
 
     pub(crate) fn window_count(&self) -> u64 {
@@ -345,6 +402,9 @@ impl Stats {
     pub(crate) fn record(&mut self, step: u64, error: f64) {
         self.last_step = step;
         self.last_error = error;
+        if self.failed.is_some() {
+            self.peak_after_failure = self.peak_after_failure.max(error);
+        }
         if error >= self.converged_error {
             self.last_bad_step = Some(step);
         }
@@ -516,6 +576,14 @@ impl super::Sim {
                     .iter()
                     .fold(0.0, |m: f64, r| m.max(r.sum_abs_theta / k)),
                 mean_speed_last_5s: self.robots.iter().map(|r| r.sum_v / k).collect(),
+                travel_speed_last_5s: st.window_centroid.map_or(0.0, |c0| {
+                    let span = self.step.saturating_sub(st.window_start()) as f64 * self.p.dt;
+                    if span > 0.0 {
+                        self.survivor_centroid().distance(c0) / span
+                    } else {
+                        0.0
+                    }
+                }),
             },
             formation_converged_at: st.converged_at(self.p.dt),
             graph: GraphSummary {
@@ -540,6 +608,7 @@ impl super::Sim {
                 longest_avoid_robot: longest.map(|l| l.1 + 1),
             },
             contacts: self.contact_summary(),
+            faults: self.fault_summary(),
             robots_min_distance: st.min_distance,
             robot_collisions: st.robot_collisions,
             robot_pairs_in_contact: st.pairs_in_contact(),
@@ -594,6 +663,24 @@ impl super::Sim {
                 }
             }),
             deepest_robot_overlap: st.min_distance.map(|d| (2.0 * r - d).max(0.0)),
+        }
+    }
+}
+
+impl super::Sim {
+    /// The `faults` section.
+    fn fault_summary(&self) -> FaultSummary {
+        let st = &self.stats;
+        let failed_at = st.failed.map(|(_, step)| step as f64 * self.p.dt);
+        let converged = st.converged_at(self.p.dt);
+        FaultSummary {
+            method: self.p.method.name(),
+            failed_robot: st.failed.map(|(i, _)| i + 1),
+            failed_at,
+            max_error_after_failure: st.failed.map(|_| st.peak_after_failure),
+            recovered_at: failed_at.and_then(|f| converged.map(|c| c.max(f))),
+            message_loss: st.faults.message_loss,
+            messages_lost: self.methods.lost,
         }
     }
 }

@@ -192,7 +192,7 @@ pub(super) fn csv_line(fields: &[String]) -> Result<String> {
 }
 
 /// The columns after the grid keys' (the grid keys' come after `point`).
-const TAIL: [&str; 25] = [
+const TAIL: [&str; 28] = [
     "replicate",
     "seed",
     "converged",
@@ -205,6 +205,9 @@ const TAIL: [&str; 25] = [
     "avoid_episodes",
     "robot_pairs_in_contact",
     "crashed",
+    "recovered_at",
+    "travel_speed",
+    "messages_lost",
     "consensus_settled_at",
     "path_length",
     "control_effort",
@@ -255,6 +258,9 @@ pub fn fields(grid: &RunGrid, row: &Row) -> Vec<String> {
             f.push(o.avoid_episodes.to_string());
             f.push(o.robot_pairs_in_contact.to_string());
             f.push(o.crashed.to_string());
+            f.push(opt(o.recovered_at));
+            f.push(o.travel_speed.to_string());
+            f.push(o.messages_lost.to_string());
             f.push(opt(o.consensus_settled_at));
             f.push(o.path_length.to_string());
             f.push(o.control_effort.to_string());
@@ -264,7 +270,7 @@ pub fn fields(grid: &RunGrid, row: &Row) -> Vec<String> {
             f.extend(o.consensus.iter().map(|x| x.to_string()));
             f.push(o.digest.clone());
         }
-        None => f.extend(std::iter::repeat_n(String::new(), 20)),
+        None => f.extend(std::iter::repeat_n(String::new(), 23)),
     }
     f.push(row.failure.name().to_string());
     f.push(format!("{:.3}", row.wall_ms));
@@ -292,8 +298,8 @@ pub(crate) fn parse_row(
             num(s, what).map(Some)
         }
     };
-    let failure = Failure::from_name(at(t + 23))
-        .ok_or_else(|| format!("failure: unknown kind {:?}", at(t + 23)))?;
+    let failure = Failure::from_name(at(t + 26))
+        .ok_or_else(|| format!("failure: unknown kind {:?}", at(t + 26)))?;
     let outcome = if at(t + 4).is_empty() {
         None
     } else {
@@ -307,19 +313,22 @@ pub(crate) fn parse_row(
             avoid_episodes: num(at(t + 9), "avoid_episodes")?,
             robot_pairs_in_contact: num(at(t + 10), "robot_pairs_in_contact")?,
             crashed: num(at(t + 11), "crashed")?,
-            consensus_settled_at: optf(at(t + 12), "consensus_settled_at")?,
-            path_length: num(at(t + 13), "path_length")?,
-            control_effort: num(at(t + 14), "control_effort")?,
-            connected_throughout: num(at(t + 15), "connected_throughout")?,
-            max_components: num(at(t + 16), "max_components")?,
-            first_disconnected_at: optf(at(t + 17), "first_disconnected_at")?,
+            recovered_at: optf(at(t + 12), "recovered_at")?,
+            travel_speed: num(at(t + 13), "travel_speed")?,
+            messages_lost: num(at(t + 14), "messages_lost")?,
+            consensus_settled_at: optf(at(t + 15), "consensus_settled_at")?,
+            path_length: num(at(t + 16), "path_length")?,
+            control_effort: num(at(t + 17), "control_effort")?,
+            connected_throughout: num(at(t + 18), "connected_throughout")?,
+            max_components: num(at(t + 19), "max_components")?,
+            first_disconnected_at: optf(at(t + 20), "first_disconnected_at")?,
             consensus: [
-                num(at(t + 18), "consensus_heading")?,
-                num(at(t + 19), "consensus_speed")?,
-                num(at(t + 20), "consensus_ref_x")?,
-                num(at(t + 21), "consensus_ref_y")?,
+                num(at(t + 21), "consensus_heading")?,
+                num(at(t + 22), "consensus_speed")?,
+                num(at(t + 23), "consensus_ref_x")?,
+                num(at(t + 24), "consensus_ref_y")?,
             ],
-            digest: at(t + 22).to_string(),
+            digest: at(t + 25).to_string(),
         })
     };
     Ok(Row {
@@ -328,7 +337,7 @@ pub(crate) fn parse_row(
         seed: num(at(t + 1), "seed")?,
         outcome,
         failure,
-        wall_ms: num(at(t + 24), "wall_ms")?,
+        wall_ms: num(at(t + 27), "wall_ms")?,
     })
 }
 
@@ -361,6 +370,9 @@ mod tests {
                 avoid_episodes: 5,
                 robot_pairs_in_contact: 2,
                 crashed: 1,
+                recovered_at: Some(7.5),
+                travel_speed: 0.85,
+                messages_lost: 12,
                 consensus_settled_at: Some(4.3),
                 path_length: 40.123456789,
                 control_effort: 99.99,

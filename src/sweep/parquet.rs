@@ -55,6 +55,9 @@ impl ParquetRuns {
             u64n("avoid_episodes"),
             u64n("robot_pairs_in_contact"),
             u64n("crashed"),
+            f64n("recovered_at", true),
+            f64n("travel_speed", true),
+            u64n("messages_lost"),
             f64n("consensus_settled_at", true),
             f64n("path_length", true),
             f64n("control_effort", true),
@@ -177,6 +180,9 @@ impl ParquetRuns {
         cols.push(u64col(&|r| o(r).map(|o| o.avoid_episodes)));
         cols.push(u64col(&|r| o(r).map(|o| o.robot_pairs_in_contact)));
         cols.push(u64col(&|r| o(r).map(|o| o.crashed)));
+        cols.push(f64col(&|r| o(r).and_then(|o| o.recovered_at)));
+        cols.push(f64col(&|r| o(r).map(|o| o.travel_speed)));
+        cols.push(u64col(&|r| o(r).map(|o| o.messages_lost)));
         cols.push(f64col(&|r| o(r).and_then(|o| o.consensus_settled_at)));
         cols.push(f64col(&|r| o(r).map(|o| o.path_length)));
         cols.push(f64col(&|r| o(r).map(|o| o.control_effort)));

@@ -78,6 +78,13 @@ pub struct Outcome {
     pub robot_pairs_in_contact: u64,
     /// Robots that crashed (contact model `stop`).
     pub crashed: u64,
+    /// The summary's `faults.recovered_at`, s: when the formation was back after the
+    /// failure (None without a failure, or when it never was).
+    pub recovered_at: Option<f64>,
+    /// The summary's `final.travel_speed_last_5s`, m/s.
+    pub travel_speed: f64,
+    /// Messages lost, all talks together.
+    pub messages_lost: u64,
     /// The summary's consensus settling time, s; None if the consensus had not settled
     /// at the end.
     pub consensus_settled_at: Option<f64>,

@@ -121,6 +121,9 @@ pub struct PointStats {
     pub robot_pairs_in_contact_mean: Option<f64>,
     /// Runs in which a robot crashed (contact model `stop`).
     pub crash_runs: u64,
+    /// The formation's travel speed over the last 5 s, mean over the runs that
+    /// started, m/s (a formation that stopped travelling shows here).
+    pub travel_speed_mean: Option<f64>,
     /// Runs whose consensus settled (`consensus_settled_at` not null).
     pub consensus_settled_runs: u64,
     /// consensus_settled_at, mean over the runs whose consensus settled, s.
@@ -146,6 +149,7 @@ struct Acc {
     robot: u64,
     split: u64,
     crash: u64,
+    travel_sum: f64,
     /// Runs that started, and their sums of pairs in contact, path length and effort.
     started: u64,
     pairs_sum: f64,
@@ -178,6 +182,7 @@ impl Acc {
             self.robot += u64::from(o.robot_collisions > 0);
             self.split += u64::from(!o.connected_throughout);
             self.crash += u64::from(o.crashed > 0);
+            self.travel_sum += o.travel_speed;
             self.started += 1;
             self.pairs_sum += o.robot_pairs_in_contact as f64;
             self.path_sum += o.path_length;
@@ -267,6 +272,7 @@ impl Acc {
             graph_split_runs: self.split,
             robot_pairs_in_contact_mean: mean(self.pairs_sum, self.started),
             crash_runs: self.crash,
+            travel_speed_mean: mean(self.travel_sum, self.started),
             consensus_settled_runs: self.settled,
             consensus_settled_at_mean: mean(self.settled_sum, self.settled),
             path_length_mean: mean(self.path_sum, self.started),
@@ -532,7 +538,7 @@ pub(crate) fn markdown(
          95 % Wilson interval. converged_at over converged runs, s; min clearance over runs that met an obstacle, m. \
          Robot contacts: runs with two robots closer than two body radii; pairs: robot pairs in contact, mean per run. \
          Settled: runs whose consensus settled (every spread below 10⁻⁶ of its start) and their mean settling time, s. \
-         Path and effort (∫|w| dt): per robot, mean over runs, m and rad.\n"
+         Path and effort (∫|w| dt): per robot, mean over runs, m and rad. Travel: how fast the formation (its working robots' centroid) moved over the last 5 s, mean over runs, m/s.\n"
     );
     let mut head = vec!["point"];
     head.extend(&keys);
@@ -556,6 +562,7 @@ pub(crate) fn markdown(
         "settled at",
         "path",
         "effort",
+        "travel",
     ]);
     let _ = writeln!(s, "| {} |", head.join(" | "));
     let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
@@ -587,6 +594,7 @@ pub(crate) fn markdown(
             fmt(st.consensus_settled_at_mean, 2),
             fmt(st.path_length_mean, 1),
             fmt(st.control_effort_mean, 1),
+            fmt(st.travel_speed_mean, 2),
         ]);
         let _ = writeln!(s, "| {} |", cells.join(" | "));
     }

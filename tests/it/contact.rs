@@ -109,9 +109,13 @@ fn config(s: &Scene, obstacles: &str, robots: &str) -> Option<SimConfig> {
         .map(|s| s.sim)
 }
 
+/// Cases per property: 48, or `CONTACT_CASES`.
 fn config_cases() -> ProptestConfig {
     ProptestConfig {
-        cases: 48,
+        cases: std::env::var("CONTACT_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(48),
         failure_persistence: None,
         ..ProptestConfig::default()
     }
@@ -297,4 +301,32 @@ fn crashed_robots_of_the_dense_start_stay_where_they_crashed() {
         summary.contacts.crashed.len(),
         at.iter().filter(|a| a.is_some()).count()
     );
+}
+
+#[test]
+fn bodies_pushed_into_a_wedge_of_walls_do_not_overlap() {
+    // A case proptest found: six robots driven into the acute corner of a bent wall,
+    // where the passes alone left two bodies 1.7 mm into each other; the robots that
+    // cannot be parted stall where they were.
+    let text = std::fs::read_to_string(repo().join("tests/contact_wedge.toml")).unwrap();
+    let cfg = scenario::from_toml_str(&text, Path::new("contact_wedge.toml"))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .sim;
+    let r = cfg.robots.body_radius;
+    let mut sim = Sim::new(&cfg);
+    while !sim.done() {
+        sim.step();
+        let f = sim.frame();
+        for (i, a) in f.robots.iter().enumerate() {
+            for b in &f.robots[i + 1..] {
+                let d = ((a.x - b.x).powi(2) + (a.y - b.y).powi(2)).sqrt();
+                assert!(
+                    d >= 2.0 * r - SLACK,
+                    "step {}: overlap {}",
+                    f.step,
+                    2.0 * r - d
+                );
+            }
+        }
+    }
 }

@@ -128,7 +128,11 @@ fn apply(text: &str, m: &Mutation) -> Vec<u8> {
 
 /// Every number in summary.json is finite; null only where the contract allows it.
 fn assert_finite(v: &serde_json::Value, key: &str) {
-    const NULLABLE: [&str; 9] = [
+    const NULLABLE: [&str; 13] = [
+        "failed_robot",
+        "failed_at",
+        "max_error_after_failure",
+        "recovered_at",
         "formation_converged_at",
         "first_disconnected_at",
         "min_clearance",

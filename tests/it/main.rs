@@ -2,6 +2,7 @@
 //!
 //! - `claims`      the paper's claims (review eq. 5, Table 5) over many seeds
 //! - `contact`     bodies: no penetration or overlap (proptest), crashes stay put, threads, point-robot digests
+//! - `methods`     leader–follower and displacement build the delta; message loss and failures
 //! - `obstacles`   avoidance: clearance, AVOID episodes, re-forming; the angle law's limits
 //! - `shapes`      polygons and walls: clearance both ways, re-forming, the U trap reported, no contact in the demo, plots
 //! - `validation`  bad scenarios: each message names its key; exit code 2; nothing written
@@ -30,6 +31,7 @@ mod contact;
 mod determinism;
 mod fuzz;
 mod golden;
+mod methods;
 mod obstacles;
 mod reliability;
 mod render;

@@ -226,6 +226,7 @@ fn heading_arrows_point_the_way_theta_says() {
         contact: Default::default(),
         crashed: false,
         separating: false,
+        failed: false,
     };
     // Robot 1 heads up (+y), robot 2 heads right (+x); 20 px bodies.
     let f = Frame {

@@ -146,6 +146,42 @@ fn each_bad_key_names_itself_and_exits_2() {
         "avoidance.law: must be \"sliding\" or \"angle\" (got \"slidng\")",
     );
     expect_problem(
+        "method",
+        &[("formation", "method", "flocking".into())],
+        "formation.method: must be \"savkin\", \"leader_follower\" or \"displacement\" (got \"flocking\")",
+    );
+    expect_problem(
+        "leader",
+        &[
+            ("formation", "method", "leader_follower".into()),
+            ("formation", "leader", 9.into()),
+        ],
+        "formation.leader: must be a robot, 1 to 5 (got 9)",
+    );
+    expect_problem(
+        "leader_only",
+        &[("formation", "leader", 2.into())],
+        "formation.leader: only applies to method = \"leader_follower\"",
+    );
+    expect_problem(
+        "fail_at",
+        &[("faults", "fail_robot", 2.into())],
+        "faults.fail_at: is required with faults.fail_robot",
+    );
+    expect_problem(
+        "fail_time",
+        &[
+            ("faults", "fail_robot", 2.into()),
+            ("faults", "fail_at", 99.0.into()),
+        ],
+        "faults.fail_at: must be a time from 0 to sim.duration = 50 s (got 99)",
+    );
+    expect_problem(
+        "loss",
+        &[("faults", "message_loss", 1.5.into())],
+        "faults.message_loss: must be a probability from 0 to 1 (got 1.5)",
+    );
+    expect_problem(
         "physics",
         &[("physics", "robots", "bounce".into())],
         "physics.robots: must be \"stop\", \"slide\" or \"pass\" (got \"bounce\")",

@@ -194,7 +194,8 @@ impl LegendItem {
                         .any(|r| r.contact.obstacle || r.contact.robot)
             }
             LegendItem::Crashed => {
-                c.layers.contains(Layer::Contacts) && c.frame.robots.iter().any(|r| r.crashed)
+                c.layers.contains(Layer::Contacts)
+                    && c.frame.robots.iter().any(|r| r.crashed || r.failed)
             }
         }
     }
@@ -212,7 +213,7 @@ impl LegendItem {
             LegendItem::Obstacle => "obstacle",
             LegendItem::Clearance => "clearance d_o",
             LegendItem::Contact => "body in contact",
-            LegendItem::Crashed => "crashed",
+            LegendItem::Crashed => "crashed / failed",
         }
     }
 

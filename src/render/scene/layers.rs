@@ -465,7 +465,7 @@ pub(super) fn contacts(c: &Ctx, out: &mut Vec<ShapeInstance>) {
             ));
         }
     }
-    for rb in frame.robots.iter().filter(|r| r.crashed) {
+    for rb in frame.robots.iter().filter(|r| r.crashed || r.failed) {
         crash_mark(view.to_px(rb.x, rb.y), body, w, style, out);
     }
 }

@@ -220,6 +220,7 @@ pub(super) mod tests {
             contact: Default::default(),
             crashed: false,
             separating: false,
+            failed: false,
         }
     }
 
