@@ -7,6 +7,7 @@
     reason = "the commands are where the program talks to its user"
 )]
 
+mod beside;
 mod check;
 mod compare;
 mod plot;

@@ -71,6 +71,11 @@ pub struct RenderRequest {
     /// Overwrite an existing, non-empty output directory.
     #[arg(long)]
     pub force: bool,
+    /// Draw this scenario beside the first, in one frame with one clock (repeat for up
+    /// to four panels): each panel is rendered as `render` alone would draw it, under a
+    /// label with its scenario and formation method [output: output/A+B].
+    #[arg(long, value_name = "SCENARIO")]
+    pub beside: Vec<PathBuf>,
 }
 
 /// The camera a `--camera` flag may choose.
@@ -425,6 +430,9 @@ fn finish(job: Job, out: Outputs, summary: Summary, drawn: usize, start: Instant
 }
 
 pub(super) fn run(req: RenderRequest, env: &Environment) -> Result<()> {
+    if !req.beside.is_empty() {
+        return super::beside::run(req, env);
+    }
     let mut job = prepare(req, env)?;
     let mut out = open(&mut job)?;
     let start = Instant::now();

@@ -258,6 +258,9 @@ fn no_shipped_scenario_with_bodies_shows_a_body_inside_a_wall_or_another() {
     let mut checked = 0;
     for entry in std::fs::read_dir(repo().join("scenarios")).unwrap() {
         let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let s = scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let p = s.sim.physics;

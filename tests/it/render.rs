@@ -404,3 +404,71 @@ fn a_sink_keeping_undeclared_frames_is_an_error_not_a_hang() {
         "{err}"
     );
 }
+
+#[test]
+fn side_by_side_panels_match_single_renders_pixel_for_pixel() {
+    if renderer(16, 16).is_none() {
+        return;
+    }
+    let dir = temp_dir("render-beside");
+    let pair = crate::common::repo().join("scenarios/compare_leader_failure");
+    let (a, b) = (pair.join("savkin.toml"), pair.join("leader_follower.toml"));
+    let run = |args: &[&str]| {
+        let o = crate::common::bin().args(args).output().expect("runs");
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let out = dir.join("pair");
+    // 640 × 200: two panels of 320 × 188 under a 12 px label strip, 3 s at 10 fps.
+    let said = run(&[
+        "render",
+        a.to_str().unwrap(),
+        "--beside",
+        b.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--width",
+        "640",
+        "--height",
+        "200",
+        "--fps",
+        "10",
+        "--frames",
+        "..31",
+    ]);
+    assert!(
+        said.contains("Wrote 31 frames (640x200, 2 panels side by side)"),
+        "{said}"
+    );
+    for (i, scn) in [a, b].iter().enumerate() {
+        let alone = dir.join(format!("alone{i}"));
+        run(&[
+            "render",
+            scn.to_str().unwrap(),
+            "--out",
+            alone.to_str().unwrap(),
+            "--width",
+            "320",
+            "--height",
+            "188",
+            "--fps",
+            "10",
+            "--frames",
+            "..31",
+        ]);
+        for k in [0, 15, 30] {
+            let name = format!("frame_{k:06}.png");
+            let whole =
+                formation_sim::output::png_file::read_png(&out.join("frames").join(&name)).unwrap();
+            let single =
+                formation_sim::output::png_file::read_png(&alone.join("frames").join(&name))
+                    .unwrap();
+            let x0 = 320 * i;
+            for y in 0..188usize {
+                let row = &whole.data[((y + 12) * 640 + x0) * 3..][..320 * 3];
+                let want = &single.data[y * 320 * 3..][..320 * 3];
+                assert!(row == want, "panel {} frame {k}: row {y} differs", i + 1);
+            }
+        }
+    }
+}
