@@ -118,6 +118,9 @@ pub(crate) struct FaultsSection {
     pub fail_robot: Option<i64>,
     pub fail_at: Option<f64>,
     pub message_loss: Option<f64>,
+    pub motion_noise: Option<f64>,
+    pub heading_noise: Option<f64>,
+    pub position_noise: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -103,6 +103,9 @@ const SCHEMA: &[(&str, Kind)] = &[
             ("fail_robot", Integer),
             ("fail_at", Number),
             ("message_loss", Number),
+            ("motion_noise", Number),
+            ("heading_noise", Number),
+            ("position_noise", Number),
         ]),
     ),
     (

@@ -462,7 +462,8 @@ fn method(
 }
 
 /// The `[faults]` section: `fail_robot` (1-based; 0 for none) with `fail_at` (s, from 0
-/// to the duration), and `message_loss` (a probability).
+/// to the duration), `message_loss` (a probability), and the standard deviations
+/// `motion_noise` (m/√s), `heading_noise` (rad/√s) and `position_noise` (m).
 fn faults(p: &mut Problems, f: &FaultsSection, timing: &Timing, n: usize) -> FaultSpec {
     let mut spec = FaultSpec {
         seed: timing.seed,
@@ -495,6 +496,32 @@ fn faults(p: &mut Problems, f: &FaultsSection, timing: &Timing, n: usize) -> Fau
         }
         (Some(_), None) => p.add("faults.fail_at", "is required with faults.fail_robot"),
         (None, Some(_)) => p.add("faults.fail_robot", "is required with faults.fail_at"),
+    }
+    for (key, value, slot) in [
+        (
+            "faults.motion_noise",
+            f.motion_noise,
+            &mut spec.motion_noise,
+        ),
+        (
+            "faults.heading_noise",
+            f.heading_noise,
+            &mut spec.heading_noise,
+        ),
+        (
+            "faults.position_noise",
+            f.position_noise,
+            &mut spec.position_noise,
+        ),
+    ] {
+        match value {
+            None => {}
+            Some(v) if v.is_finite() && (0.0..=MAX_MAGNITUDE).contains(&v) => *slot = v,
+            Some(v) => p.add(
+                key,
+                format!("must be a standard deviation of 0 or more (got {v})"),
+            ),
+        }
     }
     if let Some(q) = f.message_loss {
         if q.is_finite() && (0.0..=1.0).contains(&q) {

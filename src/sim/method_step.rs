@@ -91,7 +91,7 @@ impl Sim {
                         .collect();
                 }
                 for i in 0..n {
-                    let (z, u) = (self.position(i), self.heading(i));
+                    let (z, u) = (self.sensed_position(i), self.heading(i));
                     let Some(l) = methods::chain_leader(i, leader) else {
                         // The leader: along the frame of travel at its fixed speed,
                         // turning at w = k·(angle to the frame's axis), clamped: a
@@ -145,7 +145,7 @@ impl Sim {
             Method::Displacement => {
                 let heard = self.p.faults.fail.is_some() || self.p.faults.message_loss > 0.0;
                 for i in 0..n {
-                    let (z, u) = (self.position(i), self.heading(i));
+                    let (z, u) = (self.sensed_position(i), self.heading(i));
                     let nb = if heard && self.methods.talks > 0 {
                         self.methods.heard.of(i)
                     } else {
@@ -162,6 +162,18 @@ impl Sim {
             }
         }
         self.methods.out = out;
+    }
+
+    /// Robot `i`'s position as its own law reads it: with `faults.position_noise`, off
+    /// by a fresh Gaussian per axis (the same draw Savkin's law takes in `decide`).
+    fn sensed_position(&self, i: usize) -> DVec2 {
+        let f = &self.p.faults;
+        let z = self.position(i);
+        if f.position_noise > 0.0 {
+            z + DVec2::new(f.gauss(self.step, i, 4), f.gauss(self.step, i, 5)) * f.position_noise
+        } else {
+            z
+        }
     }
 
     /// The mean position of the robots that have not failed (all robots' mean when

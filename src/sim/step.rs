@@ -360,9 +360,9 @@ impl Sim {
     /// Step (6): every robot to t + dt with its controls held, and (contact model
     /// `stop` or `slide`) its body against the obstacles.
     pub(super) fn integrate(&mut self) {
-        let (p, robots) = (&self.p, &mut self.robots);
+        let (p, robots, step) = (&self.p, &mut self.robots, self.step);
         let n = robots.len();
-        if !p.physics.obstacles.solid() {
+        if !p.physics.obstacles.solid() && !p.faults.noisy() {
             let robots = &*robots;
             let work = |(ci, k): (usize, robot::KinSlices)| {
                 let rs = &robots[ci * CHUNK..];
@@ -376,9 +376,9 @@ impl Sim {
             }
             return;
         }
-        let work = |((_, mut k), rs): ((usize, robot::KinSlices), &mut [Robot])| {
-            for (i, r) in rs.iter_mut().enumerate() {
-                move_body(p, i, &mut k, r);
+        let work = |((ci, mut k), rs): ((usize, robot::KinSlices), &mut [Robot])| {
+            for (j, r) in rs.iter_mut().enumerate() {
+                move_body(p, (ci * CHUNK + j, step), j, &mut k, r);
             }
         };
         if n <= CHUNK {
@@ -402,7 +402,13 @@ impl Sim {
 /// the obstacles near it ([`contact::push_out`], from where it was); under `stop` a
 /// body that touched one crashes. A crashed robot does not move (v = w = 0).
 #[inline(always)]
-fn move_body(p: &Params, k: usize, kin: &mut robot::KinSlices, r: &mut Robot) {
+fn move_body(
+    p: &Params,
+    (i, step): (usize, u64),
+    k: usize,
+    kin: &mut robot::KinSlices,
+    r: &mut Robot,
+) {
     let safe = DVec2::new(kin.x[k], kin.y[k]);
     robot::advance(
         &p.turn,
@@ -411,6 +417,24 @@ fn move_body(p: &Params, k: usize, kin: &mut robot::KinSlices, r: &mut Robot) {
         r.v,
         r.w,
     );
+    let f = &p.faults;
+    if f.noisy() && !r.halted() {
+        // Slip: the robot ends off where its controls put it (docs/algorithm.md,
+        // "Faults").
+        let root_dt = libm::sqrt(p.dt);
+        if f.motion_noise > 0.0 {
+            kin.x[k] += f.motion_noise * root_dt * f.gauss(step, i, 1);
+            kin.y[k] += f.motion_noise * root_dt * f.gauss(step, i, 2);
+        }
+        if f.heading_noise > 0.0 {
+            let th = crate::geometry::wrap_angle(
+                kin.theta[k] + f.heading_noise * root_dt * f.gauss(step, i, 3),
+            );
+            kin.theta[k] = th;
+            kin.cos[k] = libm::cos(th);
+            kin.sin[k] = libm::sin(th);
+        }
+    }
     if !p.physics.obstacles.solid() || r.halted() {
         return;
     }
@@ -445,12 +469,19 @@ fn decide_chunk(
     for (k, r) in chunk.iter_mut().enumerate() {
         let i = first + k;
         if s.integrate_first {
-            move_body(p, k, &mut kin, r);
+            move_body(p, (i, s.step), k, &mut kin, r);
         }
         out.new_crashes += usize::from(r.flags & NEW_CRASH != 0);
         let (xs, ys, ths, coss, sins) = (&kin.x, &kin.y, &kin.theta, &kin.cos, &kin.sin);
         let z = DVec2::new(xs[k], ys[k]);
         let u = DVec2::new(coss[k], sins[k]);
+        // What the law reads of its own position (position noise, when set).
+        let z_law = if p.faults.position_noise > 0.0 {
+            let f = &p.faults;
+            z + DVec2::new(f.gauss(s.step, i, 4), f.gauss(s.step, i, 5)) * f.position_noise
+        } else {
+            z
+        };
         let th = ths[k];
         let (e, nrm) = match p.travel {
             TravelMode::XAxis => fixed,
@@ -467,7 +498,7 @@ fn decide_chunk(
             None => formation::control(
                 &p.law,
                 &LawInput {
-                    z,
+                    z: z_law,
                     u,
                     reference: DVec2::new(s.cons.ref_x[i], s.cons.ref_y[i]),
                     speed: s.cons.v_c[i],

@@ -54,6 +54,9 @@ fn a_loss_probability_of_zero_is_no_loss_at_every_step() {
             &[
                 ("formation", "method", method.into()),
                 ("faults", "message_loss", 0.0.into()),
+                ("faults", "motion_noise", 0.0.into()),
+                ("faults", "heading_noise", 0.0.into()),
+                ("faults", "position_noise", 0.0.into()),
             ],
         );
         let (mut a, mut b) = (Sim::new(&plain.sim), Sim::new(&zero.sim));
@@ -78,6 +81,9 @@ fn losses_and_a_failure_give_the_same_bits_for_one_two_and_four_threads() {
             ("faults", "message_loss", 0.3.into()),
             ("faults", "fail_robot", 7.into()),
             ("faults", "fail_at", 0.2.into()),
+            ("faults", "motion_noise", 0.05.into()),
+            ("faults", "heading_noise", 0.1.into()),
+            ("faults", "position_noise", 0.02.into()),
         ],
     );
     let trace = |threads: usize| {
@@ -150,4 +156,27 @@ fn a_failed_leader_stops_its_followers() {
         "the followers travel on at {}",
         failed.final_.travel_speed_last_5s
     );
+}
+
+#[test]
+fn noise_moves_the_robots_and_the_law_still_forms() {
+    // 2 cm of position noise and 0.1 rad/√s of heading noise: the delta still forms
+    // within 10 cm, and the run differs from the noiseless one.
+    let plain = run(&[]);
+    let noisy = run(&[
+        ("faults", "position_noise", 0.02.into()),
+        ("faults", "heading_noise", 0.1.into()),
+    ]);
+    assert_ne!(plain.digest, noisy.digest);
+    assert!(
+        noisy.final_.formation_error < 0.1,
+        "{}",
+        noisy.final_.formation_error
+    );
+    // Repeatable: the same seed, the same noise.
+    let again = run(&[
+        ("faults", "position_noise", 0.02.into()),
+        ("faults", "heading_noise", 0.1.into()),
+    ]);
+    assert_eq!(noisy.digest, again.digest);
 }

@@ -177,6 +177,11 @@ fn each_bad_key_names_itself_and_exits_2() {
         "faults.fail_at: must be a time from 0 to sim.duration = 50 s (got 99)",
     );
     expect_problem(
+        "noise",
+        &[("faults", "heading_noise", (-0.1).into())],
+        "faults.heading_noise: must be a standard deviation of 0 or more (got -0.1)",
+    );
+    expect_problem(
         "loss",
         &[("faults", "message_loss", 1.5.into())],
         "faults.message_loss: must be a probability from 0 to 1 (got 1.5)",
