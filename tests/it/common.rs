@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use formation_sim::scenario::{self, Scenario};
+use formation_sim::sim::{Sim, SimConfig, Summary};
 
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -108,4 +109,15 @@ pub fn have_program(name: &str, install: &str) -> bool {
         missing_tool(name, install, &format!("`{name}` not found on PATH"));
     }
     ok
+}
+
+/// The state's digest after every step of a run on `threads` threads, and its summary.
+pub fn digests_per_step(cfg: &SimConfig, threads: usize) -> (Vec<u64>, Summary) {
+    let mut sim = Sim::with_threads(cfg, threads);
+    let mut trace = Vec::new();
+    while !sim.done() {
+        sim.step();
+        trace.push(sim.digest());
+    }
+    (trace, sim.summary())
 }

@@ -10,7 +10,7 @@ use formation_sim::scenario;
 use formation_sim::sim::{Sim, SimConfig};
 use proptest::prelude::*;
 
-use crate::common::{load_with, repo, scenario_path};
+use crate::common::{digests_per_step, load_with, repo, scenario_path};
 
 /// 1 mm: how far a body may be inside an obstacle or another body.
 const SLACK: f64 = 1e-3;
@@ -192,15 +192,7 @@ fn contacts_give_the_same_bits_for_one_two_and_four_threads() {
     let cfg = scenario::from_toml_str(text, Path::new("packed.toml"))
         .unwrap_or_else(|e| panic!("{e}"))
         .sim;
-    let trace = |threads: usize| {
-        let mut sim = Sim::with_threads(&cfg, threads);
-        let mut t = Vec::new();
-        while !sim.done() {
-            sim.step();
-            t.push(sim.digest());
-        }
-        (t, sim.summary())
-    };
+    let trace = |threads: usize| digests_per_step(&cfg, threads);
     let (one, s) = trace(1);
     assert!(s.robot_collisions > 0, "no contact: the test tests nothing");
     assert_eq!(one, trace(2).0, "2 threads differ from 1");

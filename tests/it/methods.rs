@@ -5,7 +5,7 @@
 
 use formation_sim::sim::{Sim, Summary};
 
-use crate::common::load_with;
+use crate::common::{digests_per_step, load_with};
 
 fn run(edits: &[(&str, &str, toml::Value)]) -> Summary {
     let mut sim = Sim::new(&load_with("delta", edits).sim);
@@ -86,15 +86,7 @@ fn losses_and_a_failure_give_the_same_bits_for_one_two_and_four_threads() {
             ("faults", "position_noise", 0.02.into()),
         ],
     );
-    let trace = |threads: usize| {
-        let mut sim = Sim::with_threads(&s.sim, threads);
-        let mut t = Vec::new();
-        while !sim.done() {
-            sim.step();
-            t.push(sim.digest());
-        }
-        (t, sim.summary())
-    };
+    let trace = |threads: usize| digests_per_step(&s.sim, threads);
     let (one, summary) = trace(1);
     assert!(
         summary.faults.messages_lost > 1000,

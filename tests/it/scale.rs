@@ -2,20 +2,9 @@
 //! of threads (chunks are fixed, cross-robot sums are combined in chunk order).
 
 use formation_sim::scenario;
-use formation_sim::sim::{Sim, SimConfig, Summary};
+use formation_sim::sim::Sim;
 
-use crate::common::{load_with, scenario_path};
-
-/// The state's digest after every step of a run on `threads` threads, and its summary.
-fn digests_per_step(cfg: &SimConfig, threads: usize) -> (Vec<u64>, Summary) {
-    let mut sim = Sim::with_threads(cfg, threads);
-    let mut trace = Vec::new();
-    while !sim.done() {
-        sim.step();
-        trace.push(sim.digest());
-    }
-    (trace, sim.summary())
-}
+use crate::common::{digests_per_step, load_with, scenario_path};
 
 #[test]
 fn one_two_and_four_threads_give_the_same_bits() {

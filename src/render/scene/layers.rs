@@ -442,8 +442,10 @@ pub(super) fn robots(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
 }
 
-/// Bodies in contact and crashed robots: a white ring around each body that touches an obstacle or another body, and a cross with a dark rim over each crashed
-/// robot. Drawn at every level of detail: a contact is what a viewer must not miss.
+/// Bodies in contact, crashed and failed robots: a white ring around each body that
+/// touches an obstacle or another body, and a white cross on a dark rim over each
+/// crashed or failed robot. Drawn at every level of detail: a contact is what a viewer
+/// must not miss.
 pub(super) fn contacts(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     let Ctx {
         frame,
