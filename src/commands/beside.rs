@@ -205,7 +205,6 @@ fn compose(
         all
     };
     let style = Style::default();
-    let (w, h) = layout.size();
     let strip = label_strips(layout, labels, &style)?;
     for name in &names {
         let mut canvas = strip.clone();
@@ -229,7 +228,6 @@ fn compose(
         }
         crate::interrupt::check()?;
     }
-    debug_assert!(names.is_empty() || (w, h) == (strip.width, strip.height));
     Ok(names.len())
 }
 

@@ -41,6 +41,11 @@ impl FaultSpec {
 }
 
 impl FaultSpec {
+    /// Whether some messages go unheard: a robot fails, or messages are lost.
+    pub(crate) fn drops_messages(&self) -> bool {
+        self.fail.is_some() || self.message_loss > 0.0
+    }
+
     /// Whether any noise is on.
     pub(crate) fn noisy(&self) -> bool {
         self.motion_noise > 0.0 || self.heading_noise > 0.0 || self.position_noise > 0.0

@@ -27,7 +27,7 @@ impl Sim {
     /// builds nothing, when no fault is set: then every neighbour is heard.
     pub(super) fn hear(&mut self) -> bool {
         let f = self.p.faults;
-        if f.fail.is_none() && f.message_loss <= 0.0 {
+        if !f.drops_messages() {
             return false;
         }
         let talk = self.methods.talks;
@@ -143,7 +143,7 @@ impl Sim {
                 }
             }
             Method::Displacement => {
-                let heard = self.p.faults.fail.is_some() || self.p.faults.message_loss > 0.0;
+                let heard = self.p.faults.drops_messages();
                 for i in 0..n {
                     let (z, u) = (self.sensed_position(i), self.heading(i));
                     let nb = if heard && self.methods.talks > 0 {

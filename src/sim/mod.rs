@@ -108,6 +108,8 @@ struct BodyScratch {
     pairs: Neighbours,
     /// Each robot's push in the current pass.
     pushes: Vec<DVec2>,
+    /// The robots pushed in the current pass, with their first partner.
+    hits: Vec<(usize, u32)>,
     /// Robots whose push in this step met an obstacle: their partners take the whole
     /// of a later pass's push.
     pinned: Vec<bool>,
@@ -119,7 +121,7 @@ struct BodyScratch {
     sep_search: NeighbourSearch,
     sep_pairs: Neighbours,
     /// Each robot's separation reaction at this sample.
-    sep_turn: Vec<separation::Reaction>,
+    reactions: Vec<separation::Reaction>,
 }
 
 /// The whole simulation state. After [`Sim::new`] and after every [`Sim::step`] the

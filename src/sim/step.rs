@@ -32,7 +32,7 @@ struct Shared<'a> {
     /// Whether this sample's controls will be applied (every sample but the last).
     applied: bool,
     /// Each robot's separation reaction (empty when the law is off).
-    sep_turn: &'a [Reaction],
+    reactions: &'a [Reaction],
     /// Each robot's (v, w, target) from a method other than Savkin's (empty for it).
     method_out: &'a [(f64, f64, DVec2)],
     /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
@@ -56,7 +56,7 @@ impl Sim {
             step: self.step,
             in_window: self.stats.in_window(self.step),
             applied: self.step < self.steps,
-            sep_turn: &self.bodies.sep_turn,
+            reactions: &self.bodies.reactions,
             method_out: &self.methods.out,
             touch: self.p.body_radius
                 + if self.p.physics.obstacles.solid() {
@@ -186,7 +186,8 @@ impl Sim {
             }
             b.pushes.clear();
             b.pushes.resize(n, DVec2::ZERO);
-            let mut hits: Vec<(usize, u32)> = Vec::new();
+            let mut hits = std::mem::take(&mut b.hits);
+            hits.clear();
             for i in 0..n {
                 if self.robots[i].halted() || b.pairs.of(i).is_empty() {
                     continue;
@@ -215,6 +216,7 @@ impl Sim {
                 }
             }
             if hits.is_empty() {
+                b.hits = hits;
                 break;
             }
             for &(i, j) in &hits {
@@ -248,6 +250,7 @@ impl Sim {
                     });
                 }
             }
+            b.hits = hits;
         }
         self.put_back_unparted(&mut b);
         self.bodies = b;
@@ -306,8 +309,8 @@ impl Sim {
             b.sep_search
                 .find(&kin.x, &kin.y, spec.range, &mut b.sep_pairs)
         });
-        b.sep_turn.clear();
-        b.sep_turn.extend((0..n).map(|i| {
+        b.reactions.clear();
+        b.reactions.extend((0..n).map(|i| {
             let others = b.sep_pairs.of(i).iter().map(|&j| self.position(j as usize));
             super::separation::react(&spec, self.position(i), self.heading(i), others)
         }));
@@ -521,7 +524,7 @@ fn decide_chunk(
         } else {
             sense_and_switch(s, i, (z, u), &law, near, r, &mut out)
         };
-        if let Some(&reaction) = s.sep_turn.get(i) {
+        if let Some(&reaction) = s.reactions.get(i) {
             let turn = match reaction {
                 Reaction::None => None,
                 Reaction::Slow => Some(r.w),
