@@ -105,6 +105,22 @@ pub(crate) fn neighbours_grid(
     if n == 0 {
         return;
     }
+    if n <= SMALL {
+        // A handful of robots: every pair, no grid and no allocation once warm (the
+        // same lists: increasing order, the same distance test).
+        let r2 = r * r;
+        for i in 0..n {
+            let (xi, yi) = (xs[i], ys[i]);
+            for j in 0..n {
+                let (dx, dy) = (xi - xs[j], yi - ys[j]);
+                if (dx * dx + dy * dy <= r2) & (j != i) {
+                    out.list.push(j as u32);
+                }
+            }
+            out.start.push(out.list.len());
+        }
+        return;
+    }
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for i in 0..n {
         x0 = x0.min(xs[i]);
@@ -185,6 +201,10 @@ pub(crate) fn neighbours_grid(
     fill_lists(n, out, scan);
 }
 
+/// Up to this many robots, a list search checks every pair (a sweep of 5-robot runs
+/// searches millions of times; the grid's set-up would cost more than its pairs).
+const SMALL: usize = 16;
+
 /// Robots per parallel part of a list search.
 const PAR_CHUNK: usize = 4096;
 
@@ -257,6 +277,11 @@ const DIRECT_TALKS: u32 = 8;
 impl NeighbourSearch {
     /// The exact neighbour lists within r of the robots at (xs, ys).
     pub fn find(&mut self, xs: &[f64], ys: &[f64], r: f64, out: &mut Neighbours) {
+        if xs.len() <= SMALL {
+            // Every pair directly: cheaper than checking whether candidates still hold.
+            neighbours_grid(xs, ys, r, &mut self.scratch, out);
+            return;
+        }
         if self.valid(xs, ys) {
             self.served += 1;
             filter(xs, ys, r, &self.candidates, out);

@@ -117,6 +117,8 @@ struct BodyScratch {
     /// there (a pair the passes could not part).
     before: Vec<DVec2>,
     put_back: Vec<bool>,
+    /// The robots a round of the put-back sends back.
+    back: Vec<usize>,
     /// Robots within the separation range.
     sep_search: NeighbourSearch,
     sep_pairs: Neighbours,

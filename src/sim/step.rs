@@ -173,38 +173,44 @@ impl Sim {
         let n = self.robot_count();
         let r = self.p.body_radius;
         let stop = self.p.physics.robots == ContactModel::Stop;
-        let mut b = std::mem::take(&mut self.bodies);
+        // Disjoint borrows: the scratch is used in place, not moved out and back (it is
+        // large, and a 5-robot sweep steps millions of times).
+        let (p, pool, step) = (&self.p, &self.pool, self.step);
+        let (kin, robots, stats, b) = (
+            &mut self.kin,
+            &mut self.robots,
+            &mut self.stats,
+            &mut self.bodies,
+        );
+        let at = |kin: &super::state::Kin, i: usize| DVec2::new(kin.x[i], kin.y[i]);
         b.pinned.clear();
         b.pinned.resize(n, false);
+        // Whether `b.pairs` holds the pairs at the current positions (a pass that
+        // found nothing to push moved nothing), so the put-back need not search again.
+        let mut settled = false;
         for _pass in 0..contact::MAX_PASSES {
-            let kin = &self.kin;
-            Self::in_pool(&self.pool, || {
-                b.search.find(&kin.x, &kin.y, 2.0 * r, &mut b.pairs)
-            });
+            {
+                let kin = &*kin;
+                let (search, pairs) = (&mut b.search, &mut b.pairs);
+                Self::in_pool(pool, || search.find(&kin.x, &kin.y, 2.0 * r, pairs));
+            }
             if b.pairs.list.is_empty() {
+                settled = true;
                 break;
             }
             b.pushes.clear();
             b.pushes.resize(n, DVec2::ZERO);
-            let mut hits = std::mem::take(&mut b.hits);
-            hits.clear();
+            b.hits.clear();
             for i in 0..n {
-                if self.robots[i].halted() || b.pairs.of(i).is_empty() {
+                if robots[i].halted() || b.pairs.of(i).is_empty() {
                     continue;
                 }
-                let zi = self.position(i);
+                let zi = at(kin, i);
                 let mut sum = DVec2::ZERO;
                 let mut first = None;
                 for &j in b.pairs.of(i) {
-                    let j_fixed = self.robots[j as usize].halted() || b.pinned[j as usize];
-                    let push = contact::push_from(
-                        zi,
-                        self.position(j as usize),
-                        i,
-                        j as usize,
-                        r,
-                        j_fixed,
-                    );
+                    let j_fixed = robots[j as usize].halted() || b.pinned[j as usize];
+                    let push = contact::push_from(zi, at(kin, j as usize), i, j as usize, r, j_fixed);
                     if push != DVec2::ZERO {
                         sum += push;
                         first.get_or_insert(j);
@@ -212,48 +218,44 @@ impl Sim {
                 }
                 if let Some(j) = first {
                     b.pushes[i] = sum;
-                    hits.push((i, j));
+                    b.hits.push((i, j));
                 }
             }
-            if hits.is_empty() {
-                b.hits = hits;
+            if b.hits.is_empty() {
+                settled = true;
                 break;
             }
-            for &(i, j) in &hits {
-                let safe = self.position(i);
+            for &(i, j) in &b.hits {
+                let safe = at(kin, i);
                 let mut z = safe + b.pushes[i];
-                if self.p.physics.obstacles.solid() {
-                    let near = self.p.index.near(z);
-                    if let Some((q, k)) = contact::push_out(&self.p.obstacles, near, z, safe, r) {
+                if p.physics.obstacles.solid() {
+                    let near = p.index.near(z);
+                    if let Some((q, k)) = contact::push_out(&p.obstacles, near, z, safe, r) {
                         z = q;
                         b.pinned[i] = true;
-                        if self.p.physics.obstacles == ContactModel::Stop
-                            && !self.robots[i].crashed()
-                        {
-                            self.robots[i].flags |= CRASHED;
-                            self.stats.crash(Crash {
+                        if p.physics.obstacles == ContactModel::Stop && !robots[i].crashed() {
+                            robots[i].flags |= CRASHED;
+                            stats.crash(Crash {
                                 robot: i as u32,
-                                step: self.step,
+                                step,
                                 hit: Hit::Obstacle(k),
                             });
                         }
                     }
                 }
-                self.kin.x[i] = z.x;
-                self.kin.y[i] = z.y;
-                if stop && !self.robots[i].crashed() {
-                    self.robots[i].flags |= CRASHED;
-                    self.stats.crash(Crash {
+                kin.x[i] = z.x;
+                kin.y[i] = z.y;
+                if stop && !robots[i].crashed() {
+                    robots[i].flags |= CRASHED;
+                    stats.crash(Crash {
                         robot: i as u32,
-                        step: self.step,
+                        step,
                         hit: Hit::Robot(j),
                     });
                 }
             }
-            b.hits = hits;
         }
-        self.put_back_unparted(&mut b);
-        self.bodies = b;
+        Self::put_back_unparted(pool, 2.0 * r, settled, kin, b);
     }
 
     /// The last resort of the robot correction: every robot of a pair the passes left
@@ -261,37 +263,46 @@ impl Sim {
     /// before this step's move (it stalls for a step), all such robots at once, until
     /// no such pair is left. Where they were, nothing overlapped, so this ends, at worst
     /// with every robot back in place; a wedge of walls that two bodies are pushed into
-    /// is where it is needed.
-    fn put_back_unparted(&mut self, b: &mut super::BodyScratch) {
-        let n = self.robot_count();
+    /// is where it is needed. `contact` is 2R; with `searched`, `b.pairs` already holds
+    /// the pairs within it at the current positions.
+    fn put_back_unparted(
+        pool: &Option<rayon::ThreadPool>,
+        contact: f64,
+        searched: bool,
+        kin: &mut super::state::Kin,
+        b: &mut super::BodyScratch,
+    ) {
+        let n = kin.x.len();
         if b.before.len() != n {
             return;
         }
-        let limit = 2.0 * self.p.body_radius - contact::PUT_BACK_TOL;
+        let limit = contact - contact::PUT_BACK_TOL;
+        let at = |kin: &super::state::Kin, i: usize| DVec2::new(kin.x[i], kin.y[i]);
         b.put_back.clear();
         b.put_back.resize(n, false);
+        let mut searched = searched;
         loop {
-            let kin = &self.kin;
-            let r2 = 2.0 * self.p.body_radius;
-            Self::in_pool(&self.pool, || {
-                b.search.find(&kin.x, &kin.y, r2, &mut b.pairs)
-            });
-            let mut back = Vec::new();
+            if !std::mem::take(&mut searched) {
+                let kin = &*kin;
+                let (search, pairs) = (&mut b.search, &mut b.pairs);
+                Self::in_pool(pool, || search.find(&kin.x, &kin.y, contact, pairs));
+            }
+            b.back.clear();
             for (i, j) in b.pairs.edges() {
-                if self.position(i).distance(self.position(j)) < limit {
+                if at(kin, i).distance(at(kin, j)) < limit {
                     for k in [i, j] {
-                        if !b.put_back[k] && self.position(k) != b.before[k] {
-                            back.push(k);
+                        if !b.put_back[k] && at(kin, k) != b.before[k] {
+                            b.back.push(k);
                         }
                     }
                 }
             }
-            if back.is_empty() {
+            if b.back.is_empty() {
                 return;
             }
-            for k in back {
+            for &k in &b.back {
                 b.put_back[k] = true;
-                (self.kin.x[k], self.kin.y[k]) = (b.before[k].x, b.before[k].y);
+                (kin.x[k], kin.y[k]) = (b.before[k].x, b.before[k].y);
             }
         }
     }
@@ -303,18 +314,17 @@ impl Sim {
             return;
         };
         let n = self.robot_count();
-        let mut b = std::mem::take(&mut self.bodies);
-        let kin = &self.kin;
-        Self::in_pool(&self.pool, || {
-            b.sep_search
-                .find(&kin.x, &kin.y, spec.range, &mut b.sep_pairs)
-        });
+        let (kin, pool, b) = (&self.kin, &self.pool, &mut self.bodies);
+        {
+            let (search, pairs) = (&mut b.sep_search, &mut b.sep_pairs);
+            Self::in_pool(pool, || search.find(&kin.x, &kin.y, spec.range, pairs));
+        }
+        let at = |i: usize| DVec2::new(kin.x[i], kin.y[i]);
         b.reactions.clear();
         b.reactions.extend((0..n).map(|i| {
-            let others = b.sep_pairs.of(i).iter().map(|&j| self.position(j as usize));
-            super::separation::react(&spec, self.position(i), self.heading(i), others)
+            let others = b.sep_pairs.of(i).iter().map(|&j| at(j as usize));
+            super::separation::react(&spec, at(i), DVec2::new(kin.cos[i], kin.sin[i]), others)
         }));
-        self.bodies = b;
     }
 
     /// Robot i's `quantity` now.
