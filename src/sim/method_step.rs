@@ -82,7 +82,7 @@ impl Sim {
                                 let state = LeaderState {
                                     z: self.position(l),
                                     u: self.heading(l),
-                                    v: self.robots[l].v,
+                                    v: self.ctl.v(l),
                                     w: 0.0,
                                 };
                                 (state, t)
@@ -108,12 +108,11 @@ impl Sim {
                     // was last sensed.
                     let lz = self.position(l);
                     if lz.distance(z) <= self.p.comm_range {
-                        let r = &self.robots[l];
                         let state = LeaderState {
                             z: lz,
                             u: self.heading(l),
-                            v: r.v,
-                            w: r.w,
+                            v: self.ctl.v(l),
+                            w: self.ctl.w(l),
                         };
                         self.methods.memory[i] = Some((state, t));
                     }

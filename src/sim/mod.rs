@@ -52,7 +52,7 @@ use glam::DVec2;
 use graph::{ComponentCounter, NeighbourSearch, Neighbours};
 use obstacle_index::ObstacleIndex;
 use robot::Turn;
-use state::{Kin, Robot, StepTotals};
+use state::{Ctl, Kin, Robot, StepTotals};
 pub use state::{NonFinite, Quantity};
 
 /// Formation error under which the formation counts as converged, m.
@@ -138,6 +138,7 @@ pub struct Sim {
     step: u64,
     kin: Kin,
     robots: Vec<Robot>,
+    ctl: Ctl,
     cons: Consensus,
     /// Mean of θ̃ over robots, refreshed at each talk: the heading of the frame of
     /// travel that the formation error and the expected offsets use
@@ -225,6 +226,7 @@ impl Sim {
             step: 0,
             kin,
             robots: vec![Robot::default(); n],
+            ctl: Ctl::new(n),
             cons,
             mean_theta_c: 0.0,
             nb: Neighbours::default(),
@@ -454,15 +456,15 @@ impl Sim {
                     x: self.kin.x[i],
                     y: self.kin.y[i],
                     theta: self.kin.th[i],
-                    v: r.v,
-                    w: r.w,
+                    v: self.ctl.v(i),
+                    w: self.ctl.w(i),
                     mode: r.behaviour.mode(),
                     theta_c: self.cons.theta_c[i],
                     v_c: self.cons.v_c[i],
                     ref_x: self.cons.ref_x[i],
                     ref_y: self.cons.ref_y[i],
-                    slot: [r.slot.x, r.slot.y],
-                    target: [r.target.x, r.target.y],
+                    slot: self.ctl.slot(i).to_array(),
+                    target: self.ctl.target(i).to_array(),
                     sensing: r.sensing,
                     clearance: r.clearance,
                     aim: match r.behaviour {
@@ -518,8 +520,8 @@ impl Sim {
                 self.kin.x[i],
                 self.kin.y[i],
                 self.kin.th[i],
-                r.v,
-                r.w,
+                self.ctl.v(i),
+                self.ctl.w(i),
                 self.cons.theta_c[i],
                 self.cons.v_c[i],
                 self.cons.ref_x[i],

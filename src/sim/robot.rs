@@ -78,7 +78,27 @@ pub(crate) struct KinSlices<'a> {
 /// Turns of exactly 0 or ±w_max rotate (cos θ, sin θ) by the precomputed rotation and
 /// renormalise it; any other turn rate falls back to [`unicycle_step`].
 pub(crate) fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64)) {
-    for i in 0..k.x.len() {
+    let n = k.x.len();
+    let w_max = turn.w_max;
+    if (0..n).all(|i| {
+        let w = vw(i).1;
+        (w == 0.0) | (w == w_max) | (w == -w_max)
+    }) {
+        // Every turn is bang-bang (the usual case): the same step with no branch on
+        // which turn it is (the law's turn is a coin toss for the branch predictor).
+        for i in 0..n {
+            let (v, w) = vw(i);
+            advance_bang(
+                turn,
+                (&mut k.x[i], &mut k.y[i], &mut k.theta[i]),
+                (&mut k.cos[i], &mut k.sin[i]),
+                v,
+                w,
+            );
+        }
+        return;
+    }
+    for i in 0..n {
         let (v, w) = vw(i);
         advance(
             turn,
@@ -125,6 +145,40 @@ pub(crate) fn advance(
         *c = libm::cos(nth);
         *s = libm::sin(nth);
     }
+}
+
+/// [`advance`] for a turn rate of exactly 0 or ±w_max, computed without a branch on
+/// which: both results are formed and one is kept, bit for bit what [`advance`] gives.
+#[inline(always)]
+fn advance_bang(
+    turn: &Turn,
+    (x, y, th): (&mut f64, &mut f64, &mut f64),
+    (c, s): (&mut f64, &mut f64),
+    v: f64,
+    w: f64,
+) {
+    let (cd, dt) = (turn.cos, turn.dt);
+    let turning = w != 0.0;
+    // Straight: as `advance` with w = 0.
+    let (sx, sy) = (*x + v * *c * dt, *y + v * *s * dt);
+    // Turning at ±w_max: as `advance` (k is not finite when w = 0, and is not kept).
+    let sd = turn.sin * 1.0_f64.copysign(w);
+    let nc = *c * cd - *s * sd;
+    let ns = *s * cd + *c * sd;
+    let k = v / w;
+    let (tx, ty) = (*x + k * (ns - *s), *y - k * (nc - *c));
+    let inv = 1.5 - 0.5 * (nc * nc + ns * ns);
+    let a = *th + w * dt;
+    let wrapped = if a > -std::f64::consts::PI && a <= std::f64::consts::PI {
+        a
+    } else {
+        wrap_angle(a)
+    };
+    *x = if turning { tx } else { sx };
+    *y = if turning { ty } else { sy };
+    *c = if turning { nc * inv } else { *c };
+    *s = if turning { ns * inv } else { *s };
+    *th = if turning { wrapped } else { *th };
 }
 
 #[cfg(test)]
@@ -194,6 +248,28 @@ mod tests {
         );
         assert!((wrap_angle(th[0] - rth)).abs() < 1e-9);
         assert!((c[0] - libm::cos(th[0])).abs() < 1e-9 && (s[0] - libm::sin(th[0])).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_branch_free_bang_step_is_the_step_bit_for_bit() {
+        // Every turn of 0 and ±w_max from headings all round the circle (crossing ±π
+        // included), speeds of both laws and zero: the same bits as `advance`.
+        let turn = Turn::new(2.0, 0.01);
+        for k in 0..2000u32 {
+            let th0 = -PI + (k as f64) * (2.0 * PI / 1999.0);
+            for w in [0.0, 2.0, -2.0] {
+                for v in [1.5, 0.2, 0.0] {
+                    let mut a = (0.3 + k as f64, -7.0, th0, libm::cos(th0), libm::sin(th0));
+                    let mut b = a;
+                    advance(&turn, (&mut a.0, &mut a.1, &mut a.2), (&mut a.3, &mut a.4), v, w);
+                    advance_bang(&turn, (&mut b.0, &mut b.1, &mut b.2), (&mut b.3, &mut b.4), v, w);
+                    let bits = |t: (f64, f64, f64, f64, f64)| {
+                        [t.0, t.1, t.2, t.3, t.4].map(f64::to_bits)
+                    };
+                    assert_eq!(bits(a), bits(b), "θ = {th0}, v = {v}, w = {w}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -4,55 +4,133 @@
 
 use super::avoidance::Behaviour;
 use super::robot::{KinSlices, Pose};
+use super::CHUNK;
 use glam::DVec2;
 
-/// Per-robot controls, behaviour and statistics (array of structs: written together).
+/// Per-robot behaviour and sensing, one small record per robot (read and written
+/// together, and only by the robots near obstacles or bodies; the controls and sums
+/// every robot writes each step are in [`Ctl`]).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Robot {
-    pub v: f64,
-    pub w: f64,
     pub behaviour: Behaviour,
     /// The step at which the current AVOID episode began (meaningless in FORM). A step
     /// number, not a time, so it fits the record's padding (runs are far shorter than
     /// 2^32 steps; longer ones saturate).
     pub avoid_since: u32,
-    pub slot: DVec2,
-    pub target: DVec2,
     pub sensing: bool,
-    /// Measured distance to the nearest obstacle boundary, m (infinite if none near).
-    pub clearance: f64,
     /// Whether the body touched an obstacle at the last sample (to count collisions).
     pub touching: bool,
-    /// [`CRASHED`], [`NEW_CRASH`], [`SEPARATING`].
+    /// [`CRASHED`], [`NEW_CRASH`], [`SEPARATING`], [`FAILED`].
     pub flags: u8,
-    /// Sums over the last-5-s window of |θ_i| and v_i.
-    pub sum_abs_theta: f64,
-    pub sum_v: f64,
-    /// Sums over every applied sample (all but the last) of v_i and |w_i|: times dt,
-    /// the path length (m) and the control effort ∫|w| dt (rad).
-    pub sum_v_applied: f64,
-    pub sum_abs_w: f64,
+    /// Measured distance to the nearest obstacle boundary, m (infinite if none near).
+    pub clearance: f64,
 }
 
 impl Default for Robot {
-    /// At rest in FORM, nothing sensed, no statistics yet.
+    /// In FORM, nothing sensed.
     fn default() -> Self {
         Robot {
-            v: 0.0,
-            w: 0.0,
             behaviour: Behaviour::Form,
             avoid_since: 0,
-            slot: DVec2::ZERO,
-            target: DVec2::ZERO,
             sensing: false,
-            clearance: f64::INFINITY,
             touching: false,
             flags: 0,
-            sum_abs_theta: 0.0,
-            sum_v: 0.0,
-            sum_v_applied: 0.0,
-            sum_abs_w: 0.0,
+            clearance: f64::INFINITY,
         }
+    }
+}
+
+impl Robot {
+    /// Whether nothing about it needs the full decision: in FORM, not sensing, not
+    /// touching, clearance infinite, neither crashed nor failed nor separating. A chunk
+    /// of such robots with no obstacle within reach takes the branch-free law
+    /// (`step::form_chunk`), which leaves exactly this record as it is.
+    #[inline(always)]
+    pub fn quiet(&self) -> bool {
+        self.behaviour == Behaviour::Form
+            && !self.sensing
+            && !self.touching
+            && self.flags == 0
+            && self.clearance == f64::INFINITY
+    }
+}
+
+/// Each robot's controls (v, w), its law's slot and fictitious target, and its running
+/// sums, as structure of arrays within blocks of [`CHUNK`] robots: block c holds robots
+/// `c·CHUNK..(c + 1)·CHUNK`, one array per quantity, so the chunk that decides them
+/// writes each quantity as one contiguous run (and the compiler can vectorise it), and
+/// the chunks can be handed to threads whole.
+#[derive(Clone)]
+pub(super) struct CtlBlock {
+    pub v: [f64; CHUNK],
+    pub w: [f64; CHUNK],
+    pub slot_x: [f64; CHUNK],
+    pub slot_y: [f64; CHUNK],
+    pub target_x: [f64; CHUNK],
+    pub target_y: [f64; CHUNK],
+    /// Sums over the last-5-s window of |θ_i| and v_i.
+    pub sum_abs_theta: [f64; CHUNK],
+    pub sum_v: [f64; CHUNK],
+    /// Sums over every applied sample (all but the last) of v_i and |w_i|: times dt,
+    /// the path length (m) and the control effort ∫|w| dt (rad).
+    pub sum_v_applied: [f64; CHUNK],
+    pub sum_abs_w: [f64; CHUNK],
+}
+
+/// The blocks of [`CtlBlock`] of a run: at rest, no statistics yet.
+#[derive(Clone)]
+pub(super) struct Ctl {
+    pub blocks: Vec<CtlBlock>,
+}
+
+impl Ctl {
+    pub fn new(n: usize) -> Ctl {
+        const ZERO: [f64; CHUNK] = [0.0; CHUNK];
+        let block = CtlBlock {
+            v: ZERO,
+            w: ZERO,
+            slot_x: ZERO,
+            slot_y: ZERO,
+            target_x: ZERO,
+            target_y: ZERO,
+            sum_abs_theta: ZERO,
+            sum_v: ZERO,
+            sum_v_applied: ZERO,
+            sum_abs_w: ZERO,
+        };
+        let mut blocks = Vec::new();
+        blocks.resize(n.div_ceil(CHUNK), block);
+        Ctl { blocks }
+    }
+    #[inline(always)]
+    fn at(&self, i: usize) -> (&CtlBlock, usize) {
+        (&self.blocks[i / CHUNK], i % CHUNK)
+    }
+    /// Robot i's forward speed, m/s.
+    #[inline(always)]
+    pub fn v(&self, i: usize) -> f64 {
+        let (b, k) = self.at(i);
+        b.v[k]
+    }
+    /// Robot i's turn rate, rad/s.
+    #[inline(always)]
+    pub fn w(&self, i: usize) -> f64 {
+        let (b, k) = self.at(i);
+        b.w[k]
+    }
+    /// Robot i's slot and fictitious target at the last decision.
+    pub fn slot(&self, i: usize) -> DVec2 {
+        let (b, k) = self.at(i);
+        DVec2::new(b.slot_x[k], b.slot_y[k])
+    }
+    pub fn target(&self, i: usize) -> DVec2 {
+        let (b, k) = self.at(i);
+        DVec2::new(b.target_x[k], b.target_y[k])
+    }
+    /// One of the per-robot sums of robot i.
+    pub fn sum(&self, i: usize, which: fn(&CtlBlock) -> &[f64; CHUNK]) -> f64 {
+        let (b, k) = self.at(i);
+        which(b)[k]
     }
 }
 
@@ -259,14 +337,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_robot_record_stays_small() {
+    fn the_per_robot_state_stays_small() {
         // 10^6 robots must simulate in under 500 MiB (README, "Performance"); each byte
-        // here is a megabyte there. 104 bytes: the statistics and the AVOID bookkeeping
-        // fit the padding of the controls, the behaviour and the two flags.
+        // here is a megabyte there. The record is 24 bytes (the behaviour, the AVOID
+        // bookkeeping, the flags and the clearance), the controls' block 80 bytes a robot.
         assert!(
-            size_of::<Robot>() <= 104,
+            size_of::<Robot>() <= 24,
             "Robot is {} bytes",
             size_of::<Robot>()
         );
+        assert!(size_of::<CtlBlock>() <= 80 * CHUNK);
     }
 }

@@ -11,7 +11,9 @@ use super::contact::{self, ContactModel, Crash, Hit};
 use super::formation::{self, LawInput, TravelFrame};
 use super::robot;
 use super::separation::{Reaction, Side};
-use super::state::{NonFinite, Quantity, Robot, StepTotals, CRASHED, NEW_CRASH, SEPARATING};
+use super::state::{
+    CtlBlock, NonFinite, Quantity, Robot, StepTotals, CRASHED, NEW_CRASH, SEPARATING,
+};
 use super::{Params, Sim, TravelMode, CHUNK, PAIRS_EVERY_STEP_MAX};
 use glam::DVec2;
 
@@ -38,6 +40,10 @@ struct Shared<'a> {
     /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
     /// [`contact::TOUCH_TOL`] where bodies rest on boundaries.
     touch: f64,
+    /// Whether a chunk of quiet robots ([`Robot::quiet`]) with no obstacle within reach
+    /// may take the branch-free law ([`form_chunk`]): Savkin's law, no separation law,
+    /// no position noise.
+    quiet_ok: bool,
 }
 
 impl Sim {
@@ -64,25 +70,29 @@ impl Sim {
                 } else {
                     0.0
                 },
+            quiet_ok: self.methods.out.is_empty()
+                && self.bodies.reactions.is_empty()
+                && self.p.faults.position_noise <= 0.0,
         };
         let chunks = self.robots.len().div_ceil(CHUNK);
-        let work = |((ci, kin), chunk): ((usize, robot::KinSlices), &mut [Robot])| {
-            decide_chunk(&shared, ci * CHUNK, kin, chunk)
-        };
+        type Chunk<'a> = (((usize, robot::KinSlices<'a>), &'a mut [Robot]), &'a mut CtlBlock);
+        let work = |(((ci, kin), chunk), ctl): Chunk| decide_chunk(&shared, ci * CHUNK, kin, ctl, chunk);
         let mut totals = std::mem::take(&mut self.totals);
         totals.clear();
-        let (kin, robots) = (&mut self.kin, &mut self.robots);
+        let (kin, robots, ctl) = (&mut self.kin, &mut self.robots, &mut self.ctl);
         if chunks <= 1 {
             totals.extend(
                 kin.chunks_mut(CHUNK)
                     .enumerate()
                     .zip(robots.chunks_mut(CHUNK))
+                    .zip(ctl.blocks.iter_mut())
                     .map(work),
             );
         } else {
             Self::in_pool(&self.pool, || {
                 kin.par_chunks_mut(CHUNK)
                     .zip(robots.par_chunks_mut(CHUNK))
+                    .zip(ctl.blocks.par_iter_mut())
                     .map(work)
                     .collect_into_vec(&mut totals)
             });
@@ -329,13 +339,12 @@ impl Sim {
 
     /// Robot i's `quantity` now.
     fn quantity(&self, i: usize, quantity: Quantity) -> f64 {
-        let r = &self.robots[i];
         match quantity {
             Quantity::X => self.kin.x[i],
             Quantity::Y => self.kin.y[i],
             Quantity::Theta => self.kin.th[i],
-            Quantity::V => r.v,
-            Quantity::W => r.w,
+            Quantity::V => self.ctl.v(i),
+            Quantity::W => self.ctl.w(i),
             Quantity::ThetaC => self.cons.theta_c[i],
             Quantity::VC => self.cons.v_c[i],
             Quantity::RefX => self.cons.ref_x[i],
@@ -373,25 +382,32 @@ impl Sim {
     /// Step (6): every robot to t + dt with its controls held, and (contact model
     /// `stop` or `slide`) its body against the obstacles.
     pub(super) fn integrate(&mut self) {
-        let (p, robots, step) = (&self.p, &mut self.robots, self.step);
+        let (p, robots, step, ctl) = (&self.p, &mut self.robots, self.step, &self.ctl);
         let n = robots.len();
         if !p.physics.obstacles.solid() && !p.faults.noisy() {
-            let robots = &*robots;
-            let work = |(ci, k): (usize, robot::KinSlices)| {
-                let rs = &robots[ci * CHUNK..];
-                robot::rotate_chunk(&p.turn, k, |i| (rs[i].v, rs[i].w));
+            let work = |((_, k), c): ((usize, robot::KinSlices), &CtlBlock)| {
+                robot::rotate_chunk(&p.turn, k, |i| (c.v[i], c.w[i]));
             };
             if n <= CHUNK {
-                self.kin.chunks_mut(CHUNK).enumerate().for_each(work);
+                self.kin
+                    .chunks_mut(CHUNK)
+                    .enumerate()
+                    .zip(ctl.blocks.iter())
+                    .for_each(work);
             } else {
                 let kin = &mut self.kin;
-                Self::in_pool(&self.pool, || kin.par_chunks_mut(CHUNK).for_each(work));
+                Self::in_pool(&self.pool, || {
+                    kin.par_chunks_mut(CHUNK)
+                        .zip(ctl.blocks.par_iter())
+                        .for_each(work)
+                });
             }
             return;
         }
-        let work = |((ci, mut k), rs): ((usize, robot::KinSlices), &mut [Robot])| {
+        type Chunk<'a> = (((usize, robot::KinSlices<'a>), &'a mut [Robot]), &'a CtlBlock);
+        let work = |(((ci, mut k), rs), c): Chunk| {
             for (j, r) in rs.iter_mut().enumerate() {
-                move_body(p, (ci * CHUNK + j, step), j, &mut k, r);
+                move_body(p, (ci * CHUNK + j, step), j, &mut k, r, (c.v[j], c.w[j]));
             }
         };
         if n <= CHUNK {
@@ -399,21 +415,24 @@ impl Sim {
                 .chunks_mut(CHUNK)
                 .enumerate()
                 .zip(robots.chunks_mut(CHUNK))
+                .zip(ctl.blocks.iter())
                 .for_each(work);
         } else {
             let kin = &mut self.kin;
             Self::in_pool(&self.pool, || {
                 kin.par_chunks_mut(CHUNK)
                     .zip(robots.par_chunks_mut(CHUNK))
+                    .zip(ctl.blocks.par_iter())
                     .for_each(work)
             });
         }
     }
 }
 
-/// Step (6) for robot `k` of a chunk, then, when obstacles are solid, its body against
-/// the obstacles near it ([`contact::push_out`], from where it was); under `stop` a
-/// body that touched one crashes. A crashed robot does not move (v = w = 0).
+/// Step (6) for robot `k` of a chunk with its held controls `(v, w)`, then, when
+/// obstacles are solid, its body against the obstacles near it ([`contact::push_out`],
+/// from where it was); under `stop` a body that touched one crashes. A crashed robot
+/// does not move (v = w = 0).
 #[inline(always)]
 fn move_body(
     p: &Params,
@@ -421,14 +440,15 @@ fn move_body(
     k: usize,
     kin: &mut robot::KinSlices,
     r: &mut Robot,
+    (v, w): (f64, f64),
 ) {
     let safe = DVec2::new(kin.x[k], kin.y[k]);
     robot::advance(
         &p.turn,
         (&mut kin.x[k], &mut kin.y[k], &mut kin.theta[k]),
         (&mut kin.cos[k], &mut kin.sin[k]),
-        r.v,
-        r.w,
+        v,
+        w,
     );
     let f = &p.faults;
     if f.noisy() && !r.halted() {
@@ -466,24 +486,50 @@ fn move_body(
 }
 
 /// Sense, switch modes and decide the controls of robots `first..first + chunk.len()`
-/// (first integrating each from t − dt when `s.integrate_first`).
+/// (first integrating each from t − dt when `s.integrate_first`). A chunk of quiet
+/// robots with no obstacle within reach takes [`form_chunk`]; any other the full
+/// decision, robot by robot.
 fn decide_chunk(
     s: &Shared,
     first: usize,
     kin: robot::KinSlices,
+    ctl: &mut CtlBlock,
     chunk: &mut [Robot],
 ) -> StepTotals {
     let p = s.p;
+    let mut kin = kin;
+    if s.integrate_first {
+        // Each robot's move reads only itself, so moving the whole chunk before deciding
+        // any of it gives the same bits as moving and deciding robot by robot.
+        if !p.physics.obstacles.solid() && !p.faults.noisy() {
+            // The move alone (`move_body` does nothing more here).
+            let k = robot::KinSlices {
+                x: &mut *kin.x,
+                y: &mut *kin.y,
+                theta: &mut *kin.theta,
+                cos: &mut *kin.cos,
+                sin: &mut *kin.sin,
+            };
+            robot::rotate_chunk(&p.turn, k, |i| (ctl.v[i], ctl.w[i]));
+        } else {
+            for (k, r) in chunk.iter_mut().enumerate() {
+                move_body(p, (first + k, s.step), k, &mut kin, r, (ctl.v[k], ctl.w[k]));
+            }
+        }
+    }
+    let no_obstacles = p.obstacles.is_empty();
+    if s.quiet_ok
+        && chunk.iter().enumerate().all(|(k, r)| {
+            r.quiet() && (no_obstacles || p.index.near(DVec2::new(kin.x[k], kin.y[k])).is_empty())
+        })
+    {
+        return form_chunk(s, first, &kin, ctl, chunk.len());
+    }
     let mut out = StepTotals::default();
     let fixed = formation::travel_frame(p.travel, 0.0);
     let formation_frame = TravelFrame::of_formation(p.travel, s.mean_theta_c);
-    let no_obstacles = p.obstacles.is_empty();
-    let mut kin = kin;
     for (k, r) in chunk.iter_mut().enumerate() {
         let i = first + k;
-        if s.integrate_first {
-            move_body(p, (i, s.step), k, &mut kin, r);
-        }
         out.new_crashes += usize::from(r.flags & NEW_CRASH != 0);
         let (xs, ys, ths, coss, sins) = (&kin.x, &kin.y, &kin.theta, &kin.cos, &kin.sin);
         let z = DVec2::new(xs[k], ys[k]);
@@ -522,44 +568,44 @@ fn decide_chunk(
                 },
             ),
         };
-        r.slot = law.slot;
-        r.target = law.target;
+        (ctl.slot_x[k], ctl.slot_y[k]) = (law.slot.x, law.slot.y);
+        (ctl.target_x[k], ctl.target_y[k]) = (law.target.x, law.target.y);
         let near: &[u32] = if no_obstacles { &[] } else { p.index.near(z) };
-        let least = if near.is_empty() && r.behaviour == Behaviour::Form {
+        let (least, (mut v, mut w)) = if near.is_empty() && r.behaviour == Behaviour::Form {
             // Nothing within reach: nothing sensed, and FORM stays FORM.
             r.sensing = false;
             r.clearance = f64::INFINITY;
-            (r.v, r.w) = (law.v, law.w);
-            f64::INFINITY
+            (f64::INFINITY, (law.v, law.w))
         } else {
             sense_and_switch(s, i, (z, u), &law, near, r, &mut out)
         };
         if let Some(&reaction) = s.reactions.get(i) {
             let turn = match reaction {
                 Reaction::None => None,
-                Reaction::Slow => Some(r.w),
+                Reaction::Slow => Some(w),
                 Reaction::Turn(Side::Left) => Some(p.law.w_max),
                 Reaction::Turn(Side::Right) => Some(-p.law.w_max),
             };
             match turn {
-                Some(w) => {
-                    (r.v, r.w) = (p.law.v_min, w);
+                Some(turn) => {
+                    (v, w) = (p.law.v_min, turn);
                     r.flags |= SEPARATING;
                 }
                 None => r.flags &= !SEPARATING,
             }
         }
         if r.halted() {
-            (r.v, r.w) = (0.0, 0.0);
+            (v, w) = (0.0, 0.0);
         }
+        (ctl.v[k], ctl.w[k]) = (v, w);
         // Statistics.
         if s.in_window {
-            r.sum_abs_theta += th.abs();
-            r.sum_v += r.v;
+            ctl.sum_abs_theta[k] += th.abs();
+            ctl.sum_v[k] += v;
         }
         if s.applied {
-            r.sum_v_applied += r.v;
-            r.sum_abs_w += r.w.abs();
+            ctl.sum_v_applied[k] += v;
+            ctl.sum_abs_w[k] += w.abs();
         }
         out.min_clearance = out.min_clearance.min(least);
         let touch = least < s.touch;
@@ -571,30 +617,139 @@ fn decide_chunk(
         let rc = formation_frame.expected_offset(s.offsets[i]);
         out.sum_position += z;
         out.sum_offset += rc;
-        // One sum tells whether anything is NaN or infinite (or overflows together);
-        // only then look at which.
-        let state = [
-            (Quantity::X, z.x),
-            (Quantity::Y, z.y),
-            (Quantity::Theta, th),
-            (Quantity::V, r.v),
-            (Quantity::W, r.w),
-            (Quantity::ThetaC, s.cons.theta_c[i]),
-            (Quantity::VC, s.cons.v_c[i]),
-            (Quantity::RefX, s.cons.ref_x[i]),
-            (Quantity::RefY, s.cons.ref_y[i]),
-        ];
-        if out.nonfinite.is_none() && !state.iter().map(|q| q.1).sum::<f64>().is_finite() {
-            out.nonfinite = state.iter().find(|q| !q.1.is_finite()).map(|q| (i, q.0));
+        if out.nonfinite.is_none() {
+            out.nonfinite = first_nonfinite(&state_of(s, i, (z, th), (v, w))).map(|q| (i, q));
         }
     }
     out
 }
 
+/// Robot i's state quantities in telemetry's order.
+#[inline(always)]
+fn state_of(s: &Shared, i: usize, (z, th): (DVec2, f64), (v, w): (f64, f64)) -> [(Quantity, f64); 9] {
+    [
+        (Quantity::X, z.x),
+        (Quantity::Y, z.y),
+        (Quantity::Theta, th),
+        (Quantity::V, v),
+        (Quantity::W, w),
+        (Quantity::ThetaC, s.cons.theta_c[i]),
+        (Quantity::VC, s.cons.v_c[i]),
+        (Quantity::RefX, s.cons.ref_x[i]),
+        (Quantity::RefY, s.cons.ref_y[i]),
+    ]
+}
+
+/// The first quantity that is NaN or infinite. One sum tells whether anything is (or
+/// overflows together); only then look at which.
+#[inline(always)]
+fn first_nonfinite(state: &[(Quantity, f64); 9]) -> Option<Quantity> {
+    if state.iter().map(|q| q.1).sum::<f64>().is_finite() {
+        return None;
+    }
+    state.iter().find(|q| !q.1.is_finite()).map(|q| q.0)
+}
+
+/// The decision of a chunk of `n` quiet robots (FORM, nothing sensed or touched,
+/// nothing halted) with no obstacle within reach, under Savkin's law: exactly what
+/// [`decide_chunk`]'s robot-by-robot path computes for them, in passes over the
+/// chunk's arrays with no branch per robot: the law, the sums, then the chunk's totals
+/// (in robot order, as there). The robots' records stay as they are.
+fn form_chunk(s: &Shared, first: usize, kin: &robot::KinSlices, ctl: &mut CtlBlock, n: usize) -> StepTotals {
+    let p = s.p;
+    let end = first + n;
+    let (xs, ys, ths) = (&kin.x[..n], &kin.y[..n], &kin.theta[..n]);
+    let (coss, sins) = (&kin.cos[..n], &kin.sin[..n]);
+    let cons = s.cons;
+    let (ref_x, ref_y, v_c) = (&cons.ref_x[first..end], &cons.ref_y[first..end], &cons.v_c[first..end]);
+    let offsets = &s.offsets[first..end];
+    // One pass per travel mode, each with its frame inlined.
+    #[inline(always)]
+    fn law_pass(
+        s: &Shared,
+        ctl: &mut CtlBlock,
+        (xs, ys, coss, sins): (&[f64], &[f64], &[f64], &[f64]),
+        (ref_x, ref_y, v_c, offsets): (&[f64], &[f64], &[f64], &[DVec2]),
+        frame: impl Fn(usize) -> (DVec2, DVec2),
+    ) {
+        for k in 0..xs.len() {
+            let (e, nrm) = frame(k);
+            let law = formation::control(
+                &s.p.law,
+                &LawInput {
+                    z: DVec2::new(xs[k], ys[k]),
+                    u: DVec2::new(coss[k], sins[k]),
+                    reference: DVec2::new(ref_x[k], ref_y[k]),
+                    speed: v_c[k],
+                    offset: offsets[k],
+                    e,
+                    n: nrm,
+                    t: s.t,
+                },
+            );
+            ctl.slot_x[k] = law.slot.x;
+            ctl.slot_y[k] = law.slot.y;
+            ctl.target_x[k] = law.target.x;
+            ctl.target_y[k] = law.target.y;
+            ctl.v[k] = law.v;
+            ctl.w[k] = law.w;
+        }
+    }
+    let own = (xs, ys, coss, sins);
+    let read = (ref_x, ref_y, v_c, offsets);
+    match p.travel {
+        TravelMode::XAxis => {
+            let fixed = formation::travel_frame(p.travel, 0.0);
+            law_pass(s, ctl, own, read, |_| fixed);
+        }
+        TravelMode::Consensus => {
+            let theta_c = &cons.theta_c[first..end];
+            law_pass(s, ctl, own, read, |k| formation::travel_frame(p.travel, theta_c[k]));
+        }
+    }
+    if s.in_window {
+        for k in 0..n {
+            ctl.sum_abs_theta[k] += ths[k].abs();
+            ctl.sum_v[k] += ctl.v[k];
+        }
+    }
+    if s.applied {
+        for k in 0..n {
+            ctl.sum_v_applied[k] += ctl.v[k];
+            ctl.sum_abs_w[k] += ctl.w[k].abs();
+        }
+    }
+    let mut out = StepTotals::default();
+    let formation_frame = TravelFrame::of_formation(p.travel, s.mean_theta_c);
+    let mut finite = true;
+    for k in 0..n {
+        out.sum_position += DVec2::new(xs[k], ys[k]);
+        out.sum_offset += formation_frame.expected_offset(offsets[k]);
+        let i = first + k;
+        finite &= xs[k].is_finite()
+            & ys[k].is_finite()
+            & ths[k].is_finite()
+            & ctl.v[k].is_finite()
+            & ctl.w[k].is_finite()
+            & cons.theta_c[i].is_finite()
+            & v_c[k].is_finite()
+            & ref_x[k].is_finite()
+            & ref_y[k].is_finite();
+    }
+    if !finite {
+        out.nonfinite = (0..n).find_map(|k| {
+            let z = DVec2::new(xs[k], ys[k]);
+            let state = state_of(s, first + k, (z, ths[k]), (ctl.v[k], ctl.w[k]));
+            first_nonfinite(&state).map(|q| (first + k, q))
+        });
+    }
+    out
+}
+
 /// Robot `i` with obstacles within reach (or leaving AVOID): sense (the nearest
-/// boundary, and whether any is in the sensor's view), switch FORM/AVOID, and set the
-/// controls of the mode it is in. Returns its clearance. Inlined: as a call it cost 2 %
-/// more instructions with 100 obstacles (callgrind, 10^4 robots).
+/// boundary, and whether any is in the sensor's view), switch FORM/AVOID, and decide
+/// the controls of the mode it is in. Returns its clearance and (v, w). Inlined: as a
+/// call it cost 2 % more instructions with 100 obstacles (callgrind, 10^4 robots).
 #[inline(always)]
 fn sense_and_switch(
     s: &Shared,
@@ -604,7 +759,7 @@ fn sense_and_switch(
     near: &[u32],
     r: &mut Robot,
     out: &mut StepTotals,
-) -> f64 {
+) -> (f64, (f64, f64)) {
     let p = s.p;
     let mut seen = false;
     let mut least = f64::INFINITY;
@@ -633,11 +788,11 @@ fn sense_and_switch(
     }
     r.behaviour = behaviour;
     out.episodes += usize::from(entered);
-    (r.v, r.w) = match behaviour {
+    let vw = match behaviour {
         Behaviour::Form => (law.v, law.w),
         Behaviour::Avoid { obstacle, side } => {
             avoidance::avoid_controls(&p.avoid, z, u, side, &p.obstacles[obstacle as usize])
         }
     };
-    least
+    (least, vw)
 }

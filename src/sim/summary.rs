@@ -571,11 +571,11 @@ impl super::Sim {
             final_: FinalSummary {
                 formation_error: st.last_error,
                 max_abs_heading: self.kin.th.iter().fold(0.0, |m: f64, t| m.max(t.abs())),
-                mean_abs_heading_last_5s: self
-                    .robots
-                    .iter()
-                    .fold(0.0, |m: f64, r| m.max(r.sum_abs_theta / k)),
-                mean_speed_last_5s: self.robots.iter().map(|r| r.sum_v / k).collect(),
+                mean_abs_heading_last_5s: (0..self.robot_count())
+                    .fold(0.0, |m: f64, i| m.max(self.ctl.sum(i, |b| &b.sum_abs_theta) / k)),
+                mean_speed_last_5s: (0..self.robot_count())
+                    .map(|i| self.ctl.sum(i, |b| &b.sum_v) / k)
+                    .collect(),
                 travel_speed_last_5s: st.window_centroid.map_or(0.0, |c0| {
                     let span = self.step.saturating_sub(st.window_start()) as f64 * self.p.dt;
                     if span > 0.0 {
@@ -613,15 +613,11 @@ impl super::Sim {
             robot_collisions: st.robot_collisions,
             robot_pairs_in_contact: st.pairs_in_contact(),
             consensus_settled_at: st.settled_since,
-            path_length: self
-                .robots
-                .iter()
-                .map(|r| r.sum_v_applied * self.p.dt)
+            path_length: (0..self.robot_count())
+                .map(|i| self.ctl.sum(i, |b| &b.sum_v_applied) * self.p.dt)
                 .collect(),
-            control_effort: self
-                .robots
-                .iter()
-                .map(|r| r.sum_abs_w * self.p.dt)
+            control_effort: (0..self.robot_count())
+                .map(|i| self.ctl.sum(i, |b| &b.sum_abs_w) * self.p.dt)
                 .collect(),
             pairs,
         }
