@@ -68,6 +68,32 @@ fn bench(c: &mut Criterion) {
         }
         g.finish();
     }
+    // The step as it is (branch-free passes over chunks of robots in FORM away from
+    // obstacles) next to the robot-by-robot step it replaced (`Sim::set_reference_step`:
+    // the same bits), point robots without obstacles.
+    let mut g = c.benchmark_group("sim_step");
+    g.sample_size(10);
+    for &n in &[1_000usize, 10_000, 100_000] {
+        let steps = 10u64;
+        g.throughput(Throughput::Elements(n as u64 * steps));
+        let scn = scenario(n, 0, "pass");
+        for (name, reference) in [("branch_free", false), ("robot_by_robot", true)] {
+            let mut sim = Sim::new(&scn.sim);
+            sim.set_reference_step(reference);
+            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+                b.iter(|| {
+                    if sim.steps() - sim.step_index() < steps {
+                        sim = Sim::new(&scn.sim);
+                        sim.set_reference_step(reference);
+                    }
+                    for _ in 0..steps {
+                        sim.step();
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
 }
 
 criterion_group!(benches, bench);

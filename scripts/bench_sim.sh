@@ -25,6 +25,16 @@ for n in 1000 10000 100000; do
     printf '%-9s %-10s %16s %16s %8s\n' "$n" "$obst" "$rust" "$py" "$ratio"
   done
 done
+# The floor: the law and the move alone (no talk in the run), one thread, against the
+# full step on one thread, and the full step robot by robot (the step before the
+# branch-free passes, same bits).
+bin=target/release/examples/sim_throughput
+for n in 10000 100000; do
+  floor=$($bin "$n" "$steps" 0 1 0 "$steps" | sed -E 's/.* ([0-9.]+) M robot-steps.*/\1/')
+  full=$($bin "$n" "$steps" 0 1 | sed -E 's/.* ([0-9.]+) M robot-steps.*/\1/')
+  reference=$($bin "$n" "$steps" 0 1 0 10 1 | sed -E 's/.* ([0-9.]+) M robot-steps.*/\1/')
+  echo "n=$n one thread: law + move alone $floor M/s, full step $full M/s ($(awk -v a="$floor" -v b="$full" 'BEGIN { printf "%.1fx", a / b }') the floor's time), robot by robot $reference M/s"
+done
 # 10^6 robots: it runs, and at what rate (fewer steps).
 target/release/examples/sim_throughput 1000000 20 0
 /usr/bin/time -v target/release/examples/sim_throughput 1000000 20 0 2>&1 | grep -E 'robot-steps|Maximum resident'

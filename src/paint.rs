@@ -13,6 +13,7 @@ use crate::render::style::Style;
 pub use crate::render::FrameSink;
 use crate::render::{FramePixels, Renderer};
 use crate::scenario::Scenario;
+use crate::sim::Sim;
 use crate::stream::{FrameStream, Observer};
 use glam::DVec2;
 
@@ -297,36 +298,46 @@ impl<'a> PaintSpec<'a> {
 }
 
 /// The whole run's bounding box of robot positions (at frame times) and obstacles.
+/// Reads the positions straight from the simulation at each frame time: the same
+/// samples as a [`FrameStream`] would hand out, without building a frame for each (for
+/// a swarm a frame's edges, contacts and sensor crossings cost more than its steps).
 pub(crate) fn run_bounds(scn: &Scenario) -> Result<(DVec2, DVec2)> {
-    struct Bounds {
-        lo: DVec2,
-        hi: DVec2,
-    }
-    impl Bounds {
-        fn add(&mut self, x: f64, y: f64, r: f64) {
-            self.lo = DVec2::new(self.lo.x.min(x - r), self.lo.y.min(y - r));
-            self.hi = DVec2::new(self.hi.x.max(x + r), self.hi.y.max(y + r));
-        }
-    }
-    impl Observer for Bounds {
-        fn frame(&mut self, _k: usize, frame: &Frame) -> Result<()> {
-            for r in &frame.robots {
-                self.add(r.x, r.y, 0.0);
-            }
-            Ok(())
-        }
-    }
-    let mut b = Bounds {
-        lo: DVec2::new(f64::MAX, f64::MAX),
-        hi: DVec2::new(f64::MIN, f64::MIN),
+    let (mut lo, mut hi) = (DVec2::new(f64::MAX, f64::MAX), DVec2::new(f64::MIN, f64::MIN));
+    let mut add = |x: f64, y: f64| {
+        lo = DVec2::new(lo.x.min(x), lo.y.min(y));
+        hi = DVec2::new(hi.x.max(x), hi.y.max(y));
     };
     for o in &scn.sim.obstacles {
-        let (lo, hi) = o.bbox();
-        b.add(lo.x, lo.y, 0.0);
-        b.add(hi.x, hi.y, 0.0);
+        let (a, b) = o.bbox();
+        add(a.x, a.y);
+        add(b.x, b.y);
     }
-    FrameStream::new(&scn.sim, scn.schedule()).run(&mut [&mut b])?;
-    Ok((b.lo, b.hi))
+    let mut sim = Sim::new(&scn.sim);
+    let failed = |sim: &Sim| match sim.failure() {
+        Some(f) => Err(Error::Runtime(f.to_string())),
+        None => Ok(()),
+    };
+    let schedule = scn.schedule();
+    for k in 0..schedule.len() {
+        let step = schedule.step_of(k);
+        if step != sim.step_index() {
+            // As the stream: frames up to the end of the run, the run stopped by a
+            // failure, checked (and Ctrl-C) after each stretch of steps.
+            if step > sim.steps() || sim.done() {
+                break;
+            }
+            sim.run_to(step);
+            failed(&sim)?;
+            crate::interrupt::check()?;
+        }
+        let (xs, ys) = sim.positions();
+        for (&x, &y) in xs.iter().zip(ys) {
+            add(x, y);
+        }
+    }
+    sim.run_to_end();
+    failed(&sim)?;
+    Ok((lo, hi))
 }
 
 /// Runs `scn` once and paints frames `range` into `sinks`, showing the stream to

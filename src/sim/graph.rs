@@ -37,7 +37,17 @@ pub(crate) struct GridScratch {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    fill: Vec<u32>,
+    /// Positions in cell order.
+    sxy: Vec<[f64; 2]>,
+    /// The lists of each parallel part of a search ([`fill_lists`]), kept from search
+    /// to search: a swarm's talks would otherwise allocate, fault in and free megabytes
+    /// each time.
+    parts: Parts,
 }
+
+/// Each parallel part's lists and list ends.
+type Parts = Vec<(Vec<u32>, Vec<usize>)>;
 
 /// The cells of a neighbour search: `cols × rows` cells of at least r on each side (so
 /// every neighbour within r lies in the 3 × 3 cells around a robot), never more than
@@ -134,6 +144,9 @@ pub(crate) fn neighbours_grid(
         cell_of,
         cell_start,
         sorted,
+        fill,
+        sxy,
+        parts,
     } = scratch;
     cell_of.clear();
     cell_start.clear();
@@ -152,7 +165,8 @@ pub(crate) fn neighbours_grid(
     sorted.resize(n, 0);
     {
         // Counting sort, stable: robots in a cell stay in increasing index order.
-        let mut fill: Vec<u32> = cell_start[..cells].to_vec();
+        fill.clear();
+        fill.extend_from_slice(&cell_start[..cells]);
         for (i, &c) in cell_of.iter().enumerate() {
             let c = c as usize;
             sorted[fill[c] as usize] = i as u32;
@@ -161,10 +175,9 @@ pub(crate) fn neighbours_grid(
     }
     let r2 = r * r;
     // Positions in cell order, so candidates are read from memory in sequence.
-    let sxy: Vec<[f64; 2]> = sorted
-        .iter()
-        .map(|&j| [xs[j as usize], ys[j as usize]])
-        .collect();
+    sxy.clear();
+    sxy.extend(sorted.iter().map(|&j| [xs[j as usize], ys[j as usize]]));
+    let sxy = &*sxy;
     // Each robot's list depends only on the grid: chunks of robots scan in parallel
     // and are concatenated in order, so the result is the same for any thread count.
     let (cell_of, cell_start, sorted) = (&*cell_of, &*cell_start, &*sorted);
@@ -198,7 +211,7 @@ pub(crate) fn neighbours_grid(
             ends.push(list.len());
         }
     };
-    fill_lists(n, out, scan);
+    fill_lists(n, out, parts, scan);
 }
 
 /// Up to this many robots, a list search checks every pair (a sweep of 5-robot runs
@@ -214,33 +227,30 @@ const PAR_CHUNK: usize = 4096;
 fn fill_lists(
     n: usize,
     out: &mut Neighbours,
+    parts: &mut Parts,
     scan: impl Fn(std::ops::Range<usize>, &mut Vec<u32>, &mut Vec<usize>) + Sync,
 ) {
     if n <= PAR_CHUNK {
-        let mut ends = Vec::with_capacity(n);
-        scan(0..n, &mut out.list, &mut ends);
-        out.start.extend(ends);
+        // One part, straight into `out` (its list starts empty, so the ends are exact).
+        scan(0..n, &mut out.list, &mut out.start);
     } else {
         use rayon::prelude::*;
-        let parts: Vec<(Vec<u32>, Vec<usize>)> = (0..n.div_ceil(PAR_CHUNK))
-            .into_par_iter()
-            .map(|k| {
+        parts.resize_with(n.div_ceil(PAR_CHUNK), Default::default);
+        parts
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, (list, ends))| {
                 let range = k * PAR_CHUNK..((k + 1) * PAR_CHUNK).min(n);
-                let (mut list, mut ends) = (
-                    Vec::with_capacity(range.len() * 12),
-                    Vec::with_capacity(range.len()),
-                );
-                scan(range, &mut list, &mut ends);
-                (list, ends)
-            })
-            .collect();
-        for (list, ends) in parts {
+                list.clear();
+                ends.clear();
+                scan(range, list, ends);
+            });
+        for (list, ends) in parts.iter() {
             let base = out.list.len();
-            out.list.extend_from_slice(&list);
-            out.start.extend(ends.into_iter().map(|e| e + base));
+            out.list.extend_from_slice(list);
+            out.start.extend(ends.iter().map(|e| e + base));
         }
-    }
-}
+    }}
 
 /// The neighbour search of a run: the exact lists within r at every talk, from
 /// candidate lists (Verlet lists) within r + skin that are reused while they are
@@ -284,7 +294,7 @@ impl NeighbourSearch {
         }
         if self.valid(xs, ys) {
             self.served += 1;
-            filter(xs, ys, r, &self.candidates, out);
+            filter(xs, ys, r, &self.candidates, out, &mut self.scratch.parts);
             return;
         }
         if self.base.is_some() && self.served <= 1 && self.direct_left == 0 {
@@ -310,7 +320,7 @@ impl NeighbourSearch {
         by.extend_from_slice(ys);
         self.base = Some((bx, by, skin));
         self.served = 1;
-        filter(xs, ys, r, &self.candidates, out);
+        filter(xs, ys, r, &self.candidates, out, &mut self.scratch.parts);
     }
 
     /// Whether the candidates still hold every pair within r (see the type's doc).
@@ -336,12 +346,19 @@ impl NeighbourSearch {
 }
 
 /// The pairs of `candidates` within r, in the candidates' (increasing) order.
-fn filter(xs: &[f64], ys: &[f64], r: f64, candidates: &Neighbours, out: &mut Neighbours) {
+fn filter(
+    xs: &[f64],
+    ys: &[f64],
+    r: f64,
+    candidates: &Neighbours,
+    out: &mut Neighbours,
+    parts: &mut Parts,
+) {
     out.start.clear();
     out.list.clear();
     out.start.push(0);
     let r2 = r * r;
-    fill_lists(xs.len(), out, |range, list, ends| {
+    fill_lists(xs.len(), out, parts, |range, list, ends| {
         for i in range {
             let cand = candidates.of(i);
             let first = list.len();

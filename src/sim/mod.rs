@@ -155,6 +155,9 @@ pub struct Sim {
     failure: Option<NonFinite>,
     bodies: BodyScratch,
     methods: MethodState,
+    /// Every robot decided and moved one by one, as before the branch-free passes
+    /// ([`Sim::set_reference_step`]).
+    reference_step: bool,
 }
 
 impl Sim {
@@ -238,6 +241,7 @@ impl Sim {
             failure: None,
             bodies: BodyScratch::default(),
             methods: MethodState::default(),
+            reference_step: false,
         };
         sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
         // The graph at t = 0 (no talk happens then, but it is drawn and checked).
@@ -257,6 +261,19 @@ impl Sim {
     /// Number of robots.
     pub fn robot_count(&self) -> usize {
         self.kin.x.len()
+    }
+    /// With `true`, every later step decides and moves each robot one by one (the full
+    /// decision, the integrator that branches on the turn) instead of taking the
+    /// branch-free passes over chunks of robots in FORM away from obstacles. The
+    /// trajectory is the same bit for bit (tests/it/scale.rs checks it); this exists to
+    /// measure what the passes gain (`cargo bench --bench sim`).
+    #[doc(hidden)]
+    pub fn set_reference_step(&mut self, on: bool) {
+        self.reference_step = on;
+    }
+    /// Every robot's position now: x and y, robot by robot.
+    pub fn positions(&self) -> (&[f64], &[f64]) {
+        (&self.kin.x, &self.kin.y)
     }
     /// Current step index s (t = s·dt).
     pub fn step_index(&self) -> u64 {

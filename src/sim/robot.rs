@@ -76,11 +76,19 @@ pub(crate) struct KinSlices<'a> {
 
 /// The exact step for every robot of a chunk with controls `vw(i)` held over `turn.dt`.
 /// Turns of exactly 0 or ±w_max rotate (cos θ, sin θ) by the precomputed rotation and
-/// renormalise it; any other turn rate falls back to [`unicycle_step`].
-pub(crate) fn rotate_chunk(turn: &Turn, k: KinSlices, vw: impl Fn(usize) -> (f64, f64)) {
+/// renormalise it; any other turn rate falls back to [`unicycle_step`]. With
+/// `branch_free`, a chunk whose turns are all bang-bang takes [`advance_bang`] (the same
+/// bits; off only to measure the difference).
+pub(crate) fn rotate_chunk(
+    turn: &Turn,
+    k: KinSlices,
+    branch_free: bool,
+    vw: impl Fn(usize) -> (f64, f64),
+) {
     let n = k.x.len();
     let w_max = turn.w_max;
-    if (0..n).all(|i| {
+    if branch_free
+        && (0..n).all(|i| {
         let w = vw(i).1;
         (w == 0.0) | (w == w_max) | (w == -w_max)
     }) {
@@ -237,7 +245,7 @@ mod tests {
                 cos: &mut c,
                 sin: &mut s,
             };
-            rotate_chunk(&turn, kin, |_| (v, w));
+            rotate_chunk(&turn, kin, k % 2 == 0, |_| (v, w));
             (rx, ry, rth) = unicycle_step(rx, ry, rth, v, w, 0.01);
         }
         assert!(

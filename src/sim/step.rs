@@ -42,7 +42,8 @@ struct Shared<'a> {
     touch: f64,
     /// Whether a chunk of quiet robots ([`Robot::quiet`]) with no obstacle within reach
     /// may take the branch-free law ([`form_chunk`]): Savkin's law, no separation law,
-    /// no position noise.
+    /// no position noise, and not [`Sim::set_reference_step`]. Also lets such chunks
+    /// integrate without a branch on the turn.
     quiet_ok: bool,
 }
 
@@ -70,7 +71,8 @@ impl Sim {
                 } else {
                     0.0
                 },
-            quiet_ok: self.methods.out.is_empty()
+            quiet_ok: !self.reference_step
+                && self.methods.out.is_empty()
                 && self.bodies.reactions.is_empty()
                 && self.p.faults.position_noise <= 0.0,
         };
@@ -384,9 +386,10 @@ impl Sim {
     pub(super) fn integrate(&mut self) {
         let (p, robots, step, ctl) = (&self.p, &mut self.robots, self.step, &self.ctl);
         let n = robots.len();
+        let branch_free = !self.reference_step;
         if !p.physics.obstacles.solid() && !p.faults.noisy() {
             let work = |((_, k), c): ((usize, robot::KinSlices), &CtlBlock)| {
-                robot::rotate_chunk(&p.turn, k, |i| (c.v[i], c.w[i]));
+                robot::rotate_chunk(&p.turn, k, branch_free, |i| (c.v[i], c.w[i]));
             };
             if n <= CHUNK {
                 self.kin
@@ -510,7 +513,7 @@ fn decide_chunk(
                 cos: &mut *kin.cos,
                 sin: &mut *kin.sin,
             };
-            robot::rotate_chunk(&p.turn, k, |i| (ctl.v[i], ctl.w[i]));
+            robot::rotate_chunk(&p.turn, k, s.quiet_ok, |i| (ctl.v[i], ctl.w[i]));
         } else {
             for (k, r) in chunk.iter_mut().enumerate() {
                 move_body(p, (first + k, s.step), k, &mut kin, r, (ctl.v[k], ctl.w[k]));

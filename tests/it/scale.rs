@@ -132,3 +132,60 @@ fn a_run_too_big_for_the_address_space_limit_is_refused_not_aborted() {
     );
     assert!(!out.exists(), "nothing is written");
 }
+
+/// The digest after every step and the summary, with the branch-free passes or with
+/// every robot decided and moved one by one.
+fn trace(cfg: &formation_sim::sim::SimConfig, reference: bool) -> (Vec<u64>, String) {
+    let mut sim = Sim::with_threads(cfg, 2);
+    sim.set_reference_step(reference);
+    let mut digests = Vec::new();
+    while !sim.done() {
+        sim.step();
+        digests.push(sim.digest());
+    }
+    let summary = serde_json::to_string(&sim.summary()).expect("summary serialises");
+    (digests, summary)
+}
+
+#[test]
+fn the_branch_free_passes_give_the_bits_of_the_robot_by_robot_step() {
+    // 3000 scattered point robots, three chunks; 40 obstacle discs in one corner, so
+    // chunks with robots near them take the full decision and the others the
+    // branch-free one, and robots pass from one to the other; 1 s, so the last-5-s
+    // sums and every applied sample are summed. Both travel modes. Every step's state
+    // and the whole summary (the sums: path length, effort, last-5-s means) agree.
+    for heading in ["x_axis", "consensus"] {
+        let mut s = load_with(
+            "swarm_10k_scattered",
+            &[
+                ("formation", "count", 3000.into()),
+                ("formation", "heading", heading.into()),
+                (
+                    "initial",
+                    "region",
+                    toml::Value::Array(vec![
+                        toml::Value::Array(vec![0.0.into(), 0.0.into()]),
+                        toml::Value::Array(vec![44.0.into(), 44.0.into()]),
+                    ]),
+                ),
+                ("initial", "require_connected", false.into()),
+                ("sim", "duration", 1.0.into()),
+                ("physics", "obstacles", "pass".into()),
+                ("physics", "robots", "pass".into()),
+            ],
+        );
+        s.sim.obstacles = (0..40)
+            .map(|k| {
+                formation_sim::obstacle::Shape::Disc(formation_sim::obstacle::Disc {
+                    center: glam::DVec2::new(2.0 + 3.0 * (k % 5) as f64, 2.0 + 3.0 * (k / 5) as f64),
+                    radius: 0.6,
+                })
+            })
+            .collect();
+        let (fast, fast_summary) = trace(&s.sim, false);
+        let (reference, reference_summary) = trace(&s.sim, true);
+        let first = fast.iter().zip(&reference).position(|(a, b)| a != b);
+        assert_eq!(first, None, "{heading}: the state differs from step {first:?} on");
+        assert_eq!(fast_summary, reference_summary, "{heading}: the summaries differ");
+    }
+}
