@@ -294,7 +294,7 @@ impl NeighbourSearch {
         }
         if self.valid(xs, ys) {
             self.served += 1;
-            filter(xs, ys, r, &self.candidates, out, &mut self.scratch.parts);
+            filter(xs, ys, r, &self.candidates, out, &mut self.scratch);
             return;
         }
         if self.base.is_some() && self.served <= 1 && self.direct_left == 0 {
@@ -320,7 +320,7 @@ impl NeighbourSearch {
         by.extend_from_slice(ys);
         self.base = Some((bx, by, skin));
         self.served = 1;
-        filter(xs, ys, r, &self.candidates, out, &mut self.scratch.parts);
+        filter(xs, ys, r, &self.candidates, out, &mut self.scratch);
     }
 
     /// Whether the candidates still hold every pair within r (see the type's doc).
@@ -352,26 +352,33 @@ fn filter(
     r: f64,
     candidates: &Neighbours,
     out: &mut Neighbours,
-    parts: &mut Parts,
+    scratch: &mut GridScratch,
 ) {
     out.start.clear();
     out.list.clear();
     out.start.push(0);
     let r2 = r * r;
-    fill_lists(xs.len(), out, parts, |range, list, ends| {
+    // Positions interleaved: one load (and one bounds check) per candidate.
+    let xy = &mut scratch.sxy;
+    xy.clear();
+    xy.extend(xs.iter().zip(ys).map(|(&x, &y)| [x, y]));
+    let xy = &*xy;
+    fill_lists(xs.len(), out, &mut scratch.parts, |range, list, ends| {
         for i in range {
             let cand = candidates.of(i);
             let first = list.len();
             list.resize(first + cand.len(), 0);
-            let mut kept = first;
-            let (xi, yi) = (xs[i], ys[i]);
+            let dst = &mut list[first..];
+            let mut kept = 0;
+            let [xi, yi] = xy[i];
             for &j in cand {
-                let (dx, dy) = (xi - xs[j as usize], yi - ys[j as usize]);
-                list[kept] = j;
+                let [xj, yj] = xy[j as usize];
+                let (dx, dy) = (xi - xj, yi - yj);
+                dst[kept] = j;
                 kept += usize::from(dx * dx + dy * dy <= r2);
             }
-            list.truncate(kept);
-            ends.push(kept);
+            list.truncate(first + kept);
+            ends.push(first + kept);
         }
     });
 }
