@@ -280,7 +280,7 @@ pub(crate) struct NeighbourSearch {
 }
 
 /// Skin of the candidate lists, as a fraction of r.
-const SKIN: f64 = 0.25;
+const SKIN: f64 = 0.1;
 /// Direct searches after candidates that served a single talk.
 const DIRECT_TALKS: u32 = 8;
 
