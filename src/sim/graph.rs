@@ -44,7 +44,18 @@ pub(crate) struct GridScratch {
     /// to search: a swarm's talks would otherwise allocate, fault in and free megabytes
     /// each time.
     parts: Parts,
+    /// Large swarms: the lists in cell order, and each robot's place in that order.
+    by_cell: Neighbours,
+    place: Vec<u32>,
+    /// The cell of each robot in cell order.
+    sorted_cell: Vec<u32>,
 }
+
+/// From this many robots on, the grid search scans robots cell by cell and then moves
+/// each list to its robot ([`neighbours_grid`]): scanned in index order, a scattered
+/// swarm's robots lie in random cells, and each of their nine cells is a cache miss
+/// once the grid outgrows the caches.
+pub(crate) const CELL_ORDER_FROM: usize = 50_000;
 
 /// Each parallel part's lists and list ends.
 type Parts = Vec<(Vec<u32>, Vec<usize>)>;
@@ -97,16 +108,30 @@ impl CellGrid {
 /// time for a bounded density and O(n) memory for any extent. The result is identical
 /// to [`neighbours_brute`].
 ///
-/// One function of about 110 lines on purpose: it is the hottest code of a swarm run
+/// One function of about 170 lines on purpose: it is the hottest code of a swarm run
 /// (a third of the time at 10^5 robots), and the bucketing, the cell-ordered copy of
-/// the positions and the scan share borrowed scratch that helpers would have to pass
-/// around; each part is commented where it starts.
+/// the positions, the scan and (large swarms) the move of the lists from cell order to
+/// index order share borrowed scratch that helpers would have to pass around; each
+/// part is commented where it starts.
 pub(crate) fn neighbours_grid(
     xs: &[f64],
     ys: &[f64],
     r: f64,
     scratch: &mut GridScratch,
     out: &mut Neighbours,
+) {
+    neighbours_grid_from(xs, ys, r, scratch, out, CELL_ORDER_FROM);
+}
+
+/// [`neighbours_grid`], scanning in cell order from `cell_order_from` robots on (tests
+/// set it low to check that both orders give the same lists).
+pub(crate) fn neighbours_grid_from(
+    xs: &[f64],
+    ys: &[f64],
+    r: f64,
+    scratch: &mut GridScratch,
+    out: &mut Neighbours,
+    cell_order_from: usize,
 ) {
     let n = xs.len();
     out.start.clear();
@@ -147,6 +172,9 @@ pub(crate) fn neighbours_grid(
         fill,
         sxy,
         parts,
+        by_cell,
+        place,
+        sorted_cell,
     } = scratch;
     cell_of.clear();
     cell_start.clear();
@@ -167,9 +195,12 @@ pub(crate) fn neighbours_grid(
         // Counting sort, stable: robots in a cell stay in increasing index order.
         fill.clear();
         fill.extend_from_slice(&cell_start[..cells]);
+        sorted_cell.clear();
+        sorted_cell.resize(n, 0);
         for (i, &c) in cell_of.iter().enumerate() {
             let c = c as usize;
             sorted[fill[c] as usize] = i as u32;
+            sorted_cell[fill[c] as usize] = c as u32;
             fill[c] += 1;
         }
     }
@@ -180,10 +211,20 @@ pub(crate) fn neighbours_grid(
     let sxy = &*sxy;
     // Each robot's list depends only on the grid: chunks of robots scan in parallel
     // and are concatenated in order, so the result is the same for any thread count.
-    let (cell_of, cell_start, sorted) = (&*cell_of, &*cell_start, &*sorted);
+    let (cell_of, cell_start, sorted, sorted_cell) =
+        (&*cell_of, &*cell_start, &*sorted, &*sorted_cell);
+    // In cell order, the k-th list is that of robot sorted[k]; in index order, of k.
+    let in_cell_order = n >= cell_order_from;
     let scan = |range: std::ops::Range<usize>, list: &mut Vec<u32>, ends: &mut Vec<usize>| {
-        for i in range {
-            let c = cell_of[i] as usize;
+        for k in range {
+            // In cell order, robot i's cell and position are read where the scan is
+            // (in sequence), not at i (at random).
+            let (i, c, (xi, yi)) = if in_cell_order {
+                let p = sxy[k];
+                (sorted[k] as usize, sorted_cell[k] as usize, (p[0], p[1]))
+            } else {
+                (k, cell_of[k] as usize, (xs[k], ys[k]))
+            };
             let (cx, cy) = (c % cols, c / cols);
             let first = list.len();
             let (x_lo, x_hi) = (cx.saturating_sub(1), (cx + 1).min(cols - 1));
@@ -197,7 +238,6 @@ pub(crate) fn neighbours_grid(
             // written and kept only if it is within r (and not robot i itself).
             list.resize(first + candidates, 0);
             let mut kept = first;
-            let (xi, yi) = (xs[i], ys[i]);
             for ny in y_lo..=y_hi {
                 let r = run(ny);
                 for (&j, p) in sorted[r.clone()].iter().zip(&sxy[r]) {
@@ -211,7 +251,46 @@ pub(crate) fn neighbours_grid(
             ends.push(list.len());
         }
     };
-    fill_lists(n, out, parts, scan);
+    if !in_cell_order {
+        fill_lists(n, out, parts, scan);
+        return;
+    }
+    // Lists in cell order (the nine cells of neighbouring robots are neighbours in
+    // memory too), then each moved to its robot's place in index order.
+    by_cell.start.clear();
+    by_cell.list.clear();
+    by_cell.start.push(0);
+    fill_lists(n, by_cell, parts, scan);
+    place.clear();
+    place.resize(n, 0);
+    for (k, &i) in sorted.iter().enumerate() {
+        place[i as usize] = k as u32;
+    }
+    let by_cell = &*by_cell;
+    out.start.extend((0..n).scan(0, |end, i| {
+        *end += by_cell.of(place[i] as usize).len();
+        Some(*end)
+    }));
+    out.list.resize(by_cell.list.len(), 0);
+    // Parts of PAR_CHUNK robots, each copying into its own run of the list.
+    use rayon::prelude::*;
+    let mut runs = Vec::with_capacity(n.div_ceil(PAR_CHUNK));
+    let mut rest = &mut out.list[..];
+    for first in (0..n).step_by(PAR_CHUNK) {
+        let last = (first + PAR_CHUNK).min(n);
+        let (run, tail) = rest.split_at_mut(out.start[last] - out.start[first]);
+        runs.push((first..last, run));
+        rest = tail;
+    }
+    let place = &*place;
+    runs.into_par_iter().for_each(|(robots, run)| {
+        let mut at = 0;
+        for i in robots {
+            let list = by_cell.of(place[i] as usize);
+            run[at..at + list.len()].copy_from_slice(list);
+            at += list.len();
+        }
+    });
 }
 
 /// Up to this many robots, a list search checks every pair (a sweep of 5-robot runs
@@ -670,6 +749,25 @@ mod tests {
             let want = neighbours_brute(&xs, &ys, r);
             assert_eq!(got.start, want.start, "trial {trial}");
             assert_eq!(got.list, want.list, "trial {trial}");
+        }
+    }
+
+    #[test]
+    fn the_cell_ordered_scan_gives_the_same_lists() {
+        // Both orders of the grid scan (cell order is for swarms of 5·10^4 and more),
+        // over sizes of one and several parallel parts, against the brute force.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for n in [17, 900, 9000] {
+            let side = (n as f64).sqrt() * 1.2;
+            let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            let xs: Vec<f64> = (0..n).map(|_| u() * side).collect();
+            let ys: Vec<f64> = (0..n).map(|_| u() * side).collect();
+            let mut got = Neighbours::default();
+            let mut scratch = GridScratch::default();
+            neighbours_grid_from(&xs, &ys, 2.0, &mut scratch, &mut got, 0);
+            let want = neighbours_brute(&xs, &ys, 2.0);
+            assert_eq!(got.start, want.start, "n = {n}");
+            assert_eq!(got.list, want.list, "n = {n}");
         }
     }
 
