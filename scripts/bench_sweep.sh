@@ -5,6 +5,9 @@
 # outside the timing). Rounds interleave the two; medians are printed. Then peak memory
 # of a sweep of 10^3 and of 10^5 runs (MEMORY=0 skips it: the 10^5 sweep takes minutes).
 #
+# With BASELINE_BIN=path/to/an/older/formation-sim, each round also runs the same sweep
+# with that build, interleaved.
+#
 # Usage: scripts/bench_sweep.sh [RUNS] [LOOP_RUNS] [ROUNDS]   (defaults 10000 300 3;
 # ROUNDS 0 measures only the memory)
 set -euo pipefail
@@ -34,7 +37,14 @@ for ((k = 1; k <= rounds; k++)); do
   t2=$(now)
   s=$(awk -v n="$runs" -v a="$t0" -v b="$t1" 'BEGIN { printf "%.0f", n / (b - a) }')
   l=$(awk -v n="$loop_runs" -v a="$t1" -v b="$t2" 'BEGIN { printf "%.0f", n / (b - a) }')
-  echo "round $k: sweep $s runs/s (whole process, $runs runs), simulate loop $l runs/s ($loop_runs processes)"
+  base=""
+  if [[ -n ${BASELINE_BIN:-} ]]; then
+    t3=$(now)
+    "$BASELINE_BIN" sweep "$work/sweep.toml" --out "$work/base" --force 2>/dev/null
+    t4=$(now)
+    base=", baseline build $(awk -v n="$runs" -v a="$t3" -v b="$t4" 'BEGIN { printf "%.0f", n / (b - a) }') runs/s"
+  fi
+  echo "round $k: sweep $s runs/s (whole process, $runs runs), simulate loop $l runs/s ($loop_runs processes)$base"
   sweep_rates+=("$s") loop_rates+=("$l")
 done
 median() { printf '%s\n' "$@" | sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
