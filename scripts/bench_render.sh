@@ -49,7 +49,7 @@ for i in 1 2 3; do
   if [[ -n ${BASELINE_BIN:-} ]]; then
     line+=", baseline $(whole_run_ms "$BASELINE_BIN") ms/frame"
   fi
-  irsim=$("$venv/bin/python" scripts/irsim_frames.py 200 "$out/irsim" 2>/dev/null | sed -E 's/.* ([0-9.]+) ms per saved frame/\1/')
+  irsim=$("$venv/bin/python" scripts/irsim_frames.py 200 "$out/irsim" 2>/dev/null | grep '^irsim' | sed -E 's/.* ([0-9.]+) ms per saved frame/\1/')
   echo "$line, IR-SIM $irsim ms per saved frame: $(awk -v a="$irsim" -v b="$ours" 'BEGIN { printf "%.0fx", a / b }')"
 done
 [[ -n ${SIDE_BY_SIDE_ONLY:-} ]] && exit 0
