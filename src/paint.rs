@@ -302,7 +302,10 @@ impl<'a> PaintSpec<'a> {
 /// samples as a [`FrameStream`] would hand out, without building a frame for each (for
 /// a swarm a frame's edges, contacts and sensor crossings cost more than its steps).
 pub(crate) fn run_bounds(scn: &Scenario) -> Result<(DVec2, DVec2)> {
-    let (mut lo, mut hi) = (DVec2::new(f64::MAX, f64::MAX), DVec2::new(f64::MIN, f64::MIN));
+    let (mut lo, mut hi) = (
+        DVec2::new(f64::MAX, f64::MAX),
+        DVec2::new(f64::MIN, f64::MIN),
+    );
     let mut add = |x: f64, y: f64| {
         lo = DVec2::new(lo.x.min(x), lo.y.min(y));
         hi = DVec2::new(hi.x.max(x), hi.y.max(y));

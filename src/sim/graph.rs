@@ -329,7 +329,8 @@ fn fill_lists(
             out.list.extend_from_slice(list);
             out.start.extend(ends.iter().map(|e| e + base));
         }
-    }}
+    }
+}
 
 /// The neighbour search of a run: the exact lists within r at every talk, from
 /// candidate lists (Verlet lists) within r + skin that are reused while they are

@@ -89,9 +89,10 @@ pub(crate) fn rotate_chunk(
     let w_max = turn.w_max;
     if branch_free
         && (0..n).all(|i| {
-        let w = vw(i).1;
-        (w == 0.0) | (w == w_max) | (w == -w_max)
-    }) {
+            let w = vw(i).1;
+            (w == 0.0) | (w == w_max) | (w == -w_max)
+        })
+    {
         // Every turn is bang-bang (the usual case): the same step with no branch on
         // which turn it is (the law's turn is a coin toss for the branch predictor).
         for i in 0..n {
@@ -269,11 +270,22 @@ mod tests {
                 for v in [1.5, 0.2, 0.0] {
                     let mut a = (0.3 + k as f64, -7.0, th0, libm::cos(th0), libm::sin(th0));
                     let mut b = a;
-                    advance(&turn, (&mut a.0, &mut a.1, &mut a.2), (&mut a.3, &mut a.4), v, w);
-                    advance_bang(&turn, (&mut b.0, &mut b.1, &mut b.2), (&mut b.3, &mut b.4), v, w);
-                    let bits = |t: (f64, f64, f64, f64, f64)| {
-                        [t.0, t.1, t.2, t.3, t.4].map(f64::to_bits)
-                    };
+                    advance(
+                        &turn,
+                        (&mut a.0, &mut a.1, &mut a.2),
+                        (&mut a.3, &mut a.4),
+                        v,
+                        w,
+                    );
+                    advance_bang(
+                        &turn,
+                        (&mut b.0, &mut b.1, &mut b.2),
+                        (&mut b.3, &mut b.4),
+                        v,
+                        w,
+                    );
+                    let bits =
+                        |t: (f64, f64, f64, f64, f64)| [t.0, t.1, t.2, t.3, t.4].map(f64::to_bits);
                     assert_eq!(bits(a), bits(b), "θ = {th0}, v = {v}, w = {w}");
                 }
             }

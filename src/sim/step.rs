@@ -77,8 +77,12 @@ impl Sim {
                 && self.p.faults.position_noise <= 0.0,
         };
         let chunks = self.robots.len().div_ceil(CHUNK);
-        type Chunk<'a> = (((usize, robot::KinSlices<'a>), &'a mut [Robot]), &'a mut CtlBlock);
-        let work = |(((ci, kin), chunk), ctl): Chunk| decide_chunk(&shared, ci * CHUNK, kin, ctl, chunk);
+        type Chunk<'a> = (
+            ((usize, robot::KinSlices<'a>), &'a mut [Robot]),
+            &'a mut CtlBlock,
+        );
+        let work =
+            |(((ci, kin), chunk), ctl): Chunk| decide_chunk(&shared, ci * CHUNK, kin, ctl, chunk);
         let mut totals = std::mem::take(&mut self.totals);
         totals.clear();
         let (kin, robots, ctl) = (&mut self.kin, &mut self.robots, &mut self.ctl);
@@ -222,7 +226,8 @@ impl Sim {
                 let mut first = None;
                 for &j in b.pairs.of(i) {
                     let j_fixed = robots[j as usize].halted() || b.pinned[j as usize];
-                    let push = contact::push_from(zi, at(kin, j as usize), i, j as usize, r, j_fixed);
+                    let push =
+                        contact::push_from(zi, at(kin, j as usize), i, j as usize, r, j_fixed);
                     if push != DVec2::ZERO {
                         sum += push;
                         first.get_or_insert(j);
@@ -407,7 +412,10 @@ impl Sim {
             }
             return;
         }
-        type Chunk<'a> = (((usize, robot::KinSlices<'a>), &'a mut [Robot]), &'a CtlBlock);
+        type Chunk<'a> = (
+            ((usize, robot::KinSlices<'a>), &'a mut [Robot]),
+            &'a CtlBlock,
+        );
         let work = |(((ci, mut k), rs), c): Chunk| {
             for (j, r) in rs.iter_mut().enumerate() {
                 move_body(p, (ci * CHUNK + j, step), j, &mut k, r, (c.v[j], c.w[j]));
@@ -629,7 +637,12 @@ fn decide_chunk(
 
 /// Robot i's state quantities in telemetry's order.
 #[inline(always)]
-fn state_of(s: &Shared, i: usize, (z, th): (DVec2, f64), (v, w): (f64, f64)) -> [(Quantity, f64); 9] {
+fn state_of(
+    s: &Shared,
+    i: usize,
+    (z, th): (DVec2, f64),
+    (v, w): (f64, f64),
+) -> [(Quantity, f64); 9] {
     [
         (Quantity::X, z.x),
         (Quantity::Y, z.y),
@@ -658,13 +671,23 @@ fn first_nonfinite(state: &[(Quantity, f64); 9]) -> Option<Quantity> {
 /// [`decide_chunk`]'s robot-by-robot path computes for them, in passes over the
 /// chunk's arrays with no branch per robot: the law, the sums, then the chunk's totals
 /// (in robot order, as there). The robots' records stay as they are.
-fn form_chunk(s: &Shared, first: usize, kin: &robot::KinSlices, ctl: &mut CtlBlock, n: usize) -> StepTotals {
+fn form_chunk(
+    s: &Shared,
+    first: usize,
+    kin: &robot::KinSlices,
+    ctl: &mut CtlBlock,
+    n: usize,
+) -> StepTotals {
     let p = s.p;
     let end = first + n;
     let (xs, ys, ths) = (&kin.x[..n], &kin.y[..n], &kin.theta[..n]);
     let (coss, sins) = (&kin.cos[..n], &kin.sin[..n]);
     let cons = s.cons;
-    let (ref_x, ref_y, v_c) = (&cons.ref_x[first..end], &cons.ref_y[first..end], &cons.v_c[first..end]);
+    let (ref_x, ref_y, v_c) = (
+        &cons.ref_x[first..end],
+        &cons.ref_y[first..end],
+        &cons.v_c[first..end],
+    );
     let offsets = &s.offsets[first..end];
     // One pass per travel mode, each with its frame inlined.
     #[inline(always)]
@@ -707,19 +730,25 @@ fn form_chunk(s: &Shared, first: usize, kin: &robot::KinSlices, ctl: &mut CtlBlo
         }
         TravelMode::Consensus => {
             let theta_c = &cons.theta_c[first..end];
-            law_pass(s, ctl, own, read, |k| formation::travel_frame(p.travel, theta_c[k]));
+            law_pass(s, ctl, own, read, |k| {
+                formation::travel_frame(p.travel, theta_c[k])
+            });
         }
     }
     if s.in_window {
-        for k in 0..n {
-            ctl.sum_abs_theta[k] += ths[k].abs();
-            ctl.sum_v[k] += ctl.v[k];
+        let sums = ctl.sum_abs_theta[..n].iter_mut().zip(&mut ctl.sum_v[..n]);
+        for ((a, v_sum), (th, v)) in sums.zip(ths.iter().zip(&ctl.v[..n])) {
+            *a += th.abs();
+            *v_sum += v;
         }
     }
     if s.applied {
-        for k in 0..n {
-            ctl.sum_v_applied[k] += ctl.v[k];
-            ctl.sum_abs_w[k] += ctl.w[k].abs();
+        let sums = ctl.sum_v_applied[..n]
+            .iter_mut()
+            .zip(&mut ctl.sum_abs_w[..n]);
+        for ((v_sum, w_sum), (v, w)) in sums.zip(ctl.v[..n].iter().zip(&ctl.w[..n])) {
+            *v_sum += v;
+            *w_sum += w.abs();
         }
     }
     let mut out = StepTotals::default();

@@ -571,8 +571,9 @@ impl super::Sim {
             final_: FinalSummary {
                 formation_error: st.last_error,
                 max_abs_heading: self.kin.th.iter().fold(0.0, |m: f64, t| m.max(t.abs())),
-                mean_abs_heading_last_5s: (0..self.robot_count())
-                    .fold(0.0, |m: f64, i| m.max(self.ctl.sum(i, |b| &b.sum_abs_theta) / k)),
+                mean_abs_heading_last_5s: (0..self.robot_count()).fold(0.0, |m: f64, i| {
+                    m.max(self.ctl.sum(i, |b| &b.sum_abs_theta) / k)
+                }),
                 mean_speed_last_5s: (0..self.robot_count())
                     .map(|i| self.ctl.sum(i, |b| &b.sum_v) / k)
                     .collect(),

@@ -177,7 +177,10 @@ fn the_branch_free_passes_give_the_bits_of_the_robot_by_robot_step() {
         s.sim.obstacles = (0..40)
             .map(|k| {
                 formation_sim::obstacle::Shape::Disc(formation_sim::obstacle::Disc {
-                    center: glam::DVec2::new(2.0 + 3.0 * (k % 5) as f64, 2.0 + 3.0 * (k / 5) as f64),
+                    center: glam::DVec2::new(
+                        2.0 + 3.0 * (k % 5) as f64,
+                        2.0 + 3.0 * (k / 5) as f64,
+                    ),
                     radius: 0.6,
                 })
             })
@@ -185,7 +188,13 @@ fn the_branch_free_passes_give_the_bits_of_the_robot_by_robot_step() {
         let (fast, fast_summary) = trace(&s.sim, false);
         let (reference, reference_summary) = trace(&s.sim, true);
         let first = fast.iter().zip(&reference).position(|(a, b)| a != b);
-        assert_eq!(first, None, "{heading}: the state differs from step {first:?} on");
-        assert_eq!(fast_summary, reference_summary, "{heading}: the summaries differ");
+        assert_eq!(
+            first, None,
+            "{heading}: the state differs from step {first:?} on"
+        );
+        assert_eq!(
+            fast_summary, reference_summary,
+            "{heading}: the summaries differ"
+        );
     }
 }
