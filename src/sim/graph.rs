@@ -44,8 +44,7 @@ pub(crate) struct GridScratch {
     /// to search: a swarm's talks would otherwise allocate, fault in and free megabytes
     /// each time.
     parts: Parts,
-    /// Large swarms: the lists in cell order, and each robot's place in that order.
-    by_cell: Neighbours,
+    /// Large swarms: each robot's place in cell order.
     place: Vec<u32>,
     /// The cell of each robot in cell order.
     sorted_cell: Vec<u32>,
@@ -172,7 +171,6 @@ pub(crate) fn neighbours_grid_from(
         fill,
         sxy,
         parts,
-        by_cell,
         place,
         sorted_cell,
     } = scratch;
@@ -256,22 +254,26 @@ pub(crate) fn neighbours_grid_from(
         return;
     }
     // Lists in cell order (the nine cells of neighbouring robots are neighbours in
-    // memory too), then each moved to its robot's place in index order.
-    by_cell.start.clear();
-    by_cell.list.clear();
-    by_cell.start.push(0);
-    fill_lists(n, by_cell, parts, scan);
+    // memory too), left in the parts, then each moved to its robot's place in index
+    // order.
+    scan_parts(n, parts, scan);
     place.clear();
     place.resize(n, 0);
     for (k, &i) in sorted.iter().enumerate() {
         place[i as usize] = k as u32;
     }
-    let by_cell = &*by_cell;
+    let parts = &*parts;
+    // The list of the robot k-th in cell order.
+    let by_cell = |k: usize| {
+        let (list, ends) = &parts[k / PAR_CHUNK];
+        let j = k % PAR_CHUNK;
+        &list[if j == 0 { 0 } else { ends[j - 1] }..ends[j]]
+    };
     out.start.extend((0..n).scan(0, |end, i| {
-        *end += by_cell.of(place[i] as usize).len();
+        *end += by_cell(place[i] as usize).len();
         Some(*end)
     }));
-    out.list.resize(by_cell.list.len(), 0);
+    out.list.resize(out.start[n], 0);
     // Parts of PAR_CHUNK robots, each copying into its own run of the list.
     use rayon::prelude::*;
     let mut runs = Vec::with_capacity(n.div_ceil(PAR_CHUNK));
@@ -286,7 +288,7 @@ pub(crate) fn neighbours_grid_from(
     runs.into_par_iter().for_each(|(robots, run)| {
         let mut at = 0;
         for i in robots {
-            let list = by_cell.of(place[i] as usize);
+            let list = by_cell(place[i] as usize);
             run[at..at + list.len()].copy_from_slice(list);
             at += list.len();
         }
@@ -313,23 +315,33 @@ fn fill_lists(
         // One part, straight into `out` (its list starts empty, so the ends are exact).
         scan(0..n, &mut out.list, &mut out.start);
     } else {
-        use rayon::prelude::*;
-        parts.resize_with(n.div_ceil(PAR_CHUNK), Default::default);
-        parts
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, (list, ends))| {
-                let range = k * PAR_CHUNK..((k + 1) * PAR_CHUNK).min(n);
-                list.clear();
-                ends.clear();
-                scan(range, list, ends);
-            });
+        scan_parts(n, parts, scan);
         for (list, ends) in parts.iter() {
             let base = out.list.len();
             out.list.extend_from_slice(list);
             out.start.extend(ends.iter().map(|e| e + base));
         }
     }
+}
+
+/// The lists of robots `0..n` in parts of [`PAR_CHUNK`], scanned in parallel: part k
+/// holds the lists of robots `k·PAR_CHUNK..` and their ends within it.
+fn scan_parts(
+    n: usize,
+    parts: &mut Parts,
+    scan: impl Fn(std::ops::Range<usize>, &mut Vec<u32>, &mut Vec<usize>) + Sync,
+) {
+    use rayon::prelude::*;
+    parts.resize_with(n.div_ceil(PAR_CHUNK), Default::default);
+    parts
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(k, (list, ends))| {
+            let range = k * PAR_CHUNK..((k + 1) * PAR_CHUNK).min(n);
+            list.clear();
+            ends.clear();
+            scan(range, list, ends);
+        });
 }
 
 /// The neighbour search of a run: the exact lists within r at every talk, from
