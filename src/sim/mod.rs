@@ -412,12 +412,12 @@ impl Sim {
     }
 
     fn position(&self, i: usize) -> DVec2 {
-        DVec2::new(self.kin.x[i], self.kin.y[i])
+        self.kin.position(i)
     }
 
     /// The unit heading the step's decision used.
     fn heading(&self, i: usize) -> DVec2 {
-        DVec2::new(self.kin.cos[i], self.kin.sin[i])
+        self.kin.heading(i)
     }
 
     /// Where each sensing robot's sensing circle meets the boundary of each obstacle it

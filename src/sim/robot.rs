@@ -74,6 +74,19 @@ pub(crate) struct KinSlices<'a> {
     pub sin: &'a mut [f64],
 }
 
+impl KinSlices<'_> {
+    /// The same chunk, borrowed again (to hand to [`rotate_chunk`] and keep).
+    pub fn reborrow(&mut self) -> KinSlices<'_> {
+        KinSlices {
+            x: self.x,
+            y: self.y,
+            theta: self.theta,
+            cos: self.cos,
+            sin: self.sin,
+        }
+    }
+}
+
 /// The exact step for every robot of a chunk with controls `vw(i)` held over `turn.dt`.
 /// Turns of exactly 0 or ±w_max rotate (cos θ, sin θ) by the precomputed rotation and
 /// renormalise it; any other turn rate falls back to [`unicycle_step`]. With

@@ -177,6 +177,18 @@ impl Kin {
         }
     }
 
+    /// Robot i's position.
+    #[inline(always)]
+    pub fn position(&self, i: usize) -> DVec2 {
+        DVec2::new(self.x[i], self.y[i])
+    }
+
+    /// Robot i's unit heading (cos θ, sin θ).
+    #[inline(always)]
+    pub fn heading(&self, i: usize) -> DVec2 {
+        DVec2::new(self.cos[i], self.sin[i])
+    }
+
     /// The arrays as one chunk per `size` robots, in order.
     pub(crate) fn chunks_mut(&mut self, size: usize) -> impl Iterator<Item = KinSlices<'_>> {
         self.x

@@ -40,10 +40,12 @@ struct Shared<'a> {
     /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
     /// [`contact::TOUCH_TOL`] where bodies rest on boundaries.
     touch: f64,
-    /// Whether a chunk of quiet robots ([`Robot::quiet`]) with no obstacle within reach
-    /// may take the branch-free law ([`form_chunk`]): Savkin's law, no separation law,
-    /// no position noise, and not [`Sim::set_reference_step`]. Also lets such chunks
-    /// integrate without a branch on the turn.
+    /// Whether the branch-free passes are used at all (not [`Sim::set_reference_step`]):
+    /// the move of a chunk whose turns are all bang-bang.
+    branch_free: bool,
+    /// Whether, besides, a chunk of quiet robots ([`Robot::quiet`]) with no obstacle
+    /// within reach may take the branch-free law ([`form_chunk`]): Savkin's law, no
+    /// separation law, no position noise.
     quiet_ok: bool,
 }
 
@@ -71,6 +73,7 @@ impl Sim {
                 } else {
                     0.0
                 },
+            branch_free: !self.reference_step,
             quiet_ok: !self.reference_step
                 && self.methods.out.is_empty()
                 && self.bodies.reactions.is_empty()
@@ -198,7 +201,6 @@ impl Sim {
             &mut self.stats,
             &mut self.bodies,
         );
-        let at = |kin: &super::state::Kin, i: usize| DVec2::new(kin.x[i], kin.y[i]);
         b.pinned.clear();
         b.pinned.resize(n, false);
         // Whether `b.pairs` holds the pairs at the current positions (a pass that
@@ -221,13 +223,13 @@ impl Sim {
                 if robots[i].halted() || b.pairs.of(i).is_empty() {
                     continue;
                 }
-                let zi = at(kin, i);
+                let zi = kin.position(i);
                 let mut sum = DVec2::ZERO;
                 let mut first = None;
                 for &j in b.pairs.of(i) {
                     let j_fixed = robots[j as usize].halted() || b.pinned[j as usize];
                     let push =
-                        contact::push_from(zi, at(kin, j as usize), i, j as usize, r, j_fixed);
+                        contact::push_from(zi, kin.position(j as usize), i, j as usize, r, j_fixed);
                     if push != DVec2::ZERO {
                         sum += push;
                         first.get_or_insert(j);
@@ -243,7 +245,7 @@ impl Sim {
                 break;
             }
             for &(i, j) in &b.hits {
-                let safe = at(kin, i);
+                let safe = kin.position(i);
                 let mut z = safe + b.pushes[i];
                 if p.physics.obstacles.solid() {
                     let near = p.index.near(z);
@@ -294,7 +296,6 @@ impl Sim {
             return;
         }
         let limit = contact - contact::PUT_BACK_TOL;
-        let at = |kin: &super::state::Kin, i: usize| DVec2::new(kin.x[i], kin.y[i]);
         b.put_back.clear();
         b.put_back.resize(n, false);
         let mut searched = searched;
@@ -306,9 +307,9 @@ impl Sim {
             }
             b.back.clear();
             for (i, j) in b.pairs.edges() {
-                if at(kin, i).distance(at(kin, j)) < limit {
+                if kin.position(i).distance(kin.position(j)) < limit {
                     for k in [i, j] {
-                        if !b.put_back[k] && at(kin, k) != b.before[k] {
+                        if !b.put_back[k] && kin.position(k) != b.before[k] {
                             b.back.push(k);
                         }
                     }
@@ -336,11 +337,10 @@ impl Sim {
             let (search, pairs) = (&mut b.sep_search, &mut b.sep_pairs);
             Self::in_pool(pool, || search.find(&kin.x, &kin.y, spec.range, pairs));
         }
-        let at = |i: usize| DVec2::new(kin.x[i], kin.y[i]);
         b.reactions.clear();
         b.reactions.extend((0..n).map(|i| {
-            let others = b.sep_pairs.of(i).iter().map(|&j| at(j as usize));
-            super::separation::react(&spec, at(i), DVec2::new(kin.cos[i], kin.sin[i]), others)
+            let others = b.sep_pairs.of(i).iter().map(|&j| kin.position(j as usize));
+            super::separation::react(&spec, kin.position(i), kin.heading(i), others)
         }));
     }
 
@@ -514,14 +514,8 @@ fn decide_chunk(
         // any of it gives the same bits as moving and deciding robot by robot.
         if !p.physics.obstacles.solid() && !p.faults.noisy() {
             // The move alone (`move_body` does nothing more here).
-            let k = robot::KinSlices {
-                x: &mut *kin.x,
-                y: &mut *kin.y,
-                theta: &mut *kin.theta,
-                cos: &mut *kin.cos,
-                sin: &mut *kin.sin,
-            };
-            robot::rotate_chunk(&p.turn, k, s.quiet_ok, |i| (ctl.v[i], ctl.w[i]));
+            let (v, w) = (&ctl.v, &ctl.w);
+            robot::rotate_chunk(&p.turn, kin.reborrow(), s.branch_free, |i| (v[i], w[i]));
         } else {
             for (k, r) in chunk.iter_mut().enumerate() {
                 move_body(p, (first + k, s.step), k, &mut kin, r, (ctl.v[k], ctl.w[k]));

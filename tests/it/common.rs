@@ -113,7 +113,11 @@ pub fn have_program(name: &str, install: &str) -> bool {
 
 /// The state's digest after every step of a run on `threads` threads, and its summary.
 pub fn digests_per_step(cfg: &SimConfig, threads: usize) -> (Vec<u64>, Summary) {
-    let mut sim = Sim::with_threads(cfg, threads);
+    digests_of(Sim::with_threads(cfg, threads))
+}
+
+/// The digest after every step of `sim` to the end of its run, and its summary.
+pub fn digests_of(mut sim: Sim) -> (Vec<u64>, Summary) {
     let mut trace = Vec::new();
     while !sim.done() {
         sim.step();

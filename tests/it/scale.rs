@@ -4,7 +4,7 @@
 use formation_sim::scenario;
 use formation_sim::sim::Sim;
 
-use crate::common::{digests_per_step, load_with, scenario_path};
+use crate::common::{digests_of, digests_per_step, load_with, scenario_path};
 
 #[test]
 fn one_two_and_four_threads_give_the_same_bits() {
@@ -138,12 +138,8 @@ fn a_run_too_big_for_the_address_space_limit_is_refused_not_aborted() {
 fn trace(cfg: &formation_sim::sim::SimConfig, reference: bool) -> (Vec<u64>, String) {
     let mut sim = Sim::with_threads(cfg, 2);
     sim.set_reference_step(reference);
-    let mut digests = Vec::new();
-    while !sim.done() {
-        sim.step();
-        digests.push(sim.digest());
-    }
-    let summary = serde_json::to_string(&sim.summary()).expect("summary serialises");
+    let (digests, summary) = digests_of(sim);
+    let summary = serde_json::to_string(&summary).expect("summary serialises");
     (digests, summary)
 }
 
