@@ -1,6 +1,7 @@
-//! Output sinks: telemetry CSV, summary JSON, and safe output directories.
+//! Output sinks: telemetry CSV and Parquet, summary JSON, and safe output directories.
 
 pub mod dir;
+pub(crate) mod parquet;
 pub mod plots;
 pub mod png_fast;
 pub mod png_file;

@@ -3,12 +3,14 @@
 //! stream. Parquet has the same columns, typed (`robot` an unsigned integer, `mode` a
 //! string, `clearance` null without obstacles), zstd-compressed, for large runs.
 
+use bytes::Bytes;
+use parquet::data_type::ByteArray;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use super::dir::temp_name;
+use super::parquet::{Column, Kind, Table, Values};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::stream::Observer;
@@ -187,15 +189,14 @@ impl Telemetry {
     }
 }
 
-/// Rows buffered per column and written as Parquet record batches.
+/// Rows buffered per column and written as Parquet batches.
 struct ParquetRows {
-    schema: Arc<arrow_schema::Schema>,
-    writer: parquet::arrow::ArrowWriter<File>,
+    writer: Table<File>,
     t: Vec<f64>,
     robot: Vec<u32>,
     /// x, y, theta, v, w, theta_c, v_c, ref_x, ref_y, target_x, target_y.
     num: [Vec<f64>; 11],
-    mode: Vec<&'static str>,
+    mode: Vec<ByteArray>,
     clearance: Vec<Option<f64>>,
     /// phi, phi_o, delta_phi, avoid_x, avoid_y (null outside AVOID).
     aim: [Vec<Option<f64>>; 5],
@@ -206,37 +207,32 @@ struct ParquetRows {
     tmp: PathBuf,
 }
 
-/// Rows per record batch handed to the writer.
+/// Rows per batch handed to the writer.
 const PARQUET_BATCH: usize = 1 << 16;
 
 impl ParquetRows {
     fn new(f: File, tmp: &Path) -> Result<ParquetRows> {
-        use arrow_schema::{DataType, Field, Schema};
-        let mut fields = Vec::new();
+        let mut columns = Vec::new();
         for name in HEADER.split(',') {
-            let (ty, null) = match name {
-                "robot" => (DataType::UInt32, false),
-                "mode" => (DataType::Utf8, false),
-                "contact" => (DataType::UInt8, false),
-                "crashed" | "separating" => (DataType::Boolean, false),
+            let (kind, null) = match name {
+                "robot" => (Kind::U32, false),
+                "mode" => (Kind::Utf8, false),
+                "contact" => (Kind::U8, false),
+                "crashed" | "separating" => (Kind::Bool, false),
                 "clearance" | "phi" | "phi_o" | "delta_phi" | "avoid_x" | "avoid_y" => {
-                    (DataType::Float64, true)
+                    (Kind::F64, true)
                 }
-                _ => (DataType::Float64, false),
+                _ => (Kind::F64, false),
             };
-            fields.push(Field::new(name, ty, null));
+            columns.push(Column::new(name, kind, null));
         }
-        let schema = Arc::new(Schema::new(fields));
         let props = parquet::file::properties::WriterProperties::builder()
             .set_compression(parquet::basic::Compression::ZSTD(
                 parquet::basic::ZstdLevel::default(),
             ))
-            .set_max_row_group_size(4 * PARQUET_BATCH)
-            .build();
-        let writer = parquet::arrow::ArrowWriter::try_new(f, schema.clone(), Some(props))
-            .map_err(|e| Error::Runtime(format!("cannot write '{}': {e}", tmp.display())))?;
+            .set_max_row_group_size(4 * PARQUET_BATCH);
+        let writer = Table::new(f, columns, props).map_err(|e| write_error(tmp, e))?;
         Ok(ParquetRows {
-            schema,
             writer,
             t: Vec::new(),
             robot: Vec::new(),
@@ -271,7 +267,8 @@ impl ParquetRows {
             for (col, v) in self.num.iter_mut().zip(vals) {
                 col.push(v);
             }
-            self.mode.push(r.mode.as_str());
+            self.mode
+                .push(Bytes::from_static(r.mode.as_str().as_bytes()).into());
             self.clearance
                 .push(r.clearance.is_finite().then_some(r.clearance));
             let a = r.aim.as_ref();
@@ -296,53 +293,43 @@ impl ParquetRows {
     }
 
     fn flush(&mut self) -> Result<()> {
-        use arrow_array::{
-            ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt8Array,
-        };
         if self.t.is_empty() {
             return Ok(());
         }
-        let f64s =
-            |v: &mut Vec<f64>| -> ArrayRef { Arc::new(Float64Array::from(std::mem::take(v))) };
-        let mut cols: Vec<ArrayRef> = vec![
-            f64s(&mut self.t),
-            Arc::new(UInt32Array::from(std::mem::take(&mut self.robot))),
-        ];
-        let [x, y, th, v, w, tc, vc, rx, ry, tx, ty] = &mut self.num;
-        for c in [x, y, th, v, w] {
-            cols.push(f64s(c));
-        }
-        cols.push(Arc::new(StringArray::from(std::mem::take(&mut self.mode))));
-        for c in [tc, vc, rx, ry, tx, ty] {
-            cols.push(f64s(c));
-        }
-        cols.push(Arc::new(Float64Array::from(std::mem::take(
-            &mut self.clearance,
-        ))));
-        for c in &mut self.aim {
-            cols.push(Arc::new(Float64Array::from(std::mem::take(c))));
-        }
-        cols.push(Arc::new(UInt8Array::from(std::mem::take(
-            &mut self.contact,
-        ))));
-        for c in [&mut self.crashed, &mut self.separating] {
-            cols.push(Arc::new(BooleanArray::from(std::mem::take(c))));
-        }
-        let fail = |e: &dyn std::fmt::Display| {
-            Error::Runtime(format!("cannot write '{}': {e}", self.tmp.display()))
-        };
-        let batch = RecordBatch::try_new(self.schema.clone(), cols).map_err(|e| fail(&e))?;
-        self.writer.write(&batch).map_err(|e| fail(&e))
+        let [x, y, th, v, w, tc, vc, rx, ry, tx, ty] = &self.num;
+        let [phi, phi_o, delta_phi, ax, ay] = &self.aim;
+        let mut cols = vec![Values::F64(&self.t), Values::U32(&self.robot)];
+        cols.extend([x, y, th, v, w].map(|c| Values::F64(c)));
+        cols.push(Values::Utf8(&self.mode));
+        cols.extend([tc, vc, rx, ry, tx, ty].map(|c| Values::F64(c)));
+        cols.push(Values::F64Opt(&self.clearance));
+        cols.extend([phi, phi_o, delta_phi, ax, ay].map(|c| Values::F64Opt(c)));
+        cols.push(Values::U8(&self.contact));
+        cols.push(Values::Bool(&self.crashed));
+        cols.push(Values::Bool(&self.separating));
+        let written = self.writer.write(&cols);
+        written.map_err(|e| write_error(&self.tmp, e))?;
+        self.t.clear();
+        self.robot.clear();
+        self.num.iter_mut().for_each(Vec::clear);
+        self.mode.clear();
+        self.clearance.clear();
+        self.aim.iter_mut().for_each(Vec::clear);
+        self.contact.clear();
+        self.crashed.clear();
+        self.separating.clear();
+        Ok(())
     }
 
     fn finish(mut self) -> Result<()> {
         self.flush()?;
         let tmp = self.tmp.clone();
-        self.writer
-            .close()
-            .map_err(|e| Error::Runtime(format!("cannot write '{}': {e}", tmp.display())))?;
-        Ok(())
+        self.writer.close().map_err(|e| write_error(&tmp, e))
     }
+}
+
+fn write_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Runtime(format!("cannot write '{}': {e}", path.display()))
 }
 
 impl Observer for Telemetry {

@@ -25,18 +25,6 @@ pub(crate) enum ColumnType {
     Text,
 }
 
-impl ColumnType {
-    pub fn arrow(self) -> arrow_schema::DataType {
-        use arrow_schema::DataType as D;
-        match self {
-            ColumnType::Int => D::Int64,
-            ColumnType::Float => D::Float64,
-            ColumnType::Bool => D::Boolean,
-            ColumnType::Text => D::Utf8,
-        }
-    }
-}
-
 /// What names and seeds the runs: the grid keys, replicates and master seed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunGrid {

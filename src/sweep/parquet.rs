@@ -2,17 +2,13 @@
 //! order as `runs.csv`, written row group by row group from rows in run-key order.
 
 use std::path::Path;
-use std::sync::Arc;
 
-use arrow_array::builder::{
-    BooleanBuilder, Float64Builder, Int64Builder, StringBuilder, UInt64Builder,
-};
-use arrow_array::{ArrayRef, RecordBatch};
-use arrow_schema::{DataType, Field, Schema};
+use parquet::data_type::ByteArray;
 
 use crate::error::{Error, Result};
+use crate::output::parquet::{Column, Kind, Table, Values};
 
-use super::grid::RunGrid;
+use super::grid::{ColumnType, RunGrid};
 use super::row::{Outcome, Row};
 
 /// Rows per Parquet row group (its encoded pages stay in memory until it is full).
@@ -23,8 +19,7 @@ const BATCH: usize = 1024;
 /// Writes `runs.parquet` from rows in order, `ROW_GROUP` at a time.
 pub(crate) struct ParquetRuns {
     grid: RunGrid,
-    schema: Arc<Schema>,
-    writer: parquet::arrow::ArrowWriter<std::fs::File>,
+    writer: Table<std::fs::File>,
     pending: Vec<Row>,
     path: std::path::PathBuf,
 }
@@ -33,46 +28,104 @@ fn pq_err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Runtime(format!("cannot write '{}': {e}", path.display()))
 }
 
+/// The measured columns after the grid keys: name, type, nullable.
+const MEASURED: &[(&str, Kind, bool)] = &[
+    ("replicate", Kind::U64, false),
+    ("seed", Kind::U64, false),
+    ("converged", Kind::Bool, false),
+    ("converged_at", Kind::F64, true),
+    ("formation_error", Kind::F64, true),
+    ("max_abs_heading", Kind::F64, true),
+    ("min_clearance", Kind::F64, true),
+    ("collisions", Kind::U64, true),
+    ("robot_collisions", Kind::U64, true),
+    ("avoid_episodes", Kind::U64, true),
+    ("robot_pairs_in_contact", Kind::U64, true),
+    ("crashed", Kind::U64, true),
+    ("recovered_at", Kind::F64, true),
+    ("travel_speed", Kind::F64, true),
+    ("messages_lost", Kind::U64, true),
+    ("consensus_settled_at", Kind::F64, true),
+    ("path_length", Kind::F64, true),
+    ("control_effort", Kind::F64, true),
+    ("connected_throughout", Kind::Bool, true),
+    ("max_components", Kind::U64, true),
+    ("first_disconnected_at", Kind::F64, true),
+    ("consensus_heading", Kind::F64, true),
+    ("consensus_speed", Kind::F64, true),
+    ("consensus_ref_x", Kind::F64, true),
+    ("consensus_ref_y", Kind::F64, true),
+    ("digest", Kind::Utf8, true),
+    ("failure", Kind::Utf8, false),
+    ("wall_ms", Kind::F64, false),
+];
+
+impl ColumnType {
+    /// The Parquet column type of a grid key's values.
+    fn kind(self) -> Kind {
+        match self {
+            ColumnType::Int => Kind::I64,
+            ColumnType::Float => Kind::F64,
+            ColumnType::Bool => Kind::Bool,
+            ColumnType::Text => Kind::Utf8,
+        }
+    }
+}
+
+/// One batch's column of values, owned until the writer has taken them.
+enum Owned {
+    F64(Vec<f64>),
+    F64Opt(Vec<Option<f64>>),
+    I64(Vec<i64>),
+    U64(Vec<u64>),
+    U64Opt(Vec<Option<u64>>),
+    Bool(Vec<bool>),
+    BoolOpt(Vec<Option<bool>>),
+    Utf8(Vec<ByteArray>),
+    Utf8Opt(Vec<Option<ByteArray>>),
+}
+
+impl Owned {
+    fn values(&self) -> Values<'_> {
+        match self {
+            Owned::F64(v) => Values::F64(v),
+            Owned::F64Opt(v) => Values::F64Opt(v),
+            Owned::I64(v) => Values::I64(v),
+            Owned::U64(v) => Values::U64(v),
+            Owned::U64Opt(v) => Values::U64Opt(v),
+            Owned::Bool(v) => Values::Bool(v),
+            Owned::BoolOpt(v) => Values::BoolOpt(v),
+            Owned::Utf8(v) => Values::Utf8(v),
+            Owned::Utf8Opt(v) => Values::Utf8Opt(v),
+        }
+    }
+}
+
+/// A non-null column's values: an error names the column if one is missing.
+fn required<T>(name: &str, values: Vec<Option<T>>) -> Result<Vec<T>> {
+    values
+        .into_iter()
+        .collect::<Option<Vec<T>>>()
+        .ok_or_else(|| {
+            Error::Runtime(format!(
+                "runs.parquet: column '{name}' is missing a value in a row"
+            ))
+        })
+}
+
+fn text(s: String) -> ByteArray {
+    s.into_bytes().into()
+}
+
 impl ParquetRuns {
     pub(crate) fn create(path: &Path, grid: &RunGrid) -> Result<ParquetRuns> {
-        let mut fields = vec![Field::new("point", DataType::UInt64, false)];
+        let mut columns = vec![Column::new("point", Kind::U64, false)];
         for (k, g) in grid.keys.iter().enumerate() {
-            fields.push(Field::new(&g.key, grid.column_type(k).arrow(), false));
+            columns.push(Column::new(&g.key, grid.column_type(k).kind(), false));
         }
-        let f64n = |n: &str, null: bool| Field::new(n, DataType::Float64, null);
-        let u64n = |n: &str| Field::new(n, DataType::UInt64, true);
-        let booln = |n: &str, null: bool| Field::new(n, DataType::Boolean, null);
-        fields.extend([
-            Field::new("replicate", DataType::UInt64, false),
-            Field::new("seed", DataType::UInt64, false),
-            booln("converged", false),
-            f64n("converged_at", true),
-            f64n("formation_error", true),
-            f64n("max_abs_heading", true),
-            f64n("min_clearance", true),
-            u64n("collisions"),
-            u64n("robot_collisions"),
-            u64n("avoid_episodes"),
-            u64n("robot_pairs_in_contact"),
-            u64n("crashed"),
-            f64n("recovered_at", true),
-            f64n("travel_speed", true),
-            u64n("messages_lost"),
-            f64n("consensus_settled_at", true),
-            f64n("path_length", true),
-            f64n("control_effort", true),
-            booln("connected_throughout", true),
-            u64n("max_components"),
-            f64n("first_disconnected_at", true),
-            f64n("consensus_heading", true),
-            f64n("consensus_speed", true),
-            f64n("consensus_ref_x", true),
-            f64n("consensus_ref_y", true),
-            Field::new("digest", DataType::Utf8, true),
-            Field::new("failure", DataType::Utf8, false),
-            f64n("wall_ms", false),
-        ]);
-        let schema = Arc::new(Schema::new(fields));
+        for &(name, kind, nullable) in MEASURED {
+            columns.push(Column::new(name, kind, nullable));
+        }
         let file = std::fs::File::create(path)
             .map_err(|e| Error::io(format!("cannot create '{}'", path.display()), e))?;
         let props = parquet::file::properties::WriterProperties::builder()
@@ -86,13 +139,10 @@ impl ParquetRuns {
             .set_offset_index_disabled(true)
             // Seeds, digests and measured values are nearly all distinct: a dictionary
             // would only cost memory; zstd takes the repeats.
-            .set_dictionary_enabled(false)
-            .build();
-        let writer = parquet::arrow::ArrowWriter::try_new(file, schema.clone(), Some(props))
-            .map_err(|e| pq_err(path, e))?;
+            .set_dictionary_enabled(false);
+        let writer = Table::new(file, columns, props).map_err(|e| pq_err(path, e))?;
         Ok(ParquetRuns {
             grid: grid.clone(),
-            schema,
             writer,
             pending: Vec::with_capacity(BATCH),
             path: path.to_path_buf(),
@@ -112,97 +162,87 @@ impl ParquetRuns {
             return Ok(());
         }
         let rows = std::mem::take(&mut self.pending);
-        let mut cols: Vec<ArrayRef> = Vec::new();
-        let u64col = |f: &dyn Fn(&Row) -> Option<u64>| -> ArrayRef {
-            let mut b = UInt64Builder::with_capacity(rows.len());
-            for r in &rows {
-                b.append_option(f(r));
-            }
-            Arc::new(b.finish())
-        };
-        let f64col = |f: &dyn Fn(&Row) -> Option<f64>| -> ArrayRef {
-            let mut b = Float64Builder::with_capacity(rows.len());
-            for r in &rows {
-                b.append_option(f(r));
-            }
-            Arc::new(b.finish())
-        };
-        let boolcol = |f: &dyn Fn(&Row) -> Option<bool>| -> ArrayRef {
-            let mut b = BooleanBuilder::with_capacity(rows.len());
-            for r in &rows {
-                b.append_option(f(r));
-            }
-            Arc::new(b.finish())
-        };
-        let strcol = |f: &dyn Fn(&Row) -> Option<String>| -> ArrayRef {
-            let mut b = StringBuilder::new();
-            for r in &rows {
-                b.append_option(f(r));
-            }
-            Arc::new(b.finish())
-        };
-        cols.push(u64col(&|r| Some(u64::from(r.point))));
-        for k in 0..self.grid.keys.len() {
-            let g = &self.grid;
-            let col: ArrayRef = match g.column_type(k) {
-                super::grid::ColumnType::Int => {
-                    let mut b = Int64Builder::with_capacity(rows.len());
-                    for r in &rows {
-                        b.append_option(g.value(r.point as usize, k).as_integer());
-                    }
-                    Arc::new(b.finish())
-                }
-                super::grid::ColumnType::Float => f64col(&|r| {
-                    let v = g.value(r.point as usize, k);
-                    v.as_float().or(v.as_integer().map(|i| i as f64))
-                }),
-                super::grid::ColumnType::Bool => {
-                    boolcol(&|r| g.value(r.point as usize, k).as_bool())
-                }
-                super::grid::ColumnType::Text => {
-                    strcol(&|r| Some(g.cells(r.point as usize).swap_remove(k)))
-                }
-            };
-            cols.push(col);
-        }
+        let u64s = |f: &dyn Fn(&Row) -> Option<u64>| Owned::U64Opt(rows.iter().map(f).collect());
+        let f64s = |f: &dyn Fn(&Row) -> Option<f64>| Owned::F64Opt(rows.iter().map(f).collect());
         fn o(r: &Row) -> Option<&Outcome> {
             r.outcome.as_ref()
         }
-        cols.push(u64col(&|r| Some(r.replicate)));
-        cols.push(u64col(&|r| Some(r.seed)));
-        cols.push(boolcol(&|r| Some(r.converged())));
-        cols.push(f64col(&|r| o(r).and_then(|o| o.converged_at)));
-        cols.push(f64col(&|r| o(r).map(|o| o.formation_error)));
-        cols.push(f64col(&|r| o(r).map(|o| o.max_abs_heading)));
-        cols.push(f64col(&|r| o(r).and_then(|o| o.min_clearance)));
-        cols.push(u64col(&|r| o(r).map(|o| o.collisions)));
-        cols.push(u64col(&|r| o(r).map(|o| o.robot_collisions)));
-        cols.push(u64col(&|r| o(r).map(|o| o.avoid_episodes)));
-        cols.push(u64col(&|r| o(r).map(|o| o.robot_pairs_in_contact)));
-        cols.push(u64col(&|r| o(r).map(|o| o.crashed)));
-        cols.push(f64col(&|r| o(r).and_then(|o| o.recovered_at)));
-        cols.push(f64col(&|r| o(r).map(|o| o.travel_speed)));
-        cols.push(u64col(&|r| o(r).map(|o| o.messages_lost)));
-        cols.push(f64col(&|r| o(r).and_then(|o| o.consensus_settled_at)));
-        cols.push(f64col(&|r| o(r).map(|o| o.path_length)));
-        cols.push(f64col(&|r| o(r).map(|o| o.control_effort)));
-        cols.push(boolcol(&|r| o(r).map(|o| o.connected_throughout)));
-        cols.push(u64col(&|r| o(r).map(|o| o.max_components)));
-        cols.push(f64col(&|r| o(r).and_then(|o| o.first_disconnected_at)));
-        for i in 0..4 {
-            cols.push(f64col(&|r| o(r).map(|o| o.consensus[i])));
+        let g = &self.grid;
+        let mut cols = vec![Owned::U64(
+            rows.iter().map(|r| u64::from(r.point)).collect(),
+        )];
+        for (k, key) in g.keys.iter().enumerate() {
+            let at = |r: &Row| g.value(r.point as usize, k);
+            cols.push(match g.column_type(k) {
+                ColumnType::Int => Owned::I64(required(
+                    &key.key,
+                    rows.iter().map(|r| at(r).as_integer()).collect(),
+                )?),
+                ColumnType::Float => Owned::F64(required(
+                    &key.key,
+                    rows.iter()
+                        .map(|r| {
+                            let v = at(r);
+                            v.as_float().or(v.as_integer().map(|i| i as f64))
+                        })
+                        .collect(),
+                )?),
+                ColumnType::Bool => Owned::Bool(required(
+                    &key.key,
+                    rows.iter().map(|r| at(r).as_bool()).collect(),
+                )?),
+                ColumnType::Text => Owned::Utf8(
+                    rows.iter()
+                        .map(|r| text(g.cells(r.point as usize).swap_remove(k)))
+                        .collect(),
+                ),
+            });
         }
-        cols.push(strcol(&|r| o(r).map(|o| o.digest.clone())));
-        cols.push(strcol(&|r| Some(r.failure.name().to_string())));
-        cols.push(f64col(&|r| Some(r.wall_ms)));
-        let batch =
-            RecordBatch::try_new(self.schema.clone(), cols).map_err(|e| pq_err(&self.path, e))?;
+        cols.push(Owned::U64(rows.iter().map(|r| r.replicate).collect()));
+        cols.push(Owned::U64(rows.iter().map(|r| r.seed).collect()));
+        cols.push(Owned::Bool(rows.iter().map(Row::converged).collect()));
+        cols.push(f64s(&|r| o(r).and_then(|o| o.converged_at)));
+        cols.push(f64s(&|r| o(r).map(|o| o.formation_error)));
+        cols.push(f64s(&|r| o(r).map(|o| o.max_abs_heading)));
+        cols.push(f64s(&|r| o(r).and_then(|o| o.min_clearance)));
+        cols.push(u64s(&|r| o(r).map(|o| o.collisions)));
+        cols.push(u64s(&|r| o(r).map(|o| o.robot_collisions)));
+        cols.push(u64s(&|r| o(r).map(|o| o.avoid_episodes)));
+        cols.push(u64s(&|r| o(r).map(|o| o.robot_pairs_in_contact)));
+        cols.push(u64s(&|r| o(r).map(|o| o.crashed)));
+        cols.push(f64s(&|r| o(r).and_then(|o| o.recovered_at)));
+        cols.push(f64s(&|r| o(r).map(|o| o.travel_speed)));
+        cols.push(u64s(&|r| o(r).map(|o| o.messages_lost)));
+        cols.push(f64s(&|r| o(r).and_then(|o| o.consensus_settled_at)));
+        cols.push(f64s(&|r| o(r).map(|o| o.path_length)));
+        cols.push(f64s(&|r| o(r).map(|o| o.control_effort)));
+        cols.push(Owned::BoolOpt(
+            rows.iter()
+                .map(|r| o(r).map(|o| o.connected_throughout))
+                .collect(),
+        ));
+        cols.push(u64s(&|r| o(r).map(|o| o.max_components)));
+        cols.push(f64s(&|r| o(r).and_then(|o| o.first_disconnected_at)));
+        for i in 0..4 {
+            cols.push(f64s(&|r| o(r).map(|o| o.consensus[i])));
+        }
+        cols.push(Owned::Utf8Opt(
+            rows.iter()
+                .map(|r| o(r).map(|o| text(o.digest.clone())))
+                .collect(),
+        ));
+        cols.push(Owned::Utf8(
+            rows.iter()
+                .map(|r| text(r.failure.name().to_string()))
+                .collect(),
+        ));
+        cols.push(Owned::F64(rows.iter().map(|r| r.wall_ms).collect()));
+        let batch: Vec<Values<'_>> = cols.iter().map(Owned::values).collect();
         self.writer.write(&batch).map_err(|e| pq_err(&self.path, e))
     }
 
     pub fn finish(mut self) -> Result<()> {
         self.flush()?;
-        self.writer.close().map_err(|e| pq_err(&self.path, e))?;
-        Ok(())
+        self.writer.close().map_err(|e| pq_err(&self.path, e))
     }
 }

@@ -164,8 +164,9 @@ fn usage_errors_exit_2() {
 /// same values to the bit; the summary does not change.
 #[test]
 fn parquet_telemetry_holds_the_csv_rows_typed() {
-    use arrow_array::{Array, Float64Array, StringArray, UInt32Array};
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::basic::{LogicalType, Type};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
     let dir = temp_dir("cli-parquet");
     let scn = scenario_path("delta_obstacle");
     let (csv_dir, pq_dir) = (dir.join("csv"), dir.join("pq"));
@@ -191,40 +192,44 @@ fn parquet_telemetry_holds_the_csv_rows_typed() {
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
 
     let f = std::fs::File::open(pq_dir.join("telemetry.parquet")).unwrap();
-    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
-        .unwrap()
-        .build()
-        .unwrap();
+    let reader = SerializedFileReader::new(f).unwrap();
+    // The CSV's columns, typed: `robot` an unsigned 32-bit integer, `mode` a string,
+    // `clearance` a nullable double.
+    let schema = reader.metadata().file_metadata().schema_descr_ptr();
+    let names: Vec<&str> = schema.columns().iter().map(|c| c.name()).collect();
+    assert_eq!(names, header);
+    let col = |name: &str| {
+        let c = schema.columns().iter().find(|c| c.name() == name).unwrap();
+        (
+            c.physical_type(),
+            c.logical_type_ref().cloned(),
+            c.self_type().is_optional(),
+        )
+    };
+    let unsigned32 = LogicalType::Integer {
+        bit_width: 32,
+        is_signed: false,
+    };
+    assert_eq!(col("robot"), (Type::INT32, Some(unsigned32), false));
+    assert_eq!(col("x"), (Type::DOUBLE, None, false));
+    assert_eq!(
+        col("mode"),
+        (Type::BYTE_ARRAY, Some(LogicalType::String), false)
+    );
+    assert_eq!(col("clearance"), (Type::DOUBLE, None, true));
     let mut n = 0;
-    for batch in reader {
-        let batch = batch.unwrap();
-        let names: Vec<String> = batch
-            .schema()
-            .fields()
-            .iter()
-            .map(|f| f.name().clone())
-            .collect();
-        assert_eq!(names, header);
-        let col = |name: &str| batch.column_by_name(name).unwrap().clone();
-        let robot = col("robot");
-        let robot = robot.as_any().downcast_ref::<UInt32Array>().unwrap();
-        let x = col("x");
-        let x = x.as_any().downcast_ref::<Float64Array>().unwrap();
-        let mode = col("mode");
-        let mode = mode.as_any().downcast_ref::<StringArray>().unwrap();
-        let clear = col("clearance");
-        let clear = clear.as_any().downcast_ref::<Float64Array>().unwrap();
-        for i in 0..batch.num_rows() {
-            let r = &rows[n + i];
-            assert_eq!(robot.value(i).to_string(), r[1]);
-            assert_eq!(x.value(i), r[2].parse::<f64>().unwrap(), "row {}", n + i);
-            assert_eq!(mode.value(i), r[7]);
-            match r[14] {
-                "" => assert!(clear.is_null(i)),
-                c => assert_eq!(clear.value(i), c.parse::<f64>().unwrap()),
-            }
+    for row in reader {
+        let row = row.unwrap();
+        let cells: Vec<&Field> = row.get_column_iter().map(|(_, v)| v).collect();
+        let r = &rows[n];
+        assert_eq!(cells[1], &Field::UInt(r[1].parse().unwrap()), "row {n}");
+        assert_eq!(cells[2], &Field::Double(r[2].parse().unwrap()), "row {n}");
+        assert_eq!(cells[7], &Field::Str(r[7].to_string()), "row {n}");
+        match r[14] {
+            "" => assert_eq!(cells[14], &Field::Null, "row {n}"),
+            c => assert_eq!(cells[14], &Field::Double(c.parse().unwrap()), "row {n}"),
         }
-        n += batch.num_rows();
+        n += 1;
     }
     assert_eq!(n, rows.len());
     // Smaller than the CSV.

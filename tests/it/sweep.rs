@@ -224,31 +224,24 @@ fn three_shards_merged_equal_the_unsharded_sweep() {
 }
 
 fn parquet_digests(path: &Path) -> Vec<String> {
-    use arrow_array::Array;
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    let f = std::fs::File::open(path).unwrap();
-    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
-        .unwrap()
-        .build()
-        .unwrap();
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let reader = SerializedFileReader::new(std::fs::File::open(path).unwrap()).unwrap();
+    // Grid keys are typed columns.
+    let schema = reader.metadata().file_metadata().schema_descr_ptr();
+    let range = schema
+        .columns()
+        .iter()
+        .find(|c| c.name() == "robots.comm_range");
+    assert_eq!(range.unwrap().physical_type(), parquet::basic::Type::DOUBLE);
     let mut out = Vec::new();
-    for batch in reader {
-        let batch = batch.unwrap();
-        let col = batch.column_by_name("digest").unwrap();
-        let col = col
-            .as_any()
-            .downcast_ref::<arrow_array::StringArray>()
-            .unwrap();
-        out.extend((0..col.len()).map(|i| col.value(i).to_string()));
-        // Grid keys are typed columns.
-        assert_eq!(
-            batch
-                .schema()
-                .field_with_name("robots.comm_range")
-                .unwrap()
-                .data_type(),
-            &arrow_schema::DataType::Float64
-        );
+    for row in reader {
+        let row = row.unwrap();
+        let digest = row.get_column_iter().find(|(name, _)| *name == "digest");
+        match digest.unwrap().1 {
+            Field::Str(d) => out.push(d.clone()),
+            other => panic!("digest {other:?}"),
+        }
     }
     out
 }
