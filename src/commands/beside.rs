@@ -70,6 +70,63 @@ impl Layout {
 
 /// `render` with `--beside`: see the module's doc.
 pub(super) fn run(req: RenderRequest, env: &Environment) -> Result<()> {
+    let plan = plan(&req)?;
+    let dir = OutputDir::check(&plan.root, req.force, Owned::Names(&OWNED))?;
+    let mut video = match &req.video {
+        Some(v) => Some(start_video(v, &req, &plan, env)?),
+        None => None,
+    };
+    dir.create()?;
+    // Each panel: exactly `render` of its scenario at the panel's size.
+    let mut panels = Vec::new();
+    for (i, (p, s)) in plan.paths.iter().zip(&plan.scns).enumerate() {
+        let out = dir.join("panels").join(format!("{}_{}", i + 1, s.name));
+        let one = RenderRequest {
+            scenario: p.clone(),
+            out: Some(out.clone()),
+            width: Some(plan.layout.panel.0),
+            height: Some(plan.layout.panel.1),
+            video: None,
+            beside: Vec::new(),
+            force: true,
+            ..req.clone()
+        };
+        super::render::run(one, env)?;
+        panels.push(out.join("frames"));
+    }
+    let labels: Vec<String> = plan
+        .scns
+        .iter()
+        .map(|s| format!("{}  -  {}", s.name, s.sim.method.name()))
+        .collect();
+    let frames = dir.subdir("frames")?;
+    let written = compose(&plan.layout, &panels, &labels, &frames, video.as_mut())?;
+    if let Some(v) = video {
+        let path = v.finish()?;
+        eprintln!("Wrote {}", path.display());
+    }
+    let (w, h) = plan.layout.size();
+    eprintln!(
+        "Wrote {written} frames ({w}x{h}, {} panels side by side) to {}",
+        plan.paths.len(),
+        frames.display()
+    );
+    Ok(())
+}
+
+/// What a side-by-side render will draw, checked before anything runs or is written.
+struct Plan {
+    paths: Vec<PathBuf>,
+    scns: Vec<Scenario>,
+    layout: Layout,
+    /// The one frame rate of every panel.
+    fps: f64,
+    root: PathBuf,
+}
+
+/// Checks the request and loads every scenario: at most four, frames only, a panel
+/// size that can be drawn, and one frame rate for all.
+fn plan(req: &RenderRequest) -> Result<Plan> {
     let paths: Vec<PathBuf> = std::iter::once(req.scenario.clone())
         .chain(req.beside.iter().cloned())
         .collect();
@@ -87,7 +144,6 @@ pub(super) fn run(req: RenderRequest, env: &Environment) -> Result<()> {
     if let Some(v) = &req.video {
         VideoKind::of(v)?;
     }
-    // Every scenario is checked before anything runs or is written.
     let scns: Vec<Scenario> = paths
         .iter()
         .map(|p| scenario::load(p))
@@ -114,71 +170,35 @@ pub(super) fn run(req: RenderRequest, env: &Environment) -> Result<()> {
             )));
         }
     }
-    let names: Vec<String> = scns.iter().map(|s| s.name.clone()).collect();
+    let names: Vec<&str> = scns.iter().map(|s| s.name.as_str()).collect();
     let root = req
         .out
         .clone()
         .unwrap_or_else(|| Path::new("output").join(names.join("+")));
-    let dir = OutputDir::check(&root, req.force, Owned::Names(&OWNED))?;
-    let (w, h) = layout.size();
-    let mut video = match &req.video {
-        Some(v) => {
-            if let Some(parent) = v.parent().filter(|p| !p.as_os_str().is_empty()) {
-                std::fs::create_dir_all(parent)
-                    .map_err(|e| Error::io(format!("cannot create '{}'", parent.display()), e))?;
-            }
-            let stride = req.gif_stride.map_or_else(
-                || (fps(first) / 10.0).round().max(1.0) as usize,
-                |n| n as usize,
-            );
-            let gif = GifOpts {
-                stride,
-                scale: req.gif_scale,
-            };
-            Some(Video::start(
-                v,
-                (w, h),
-                fps(first),
-                gif,
-                env.encoder_timeout,
-            )?)
-        }
-        None => None,
-    };
-    dir.create()?;
-    // Each panel: exactly `render` of its scenario at the panel's size.
-    let mut panels = Vec::new();
-    for (i, (p, name)) in paths.iter().zip(&names).enumerate() {
-        let out = dir.join("panels").join(format!("{}_{name}", i + 1));
-        let one = RenderRequest {
-            scenario: p.clone(),
-            out: Some(out.clone()),
-            width: Some(layout.panel.0),
-            height: Some(layout.panel.1),
-            video: None,
-            beside: Vec::new(),
-            force: true,
-            ..req.clone()
-        };
-        super::render::run(one, env)?;
-        panels.push(out.join("frames"));
+    Ok(Plan {
+        fps: fps(first),
+        paths,
+        scns,
+        layout,
+        root,
+    })
+}
+
+/// Starts the side-by-side video at `path` (its folder created).
+fn start_video(path: &Path, req: &RenderRequest, plan: &Plan, env: &Environment) -> Result<Video> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| Error::io(format!("cannot create '{}'", parent.display()), e))?;
     }
-    let labels: Vec<String> = scns
-        .iter()
-        .map(|s| format!("{}  -  {}", s.name, s.sim.method.name()))
-        .collect();
-    let frames = dir.subdir("frames")?;
-    let written = compose(&layout, &panels, &labels, &frames, video.as_mut())?;
-    if let Some(v) = video {
-        let path = v.finish()?;
-        eprintln!("Wrote {}", path.display());
-    }
-    eprintln!(
-        "Wrote {written} frames ({w}x{h}, {} panels side by side) to {}",
-        paths.len(),
-        frames.display()
+    let stride = req.gif_stride.map_or_else(
+        || (plan.fps / 10.0).round().max(1.0) as usize,
+        |n| n as usize,
     );
-    Ok(())
+    let gif = GifOpts {
+        stride,
+        scale: req.gif_scale,
+    };
+    Video::start(path, plan.layout.size(), plan.fps, gif, env.encoder_timeout)
 }
 
 /// Lays the panels' frames out, frame by frame (a panel whose run is shorter holds its

@@ -63,6 +63,7 @@ pub enum Request {
 /// Runs one request in the environment `env` (parsed once, in `main.rs`).
 pub fn run(req: Request, env: &Environment) -> Result<()> {
     match req {
+        Request::Render(r) if !r.beside.is_empty() => beside::run(r, env),
         Request::Render(r) => render::run(r, env),
         Request::Simulate(r) => simulate::run(r),
         Request::Compare(r) => compare::run(r),

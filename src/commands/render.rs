@@ -429,10 +429,8 @@ fn finish(job: Job, out: Outputs, summary: Summary, drawn: usize, start: Instant
     Ok(())
 }
 
+/// `render` of one scenario (`--beside` is `beside::run`'s).
 pub(super) fn run(req: RenderRequest, env: &Environment) -> Result<()> {
-    if !req.beside.is_empty() {
-        return super::beside::run(req, env);
-    }
     let mut job = prepare(req, env)?;
     let mut out = open(&mut job)?;
     let start = Instant::now();

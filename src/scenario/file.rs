@@ -1,6 +1,6 @@
 //! The serde mirror of a scenario file: exactly what TOML may say, nothing validated.
 //! Unknown keys are errors (with line and column, from the toml crate). Every field is
-//! optional here; defaults are applied where each key is validated (`validate.rs`,
+//! optional here; defaults are applied where each key is validated (`validate/`,
 //! `shapes.rs` for `[formation]`, `initial.rs` for `[initial]`).
 
 use serde::Deserialize;

@@ -1,6 +1,6 @@
 //! Scenarios: TOML files parsed into a serde mirror (`file.rs`) and validated into the
 //! [`Scenario`] the commands use: a simulation configuration, render settings and
-//! telemetry settings, each owned by the layer that uses it. `validate.rs` checks the
+//! telemetry settings, each owned by the layer that uses it. `validate/` checks the
 //! sections in order, collecting every problem (`problems.rs`), with the
 //! formation shapes in `shapes.rs` and the initial poses in `initial.rs`;
 //! `warnings.rs` holds the non-fatal findings of `check`.

@@ -34,6 +34,29 @@ impl Problems {
         self.0.push(format!("{key}: {msg}"));
     }
 
+    /// One of the named `options` (`None`: `default`); another name is a problem that
+    /// lists them all, and gives `default`.
+    pub(super) fn choice<T: Copy>(
+        &mut self,
+        key: &str,
+        v: Option<&str>,
+        default: T,
+        options: &[(&str, T)],
+    ) -> T {
+        let Some(name) = v else { return default };
+        if let Some(&(_, t)) = options.iter().find(|o| o.0 == name) {
+            return t;
+        }
+        let quoted: Vec<String> = options.iter().map(|o| format!("{:?}", o.0)).collect();
+        let list = match quoted.split_last() {
+            Some((last, [])) => last.clone(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => String::new(),
+        };
+        self.add(key, format!("must be {list} (got {name:?})"));
+        default
+    }
+
     /// A finite number > 0, or the default.
     pub(super) fn positive(&mut self, key: &str, v: Option<f64>, default: f64) -> f64 {
         match v {

@@ -104,17 +104,15 @@ pub(super) fn formation(
         );
         return (Vec::new(), TravelMode::XAxis);
     };
-    let travel = match f.heading.as_deref() {
-        None | Some("x_axis") => TravelMode::XAxis,
-        Some("consensus") => TravelMode::Consensus,
-        Some(other) => {
-            p.add(
-                "formation.heading",
-                format!("must be \"x_axis\" or \"consensus\" (got {other:?})"),
-            );
-            TravelMode::XAxis
-        }
-    };
+    let travel = p.choice(
+        "formation.heading",
+        f.heading.as_deref(),
+        TravelMode::XAxis,
+        &[
+            ("x_axis", TravelMode::XAxis),
+            ("consensus", TravelMode::Consensus),
+        ],
+    );
     let offsets = match (&f.offsets, &f.shape) {
         (Some(_), Some(_)) => {
             p.add("formation", "give either offsets or shape, not both");

@@ -107,11 +107,10 @@ impl CellGrid {
 /// time for a bounded density and O(n) memory for any extent. The result is identical
 /// to [`neighbours_brute`].
 ///
-/// One function of about 170 lines on purpose: it is the hottest code of a swarm run
-/// (a third of the time at 10^5 robots), and the bucketing, the cell-ordered copy of
-/// the positions, the scan and (large swarms) the move of the lists from cell order to
-/// index order share borrowed scratch that helpers would have to pass around; each
-/// part is commented where it starts.
+/// The hottest code of a swarm run (a third of the time at 10^5 robots), in named
+/// parts: [`bucket`] (robots into cells, then in cell order), the scan (a closure, as
+/// it reads every part of the borrowed scratch), and, for large swarms,
+/// [`to_index_order`] (the lists moved from cell order to index order).
 pub(crate) fn neighbours_grid(
     xs: &[f64],
     ys: &[f64],
@@ -140,77 +139,25 @@ pub(crate) fn neighbours_grid_from(
         return;
     }
     if n <= SMALL {
-        // A handful of robots: every pair, no grid and no allocation once warm (the
-        // same lists: increasing order, the same distance test).
-        let r2 = r * r;
-        for i in 0..n {
-            let (xi, yi) = (xs[i], ys[i]);
-            for j in 0..n {
-                let (dx, dy) = (xi - xs[j], yi - ys[j]);
-                if (dx * dx + dy * dy <= r2) & (j != i) {
-                    out.list.push(j as u32);
-                }
-            }
-            out.start.push(out.list.len());
-        }
+        all_pairs(xs, ys, r, out);
         return;
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for i in 0..n {
-        x0 = x0.min(xs[i]);
-        y0 = y0.min(ys[i]);
-        x1 = x1.max(xs[i]);
-        y1 = y1.max(ys[i]);
-    }
-    let g = CellGrid::over(x1 - x0, y1 - y0, r, n);
-    let (cols, rows, cells) = (g.cols, g.rows, g.cols * g.rows);
+    let (cols, rows) = bucket(xs, ys, r, scratch);
     let GridScratch {
         cell_of,
         cell_start,
         sorted,
-        fill,
         sxy,
         parts,
         place,
         sorted_cell,
+        ..
     } = scratch;
-    cell_of.clear();
-    cell_start.clear();
-    cell_start.resize(cells + 1, 0);
-    for (&x, &y) in xs.iter().zip(ys) {
-        let cx = (((x - x0) / g.cell[0]) as usize).min(cols - 1);
-        let cy = (((y - y0) / g.cell[1]) as usize).min(rows - 1);
-        let c = (cy * cols + cx) as u32;
-        cell_of.push(c);
-        cell_start[c as usize + 1] += 1;
-    }
-    for c in 0..cells {
-        cell_start[c + 1] += cell_start[c];
-    }
-    sorted.clear();
-    sorted.resize(n, 0);
-    {
-        // Counting sort, stable: robots in a cell stay in increasing index order.
-        fill.clear();
-        fill.extend_from_slice(&cell_start[..cells]);
-        sorted_cell.clear();
-        sorted_cell.resize(n, 0);
-        for (i, &c) in cell_of.iter().enumerate() {
-            let c = c as usize;
-            sorted[fill[c] as usize] = i as u32;
-            sorted_cell[fill[c] as usize] = c as u32;
-            fill[c] += 1;
-        }
-    }
     let r2 = r * r;
-    // Positions in cell order, so candidates are read from memory in sequence.
-    sxy.clear();
-    sxy.extend(sorted.iter().map(|&j| [xs[j as usize], ys[j as usize]]));
-    let sxy = &*sxy;
     // Each robot's list depends only on the grid: chunks of robots scan in parallel
     // and are concatenated in order, so the result is the same for any thread count.
-    let (cell_of, cell_start, sorted, sorted_cell) =
-        (&*cell_of, &*cell_start, &*sorted, &*sorted_cell);
+    let (cell_of, cell_start, sorted, sorted_cell, sxy) =
+        (&*cell_of, &*cell_start, &*sorted, &*sorted_cell, &*sxy);
     // In cell order, the k-th list is that of robot sorted[k]; in index order, of k.
     let in_cell_order = n >= cell_order_from;
     let scan = |range: std::ops::Range<usize>, list: &mut Vec<u32>, ends: &mut Vec<usize>| {
@@ -249,20 +196,99 @@ pub(crate) fn neighbours_grid_from(
             ends.push(list.len());
         }
     };
-    if !in_cell_order {
+    if in_cell_order {
+        // Lists in cell order (the nine cells of neighbouring robots are neighbours in
+        // memory too), left in the parts, then each moved to its robot's place.
+        scan_parts(n, parts, scan);
+        to_index_order(sorted, parts, place, out);
+    } else {
         fill_lists(n, out, parts, scan);
-        return;
     }
-    // Lists in cell order (the nine cells of neighbouring robots are neighbours in
-    // memory too), left in the parts, then each moved to its robot's place in index
-    // order.
-    scan_parts(n, parts, scan);
+}
+
+/// A handful of robots: every pair, no grid and no allocation once warm (the same
+/// lists as the grid's: increasing order, the same distance test).
+fn all_pairs(xs: &[f64], ys: &[f64], r: f64, out: &mut Neighbours) {
+    let (n, r2) = (xs.len(), r * r);
+    for i in 0..n {
+        let (xi, yi) = (xs[i], ys[i]);
+        for j in 0..n {
+            let (dx, dy) = (xi - xs[j], yi - ys[j]);
+            if (dx * dx + dy * dy <= r2) & (j != i) {
+                out.list.push(j as u32);
+            }
+        }
+        out.start.push(out.list.len());
+    }
+}
+
+/// Puts the robots into the cells of a grid over their bounding box: the scratch's
+/// `cell_of` (each robot's cell), `cell_start` (where each cell's robots begin in cell
+/// order), `sorted` and `sorted_cell` (the robots in cell order, by a stable counting
+/// sort, and their cells) and `sxy` (their positions in cell order, so candidates are
+/// read from memory in sequence). Returns the grid's columns and rows.
+fn bucket(xs: &[f64], ys: &[f64], r: f64, scratch: &mut GridScratch) -> (usize, usize) {
+    let n = xs.len();
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for i in 0..n {
+        x0 = x0.min(xs[i]);
+        y0 = y0.min(ys[i]);
+        x1 = x1.max(xs[i]);
+        y1 = y1.max(ys[i]);
+    }
+    let g = CellGrid::over(x1 - x0, y1 - y0, r, n);
+    let (cols, rows, cells) = (g.cols, g.rows, g.cols * g.rows);
+    let GridScratch {
+        cell_of,
+        cell_start,
+        sorted,
+        fill,
+        sxy,
+        sorted_cell,
+        ..
+    } = scratch;
+    cell_of.clear();
+    cell_start.clear();
+    cell_start.resize(cells + 1, 0);
+    for (&x, &y) in xs.iter().zip(ys) {
+        let cx = (((x - x0) / g.cell[0]) as usize).min(cols - 1);
+        let cy = (((y - y0) / g.cell[1]) as usize).min(rows - 1);
+        let c = (cy * cols + cx) as u32;
+        cell_of.push(c);
+        cell_start[c as usize + 1] += 1;
+    }
+    for c in 0..cells {
+        cell_start[c + 1] += cell_start[c];
+    }
+    sorted.clear();
+    sorted.resize(n, 0);
+    // Counting sort, stable: robots in a cell stay in increasing index order.
+    fill.clear();
+    fill.extend_from_slice(&cell_start[..cells]);
+    sorted_cell.clear();
+    sorted_cell.resize(n, 0);
+    for (i, &c) in cell_of.iter().enumerate() {
+        let c = c as usize;
+        sorted[fill[c] as usize] = i as u32;
+        sorted_cell[fill[c] as usize] = c as u32;
+        fill[c] += 1;
+    }
+    sxy.clear();
+    sxy.extend(sorted.iter().map(|&j| [xs[j as usize], ys[j as usize]]));
+    (cols, rows)
+}
+
+/// Moves the lists that [`scan_parts`] left in `parts` in cell order (the k-th list is
+/// that of robot `sorted[k]`) into `out` in index order, in parallel parts of
+/// [`PAR_CHUNK`] robots that each copy into their own run of the list.
+fn to_index_order(sorted: &[u32], parts: &Parts, place: &mut Vec<u32>, out: &mut Neighbours) {
+    use rayon::prelude::*;
+    let n = sorted.len();
     place.clear();
     place.resize(n, 0);
     for (k, &i) in sorted.iter().enumerate() {
         place[i as usize] = k as u32;
     }
-    let parts = &*parts;
     // The list of the robot k-th in cell order.
     let by_cell = |k: usize| {
         let (list, ends) = &parts[k / PAR_CHUNK];
@@ -274,8 +300,6 @@ pub(crate) fn neighbours_grid_from(
         Some(*end)
     }));
     out.list.resize(out.start[n], 0);
-    // Parts of PAR_CHUNK robots, each copying into its own run of the list.
-    use rayon::prelude::*;
     let mut runs = Vec::with_capacity(n.div_ceil(PAR_CHUNK));
     let mut rest = &mut out.list[..];
     for first in (0..n).step_by(PAR_CHUNK) {

@@ -60,107 +60,124 @@ impl Sim {
     /// (nothing for Savkin's law, whose controls `decide` computes itself). Reads every
     /// robot's current pose, so it runs after the move and before the decision.
     pub(super) fn method_controls(&mut self) {
-        let method = self.p.method;
-        if method == Method::Savkin {
+        if self.p.method == Method::Savkin {
             return;
         }
-        let n = self.robot_count();
-        let t = self.time();
-        let c = self.p.point;
         let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
         let mut out = std::mem::take(&mut self.methods.out);
         out.clear();
-        match method {
+        match self.p.method {
             Method::Savkin => {}
             Method::LeaderFollower { leader, speed } => {
-                if self.methods.memory.len() != n {
-                    // At the start every follower is told its leader's pose and speed
-                    // (the set-up briefing); from then on it only knows what it senses.
-                    self.methods.memory = (0..n)
-                        .map(|i| {
-                            methods::chain_leader(i, leader).map(|l| {
-                                let state = LeaderState {
-                                    z: self.position(l),
-                                    u: self.heading(l),
-                                    v: self.ctl.v(l),
-                                    w: 0.0,
-                                };
-                                (state, t)
-                            })
-                        })
-                        .collect();
-                }
-                for i in 0..n {
-                    let (z, u) = (self.sensed_position(i), self.heading(i));
-                    let Some(l) = methods::chain_leader(i, leader) else {
-                        // The leader: along the frame of travel at its fixed speed,
-                        // turning at w = k·(angle to the frame's axis), clamped: a
-                        // smooth turn, since its followers feed its w forward.
-                        let target = z + frame.e * self.p.law.lookahead;
-                        let w = (c.gain * crate::geometry::signed_angle(u, frame.e))
-                            .clamp(-c.w_max, c.w_max);
-                        out.push((speed.clamp(c.v_min, c.v_max), w, target));
-                        continue;
-                    };
-                    // The leader is sensed when within r_c (its pose and motion now);
-                    // out of range, it is assumed to move as the whole formation does
-                    // (along the frame of travel at the leader's speed) from where it
-                    // was last sensed.
-                    let lz = self.position(l);
-                    if lz.distance(z) <= self.p.comm_range {
+                self.leader_follower_controls(leader, speed, &frame, &mut out)
+            }
+            Method::Displacement => self.displacement_controls(&frame, &mut out),
+        }
+        self.methods.out = out;
+    }
+
+    /// [`Self::method_controls`] under leader–follower: the chain's leader steers along
+    /// the frame of travel; each follower follows its leader as last sensed.
+    fn leader_follower_controls(
+        &mut self,
+        leader: usize,
+        speed: f64,
+        frame: &TravelFrame,
+        out: &mut Vec<(f64, f64, DVec2)>,
+    ) {
+        let n = self.robot_count();
+        let t = self.time();
+        let c = self.p.point;
+        if self.methods.memory.len() != n {
+            // At the start every follower is told its leader's pose and speed
+            // (the set-up briefing); from then on it only knows what it senses.
+            self.methods.memory = (0..n)
+                .map(|i| {
+                    methods::chain_leader(i, leader).map(|l| {
                         let state = LeaderState {
-                            z: lz,
+                            z: self.position(l),
                             u: self.heading(l),
                             v: self.ctl.v(l),
-                            w: self.ctl.w(l),
+                            w: 0.0,
                         };
-                        self.methods.memory[i] = Some((state, t));
-                    }
-                    match self.methods.memory[i] {
-                        Some((s, at)) => {
-                            let guess = if at == t {
-                                s
-                            } else {
-                                LeaderState {
-                                    z: s.z + frame.e * (speed * (t - at)),
-                                    u: frame.e,
-                                    v: speed,
-                                    w: 0.0,
-                                }
-                            };
-                            let rel = self.offsets[i] - self.offsets[l];
-                            let (v, w, target) = methods::follow(&c, z, u, rel, &guess);
-                            out.push((v, w, target));
-                        }
-                        None => {
-                            // Never sensed: along the frame of travel at V_m.
-                            let target = z + frame.e * self.p.law.lookahead;
-                            let w = self.p.law.w_max * super::formation::turn_sign(u, target - z);
-                            out.push((c.v_min, w, target));
-                        }
-                    }
-                }
+                        (state, t)
+                    })
+                })
+                .collect();
+        }
+        for i in 0..n {
+            let (z, u) = (self.sensed_position(i), self.heading(i));
+            let Some(l) = methods::chain_leader(i, leader) else {
+                // The leader: along the frame of travel at its fixed speed,
+                // turning at w = k·(angle to the frame's axis), clamped: a
+                // smooth turn, since its followers feed its w forward.
+                let target = z + frame.e * self.p.law.lookahead;
+                let w =
+                    (c.gain * crate::geometry::signed_angle(u, frame.e)).clamp(-c.w_max, c.w_max);
+                out.push((speed.clamp(c.v_min, c.v_max), w, target));
+                continue;
+            };
+            // The leader is sensed when within r_c (its pose and motion now);
+            // out of range, it is assumed to move as the whole formation does
+            // (along the frame of travel at the leader's speed) from where it
+            // was last sensed.
+            let lz = self.position(l);
+            if lz.distance(z) <= self.p.comm_range {
+                let state = LeaderState {
+                    z: lz,
+                    u: self.heading(l),
+                    v: self.ctl.v(l),
+                    w: self.ctl.w(l),
+                };
+                self.methods.memory[i] = Some((state, t));
             }
-            Method::Displacement => {
-                let heard = self.p.faults.drops_messages();
-                for i in 0..n {
-                    let (z, u) = (self.sensed_position(i), self.heading(i));
-                    let nb = if heard && self.methods.talks > 0 {
-                        self.methods.heard.of(i)
+            match self.methods.memory[i] {
+                Some((s, at)) => {
+                    let guess = if at == t {
+                        s
                     } else {
-                        self.nb.of(i)
+                        LeaderState {
+                            z: s.z + frame.e * (speed * (t - at)),
+                            u: frame.e,
+                            v: speed,
+                            w: 0.0,
+                        }
                     };
-                    let ci = frame.expected_offset(self.offsets[i]);
-                    let others = nb.iter().map(|&j| {
-                        let j = j as usize;
-                        (self.position(j), frame.expected_offset(self.offsets[j]))
-                    });
-                    let drift = frame.e * self.cons.v_c[i];
-                    out.push(methods::displace(&c, z, u, ci, others, drift));
+                    let rel = self.offsets[i] - self.offsets[l];
+                    let (v, w, target) = methods::follow(&c, z, u, rel, &guess);
+                    out.push((v, w, target));
+                }
+                None => {
+                    // Never sensed: along the frame of travel at V_m.
+                    let target = z + frame.e * self.p.law.lookahead;
+                    let w = self.p.law.w_max * super::formation::turn_sign(u, target - z);
+                    out.push((c.v_min, w, target));
                 }
             }
         }
-        self.methods.out = out;
+    }
+
+    /// [`Self::method_controls`] under displacement: each robot's control from its
+    /// neighbours' positions against the formation's offsets.
+    fn displacement_controls(&self, frame: &TravelFrame, out: &mut Vec<(f64, f64, DVec2)>) {
+        let n = self.robot_count();
+        let c = self.p.point;
+        let heard = self.p.faults.drops_messages();
+        for i in 0..n {
+            let (z, u) = (self.sensed_position(i), self.heading(i));
+            let nb = if heard && self.methods.talks > 0 {
+                self.methods.heard.of(i)
+            } else {
+                self.nb.of(i)
+            };
+            let ci = frame.expected_offset(self.offsets[i]);
+            let others = nb.iter().map(|&j| {
+                let j = j as usize;
+                (self.position(j), frame.expected_offset(self.offsets[j]))
+            });
+            let drift = frame.e * self.cons.v_c[i];
+            out.push(methods::displace(&c, z, u, ci, others, drift));
+        }
     }
 
     /// Robot `i`'s position as its own law reads it: with `faults.position_noise`, off

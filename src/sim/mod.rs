@@ -11,12 +11,14 @@
 //! function.
 //!
 //! Files: `config.rs` (what a run needs), `state.rs` (the per-robot state), `step.rs`
-//! (one step: sense, switch, decide, integrate), `robot.rs` (the integrators),
+//! (one step: sense, switch, decide, integrate), `chunk.rs` (one chunk's decision),
+//! `robot.rs` (the integrators),
 //! `formation.rs` (the law), `consensus.rs`, `avoidance.rs` (the FORM/AVOID state
 //! machine and laws), `sensor.rs`, `graph.rs` (neighbours, components),
 //! `obstacle_index.rs`, `summary.rs` (statistics and `summary.json`).
 
 pub mod avoidance;
+mod chunk;
 pub mod config;
 pub mod consensus;
 pub mod contact;

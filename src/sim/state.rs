@@ -44,7 +44,7 @@ impl Robot {
     /// Whether nothing about it needs the full decision: in FORM, not sensing, not
     /// touching, clearance infinite, neither crashed nor failed nor separating. A chunk
     /// of such robots with no obstacle within reach takes the branch-free law
-    /// (`step::form_chunk`), which leaves exactly this record as it is.
+    /// (`chunk::form_chunk`), which leaves exactly this record as it is.
     #[inline(always)]
     pub fn quiet(&self) -> bool {
         self.behaviour == Behaviour::Form

@@ -518,96 +518,22 @@ impl Stats {
 impl super::Sim {
     /// The run's summary so far (call at the end for the `summary.json` contract).
     pub fn summary(&self) -> Summary {
-        use super::consensus::spread;
-        let n = self.robot_count();
-        let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
-        let expected = |i: usize| frame.expected_offset(self.offsets[i]);
-        // Episodes still running at the end count up to now.
-        let mut longest = self.stats.longest_avoid;
-        for (i, r) in self.robots.iter().enumerate() {
-            if r.behaviour.mode() == Mode::Avoid {
-                let long = self.step.saturating_sub(u64::from(r.avoid_since)) as f64 * self.p.dt;
-                if longest.is_none_or(|(l, _)| long > l) {
-                    longest = Some((long, i));
-                }
-            }
-        }
-        let pairs = (1..n)
-            .map(|j| {
-                let i = j - 1;
-                let (ei, ej) = (expected(i), expected(j));
-                PairSummary {
-                    i: i + 1,
-                    j: j + 1,
-                    dx: self.kin.x[i] - self.kin.x[j],
-                    dy: self.kin.y[i] - self.kin.y[j],
-                    expected_dx: ei.x - ej.x,
-                    expected_dy: ei.y - ej.y,
-                }
-            })
-            .collect();
         let st = &self.stats;
-        let c = &self.cons;
-        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
-        let k = st.window_count().max(1) as f64;
         Summary {
             scenario: self.name.clone(),
-            robots: n,
+            robots: self.robot_count(),
             steps: self.steps,
             duration: self.steps as f64 * self.p.dt,
             digest: format!("{:016x}", self.digest()),
-            consensus: ConsensusSummary {
-                heading: first(&c.theta_c),
-                speed: first(&c.v_c),
-                ref_x: first(&c.ref_x),
-                ref_y: first(&c.ref_y),
-                spread: Spread {
-                    heading: spread(&c.theta_c),
-                    speed: spread(&c.v_c),
-                    ref_x: spread(&c.ref_x),
-                    ref_y: spread(&c.ref_y),
-                },
-            },
-            final_: FinalSummary {
-                formation_error: st.last_error,
-                max_abs_heading: self.kin.th.iter().fold(0.0, |m: f64, t| m.max(t.abs())),
-                mean_abs_heading_last_5s: (0..self.robot_count()).fold(0.0, |m: f64, i| {
-                    m.max(self.ctl.sum(i, |b| &b.sum_abs_theta) / k)
-                }),
-                mean_speed_last_5s: (0..self.robot_count())
-                    .map(|i| self.ctl.sum(i, |b| &b.sum_v) / k)
-                    .collect(),
-                travel_speed_last_5s: st.window_centroid.map_or(0.0, |c0| {
-                    let span = self.step.saturating_sub(st.window_start()) as f64 * self.p.dt;
-                    if span > 0.0 {
-                        self.survivor_centroid().distance(c0) / span
-                    } else {
-                        0.0
-                    }
-                }),
-            },
+            consensus: self.consensus_summary(),
+            final_: self.final_summary(),
             formation_converged_at: st.converged_at(self.p.dt),
             graph: GraphSummary {
                 connected_throughout: st.first_disconnected_at.is_none(),
                 first_disconnected_at: st.first_disconnected_at,
                 max_components: st.max_components,
             },
-            obstacles: ObstacleSummary {
-                min_clearance: if self.p.obstacles.is_empty() || !st.min_clearance.is_finite() {
-                    None
-                } else {
-                    Some(st.min_clearance)
-                },
-                collisions: st.collisions,
-                avoid_episodes: st.avoid_episodes,
-                in_avoid_at_end: self
-                    .robots
-                    .iter()
-                    .filter(|r| r.behaviour.mode() == Mode::Avoid)
-                    .count(),
-                longest_avoid_episode: longest.map_or(0.0, |l| l.0),
-                longest_avoid_robot: longest.map(|l| l.1 + 1),
-            },
+            obstacles: self.obstacle_summary(),
             contacts: self.contact_summary(),
             faults: self.fault_summary(),
             robots_min_distance: st.min_distance,
@@ -620,8 +546,102 @@ impl super::Sim {
             control_effort: (0..self.robot_count())
                 .map(|i| self.ctl.sum(i, |b| &b.sum_abs_w) * self.p.dt)
                 .collect(),
-            pairs,
+            pairs: self.pair_summaries(),
         }
+    }
+
+    /// The `consensus` section: robot 1's consensus variables and their spread.
+    fn consensus_summary(&self) -> ConsensusSummary {
+        use super::consensus::spread;
+        let c = &self.cons;
+        let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
+        ConsensusSummary {
+            heading: first(&c.theta_c),
+            speed: first(&c.v_c),
+            ref_x: first(&c.ref_x),
+            ref_y: first(&c.ref_y),
+            spread: Spread {
+                heading: spread(&c.theta_c),
+                speed: spread(&c.v_c),
+                ref_x: spread(&c.ref_x),
+                ref_y: spread(&c.ref_y),
+            },
+        }
+    }
+
+    /// The `final` section: the formation error, headings and speeds at the end and
+    /// over the last 5 s.
+    fn final_summary(&self) -> FinalSummary {
+        let st = &self.stats;
+        let k = st.window_count().max(1) as f64;
+        FinalSummary {
+            formation_error: st.last_error,
+            max_abs_heading: self.kin.th.iter().fold(0.0, |m: f64, t| m.max(t.abs())),
+            mean_abs_heading_last_5s: (0..self.robot_count()).fold(0.0, |m: f64, i| {
+                m.max(self.ctl.sum(i, |b| &b.sum_abs_theta) / k)
+            }),
+            mean_speed_last_5s: (0..self.robot_count())
+                .map(|i| self.ctl.sum(i, |b| &b.sum_v) / k)
+                .collect(),
+            travel_speed_last_5s: st.window_centroid.map_or(0.0, |c0| {
+                let span = self.step.saturating_sub(st.window_start()) as f64 * self.p.dt;
+                if span > 0.0 {
+                    self.survivor_centroid().distance(c0) / span
+                } else {
+                    0.0
+                }
+            }),
+        }
+    }
+
+    /// The `obstacles` section. Episodes still running at the end count up to now.
+    fn obstacle_summary(&self) -> ObstacleSummary {
+        let st = &self.stats;
+        let mut longest = st.longest_avoid;
+        for (i, r) in self.robots.iter().enumerate() {
+            if r.behaviour.mode() == Mode::Avoid {
+                let long = self.step.saturating_sub(u64::from(r.avoid_since)) as f64 * self.p.dt;
+                if longest.is_none_or(|(l, _)| long > l) {
+                    longest = Some((long, i));
+                }
+            }
+        }
+        ObstacleSummary {
+            min_clearance: if self.p.obstacles.is_empty() || !st.min_clearance.is_finite() {
+                None
+            } else {
+                Some(st.min_clearance)
+            },
+            collisions: st.collisions,
+            avoid_episodes: st.avoid_episodes,
+            in_avoid_at_end: self
+                .robots
+                .iter()
+                .filter(|r| r.behaviour.mode() == Mode::Avoid)
+                .count(),
+            longest_avoid_episode: longest.map_or(0.0, |l| l.0),
+            longest_avoid_robot: longest.map(|l| l.1 + 1),
+        }
+    }
+
+    /// Each consecutive pair's offset against the formation's, in the frame of travel.
+    fn pair_summaries(&self) -> Vec<PairSummary> {
+        let frame = TravelFrame::of_formation(self.p.travel, self.mean_theta_c);
+        let expected = |i: usize| frame.expected_offset(self.offsets[i]);
+        (1..self.robot_count())
+            .map(|j| {
+                let i = j - 1;
+                let (ei, ej) = (expected(i), expected(j));
+                PairSummary {
+                    i: i + 1,
+                    j: j + 1,
+                    dx: self.kin.x[i] - self.kin.x[j],
+                    dy: self.kin.y[i] - self.kin.y[j],
+                    expected_dx: ei.x - ej.x,
+                    expected_dy: ei.y - ej.y,
+                }
+            })
+            .collect()
     }
 }
 

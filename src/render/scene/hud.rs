@@ -247,19 +247,7 @@ impl LegendItem {
                 colour,
             )),
             LegendItem::Target => {
-                let h = s * 0.8;
-                out.push(ShapeInstance::capsule(
-                    Vec2::new(c.x - h, c.y - h),
-                    Vec2::new(c.x + h, c.y + h),
-                    style.marker_width * k,
-                    colour,
-                ));
-                out.push(ShapeInstance::capsule(
-                    Vec2::new(c.x - h, c.y + h),
-                    Vec2::new(c.x + h, c.y - h),
-                    style.marker_width * k,
-                    colour,
-                ));
+                super::layers::cross(c, s * 0.8, style.marker_width * k, colour, out)
             }
             LegendItem::Aim => {
                 out.push(ShapeInstance::capsule(
@@ -285,26 +273,7 @@ impl LegendItem {
                 style.edge_width * k,
                 style.edge,
             )),
-            LegendItem::Obstacle => {
-                // A small square, drawn as the obstacles layer draws a polygon.
-                let h = s * 0.9;
-                let q = [
-                    Vec2::new(c.x - h, c.y - h),
-                    Vec2::new(c.x + h, c.y - h),
-                    Vec2::new(c.x + h, c.y + h),
-                    Vec2::new(c.x - h, c.y + h),
-                ];
-                out.push(ShapeInstance::solid(q[0], q[1], q[2], style.obstacle_fill));
-                out.push(ShapeInstance::solid(q[0], q[2], q[3], style.obstacle_fill));
-                for i in 0..4 {
-                    out.push(ShapeInstance::capsule(
-                        q[i],
-                        q[(i + 1) % 4],
-                        (1.5 * k).max(1.5),
-                        style.obstacle_outline,
-                    ));
-                }
-            }
+            LegendItem::Obstacle => square(c, s * 0.9, k, style, out),
             LegendItem::Clearance => out.push(ShapeInstance::dashed_ring(
                 c,
                 s * 1.1,
@@ -323,6 +292,27 @@ impl LegendItem {
                 super::layers::crash_mark(c, s, (2.0 * k).max(1.2), style, out);
             }
         }
+    }
+}
+
+/// The obstacle's legend mark: a square of half-side `h` centred on `c`, drawn as the
+/// obstacles layer draws a polygon (fill, then outline).
+fn square(c: Vec2, h: f32, k: f32, style: &Style, out: &mut Vec<ShapeInstance>) {
+    let q = [
+        Vec2::new(c.x - h, c.y - h),
+        Vec2::new(c.x + h, c.y - h),
+        Vec2::new(c.x + h, c.y + h),
+        Vec2::new(c.x - h, c.y + h),
+    ];
+    out.push(ShapeInstance::solid(q[0], q[1], q[2], style.obstacle_fill));
+    out.push(ShapeInstance::solid(q[0], q[2], q[3], style.obstacle_fill));
+    for i in 0..4 {
+        out.push(ShapeInstance::capsule(
+            q[i],
+            q[(i + 1) % 4],
+            (1.5 * k).max(1.5),
+            style.obstacle_outline,
+        ));
     }
 }
 

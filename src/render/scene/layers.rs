@@ -310,19 +310,7 @@ pub(super) fn targets(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     for (i, rb) in frame.robots.iter().enumerate() {
         let p = view.to_px(rb.target[0], rb.target[1]);
         let col = style.robot(i, 0.9);
-        let w = style.marker_width * c.k;
-        out.push(ShapeInstance::capsule(
-            Vec2::new(p.x - h, p.y - h),
-            Vec2::new(p.x + h, p.y + h),
-            w,
-            col,
-        ));
-        out.push(ShapeInstance::capsule(
-            Vec2::new(p.x - h, p.y + h),
-            Vec2::new(p.x + h, p.y - h),
-            w,
-            col,
-        ));
+        cross(p, h, style.marker_width * c.k, col, out);
     }
 }
 
@@ -477,17 +465,23 @@ pub(super) fn contacts(c: &Ctx, out: &mut Vec<ShapeInstance>) {
 pub(super) fn crash_mark(p: Vec2, h: f32, w: f32, style: &Style, out: &mut Vec<ShapeInstance>) {
     let h = h * 0.75;
     for (colour, width) in [(style.arrow, w * 2.2), (style.crashed, w)] {
-        out.push(ShapeInstance::capsule(
-            Vec2::new(p.x - h, p.y - h),
-            Vec2::new(p.x + h, p.y + h),
-            width,
-            colour,
-        ));
-        out.push(ShapeInstance::capsule(
-            Vec2::new(p.x - h, p.y + h),
-            Vec2::new(p.x + h, p.y - h),
-            width,
-            colour,
-        ));
+        cross(p, h, width, colour, out);
     }
+}
+
+/// An × centred on `c`, `h` px from centre to each tip along both axes, strokes `width`
+/// px wide (the target marker and the crash mark).
+pub(super) fn cross(c: Vec2, h: f32, width: f32, colour: [f32; 4], out: &mut Vec<ShapeInstance>) {
+    out.push(ShapeInstance::capsule(
+        Vec2::new(c.x - h, c.y - h),
+        Vec2::new(c.x + h, c.y + h),
+        width,
+        colour,
+    ));
+    out.push(ShapeInstance::capsule(
+        Vec2::new(c.x - h, c.y + h),
+        Vec2::new(c.x + h, c.y - h),
+        width,
+        colour,
+    ));
 }
