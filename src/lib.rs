@@ -2,7 +2,7 @@
 //! with obstacle avoidance (Savkin et al.), rendered off-screen with wgpu.
 //!
 //! The front door: [`scenario::load`] → [`stream::FrameStream`] over a [`sim::Sim`] →
-//! [`frame::Frame`]s → observers (telemetry, plots, [`pipeline::FramePainter`] → the
+//! [`frame::Frame`]s → observers (telemetry, plots, [`paint::FramePainter`] → the
 //! renderer → frame sinks). `docs/architecture.md` draws the whole data flow and says
 //! where each kind of change goes.
 

@@ -268,7 +268,7 @@ impl<'a> PaintSpec<'a> {
 
     /// The spec of `scn`'s frames `range`, with the scenario's camera, layers and sensor
     /// fill. A `fit` camera needs the whole run's bounds: one pre-pass of the
-    /// simulation, without frames (see [`run_bounds`]).
+    /// simulation, without frames (see `run_bounds`).
     pub fn for_scenario(scn: &'a Scenario, range: FrameRange) -> Result<PaintSpec<'a>> {
         let r = &scn.render;
         let mut bounds_err = None;

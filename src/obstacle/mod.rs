@@ -5,13 +5,13 @@
 //!
 //! - [`Shape::nearest`]: the nearest boundary point and the signed distance (negative
 //!   inside);
-//! - [`Shape::ray_meets_enlarged`]: whether a ray comes within d_o of the obstacle;
-//! - [`Shape::circle_crossings`]: where a circle (the sensing circle) meets the boundary,
-//!   and [`Shape::meets_sector`]: whether any boundary point lies in a sector (the
+//! - `Shape::ray_meets_enlarged`: whether a ray comes within d_o of the obstacle;
+//! - `Shape::circle_crossings`: where a circle (the sensing circle) meets the boundary,
+//!   and `Shape::meets_sector`: whether any boundary point lies in a sector (the
 //!   sensor's view).
 //!
 //! Everything is closed form in f64 with `libm`, so it is bit-identical everywhere. The
-//! renderer and the plots draw the same shapes from [`Shape::outline`], the level set
+//! renderer and the plots draw the same shapes from `Shape::outline`, the level set
 //! at a given distance (the boundary itself, or the clearance outline at d_o), computed
 //! in `outline.rs`; the segment, ray and circle primitives are in `crate::geometry`.
 //!

@@ -28,7 +28,7 @@ pub enum Owned {
 }
 
 /// An output directory, checked: absent, empty, or (with `--force`) holding an earlier
-/// run's files, which [`OutputDir::create`] removes as [`Owned`] allows.
+/// run's files, which `OutputDir::create` removes as [`Owned`] allows.
 #[derive(Debug, Clone)]
 pub struct OutputDir {
     root: PathBuf,
@@ -40,7 +40,7 @@ pub struct OutputDir {
 impl OutputDir {
     /// Checks `root` may be written: a non-empty directory only with `force`, when
     /// `owned` says what of it may go. Creates and removes nothing yet: call
-    /// [`OutputDir::create`] once the input is known to be good.
+    /// `OutputDir::create` once the input is known to be good.
     pub fn check(root: &Path, force: bool, owned: Owned) -> Result<OutputDir> {
         let stale = Self::holds_anything(root)?;
         if stale && !force {

@@ -8,7 +8,13 @@
 //! polars and pyarrow restore the Arrow types), each row group's column chunks encoded
 //! in memory and spliced into the file in column order, and the same write calls per
 //! batch (the column writer's mini-batches and page boundaries follow from them).
-//! Leaving out arrow halves the release build's compile time.
+//! Leaving out arrow cut the release build from 347 s to 235 s from a fresh clone.
+//!
+//! One difference is out of reach of every file written today: for a dictionary-encoded
+//! string column arrow-rs estimates a data page's size one byte larger than the column
+//! writer does, which could move a page break that falls at the page *size* limit. The
+//! pages here end at the row-count limit long before (telemetry's `mode` column: about
+//! 80 KB a page against 1 MiB), and `runs.parquet` has no dictionaries.
 
 use std::io::Write;
 use std::sync::{Arc, Mutex};

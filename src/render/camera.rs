@@ -147,7 +147,7 @@ pub(crate) fn follow_scale(e: &Extent, width: u32, height: u32) -> f64 {
 }
 
 /// Resolves the camera; `fit` runs `bounds` (the whole run's bounding box of robots and
-/// obstacles, from a pre-pass) through [`View::fitting`].
+/// obstacles, from a pre-pass) through `View::fitting`.
 pub fn plan(
     camera: &Camera,
     extent: &Extent,

@@ -66,7 +66,7 @@ impl Renderer {
     }
 
     /// A renderer drawing with `lanes` devices. Its consumers hold no frame until
-    /// [`Renderer::reserve`] says otherwise.
+    /// `Renderer::reserve` says otherwise.
     pub fn with_lanes(width: u32, height: u32, style: &Style, lanes: Lanes) -> Result<Renderer> {
         let atlas = Atlas::new(&scene::font_sizes(height)).map_err(Error::Runtime)?;
         let alive = Arc::new(AtomicUsize::new(0));

@@ -1,6 +1,6 @@
 //! The instance types a scene is made of ([`ShapeInstance`], [`GlyphInstance`]) and what
-//! the GPU reads: `#[repr(C)]` Pod twins of the WGSL structs ([`ShapeGpu`],
-//! [`GlyphInstance`], [`Globals`]).
+//! the GPU reads: `#[repr(C)]` Pod twins of the WGSL structs (`ShapeGpu`,
+//! [`GlyphInstance`], `Globals`).
 //!
 //! Keep in sync with shaders/shapes.wgsl (`Globals`, `ShapeIn`) and shaders/text.wgsl
 //! (`GlyphIn`). All coordinates are pixels, y down, origin at the top-left corner.
@@ -98,7 +98,7 @@ impl Kind {
 }
 
 /// One SDF primitive: what it is ([`Kind`], which picks the pipeline) and its
-/// parameters, which the shaders read as [`ShapeGpu`].
+/// parameters, which the shaders read as `ShapeGpu`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeInstance {
     /// Pixel bounding box x0, y0, x1, y1 (already inflated for anti-aliasing).
@@ -286,7 +286,7 @@ impl ShapeInstance {
 }
 
 /// One glyph quad. Layout mirrors `GlyphIn` in text.wgsl, and its fields match
-/// [`GlyphInstance::ATTRIBUTES`]: keep the three in sync.
+/// `GlyphInstance::ATTRIBUTES`: keep the three in sync.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct GlyphInstance {

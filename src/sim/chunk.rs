@@ -37,7 +37,7 @@ pub(super) struct Shared<'a> {
     /// Distances within this of an obstacle's boundary count as a touch: R, and R plus
     /// [`contact::TOUCH_TOL`] where bodies rest on boundaries.
     pub(super) touch: f64,
-    /// Whether the branch-free passes are used at all (not [`Sim::set_reference_step`]):
+    /// Whether the branch-free passes are used at all (not [`super::Sim::set_reference_step`]):
     /// the move of a chunk whose turns are all bang-bang.
     pub(super) branch_free: bool,
     /// Whether, besides, a chunk of quiet robots ([`Robot::quiet`]) with no obstacle

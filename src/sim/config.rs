@@ -84,7 +84,7 @@ pub struct SimConfig {
     /// A robot that fails, and lost messages (`[faults]`).
     pub faults: FaultSpec,
     /// Formation error under which the formation counts as converged, m
-    /// ([`super::CONVERGED_ERROR`] for scenarios; a sweep's `criteria.formation_error`).
+    /// (`super::CONVERGED_ERROR` for scenarios; a sweep's `criteria.formation_error`).
     pub converged_error: f64,
 }
 

@@ -5,7 +5,7 @@
 //! - `slide`: non-penetration. After a step, a body inside an obstacle is moved to the
 //!   nearest point at distance R from the boundary (the tangential part of its motion
 //!   is kept); overlapping bodies are pushed apart along the line of their centres, half
-//!   each, by a fixed rule of simultaneous passes ([`MAX_PASSES`]).
+//!   each, by a fixed rule of simultaneous passes (`MAX_PASSES`).
 //! - `stop`: the same correction to the contact boundary, and the robot is *crashed*:
 //!   it halts there for good (v = w = 0), stays a body others can hit, and keeps
 //!   talking (its radio works).

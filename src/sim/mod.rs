@@ -3,7 +3,7 @@
 //! file format here: it runs from a [`SimConfig`].
 //!
 //! Speed without losing determinism: positions are structure-of-arrays; each step's
-//! per-robot work runs over fixed chunks of [`CHUNK`] robots, in parallel with rayon when
+//! per-robot work runs over fixed chunks of `CHUNK` robots, in parallel with rayon when
 //! there is more than one chunk, and the only cross-robot sums (means for the formation
 //! error) are combined chunk by chunk in order, so results are bit-identical for any
 //! number of threads. Headings advance by a fixed rotation of (cos θ, sin θ) — the
@@ -11,10 +11,12 @@
 //! function.
 //!
 //! Files: `config.rs` (what a run needs), `state.rs` (the per-robot state), `step.rs`
-//! (one step: sense, switch, decide, integrate), `chunk.rs` (one chunk's decision),
-//! `robot.rs` (the integrators),
-//! `formation.rs` (the law), `consensus.rs`, `avoidance.rs` (the FORM/AVOID state
-//! machine and laws), `sensor.rs`, `graph.rs` (neighbours, components),
+//! (one step: decide, the contact passes, integrate), `chunk.rs` (one chunk's
+//! decision), `robot.rs` (the integrators), `formation.rs` (the law), `consensus.rs`,
+//! `avoidance.rs` (the FORM/AVOID state machine and laws), `sensor.rs`, `contact.rs`
+//! (contact models and corrections), `separation.rs` (the separation law),
+//! `methods.rs` and `method_step.rs` (leader–follower and displacement), `faults.rs`
+//! (failures, message loss and noise), `graph.rs` (neighbours, components),
 //! `obstacle_index.rs`, `summary.rs` (statistics and `summary.json`).
 
 pub mod avoidance;

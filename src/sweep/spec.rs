@@ -55,7 +55,7 @@ pub struct Point {
 pub struct Sweep {
     /// The sweep file's path, as given.
     pub path: PathBuf,
-    /// The sweep's name (default: the file stem); the default output is output/<name>.
+    /// The sweep's name (default: the file stem); the default output is `output/<name>`.
     pub name: String,
     /// The base scenario file, resolved against the sweep file's folder.
     pub base: PathBuf,

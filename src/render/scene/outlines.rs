@@ -12,7 +12,7 @@ use glam::DVec2;
 
 use crate::obstacle::Shape;
 
-/// An outline: polylines (see [`Shape::outline`]), shared with the cache.
+/// An outline: polylines (see `Shape::outline`), shared with the cache.
 pub type Outline = Arc<Vec<Vec<DVec2>>>;
 
 /// One kept outline: the shape it was computed for (compared on every use, so a frame
