@@ -178,6 +178,24 @@ mod tests {
     }
 
     #[test]
+    fn a_choice_takes_a_listed_name_and_names_every_option_otherwise() {
+        let mut p = Problems::new();
+        let two = [("csv", 1), ("parquet", 2)];
+        assert_eq!(p.choice("t", None, 1, &two), 1);
+        assert_eq!(p.choice("t", Some("parquet"), 1, &two), 2);
+        assert_eq!(p.choice("t", Some("Parquet"), 1, &two), 1);
+        let three = [("stop", 'a'), ("slide", 'b'), ("pass", 'c')];
+        assert_eq!(p.choice("m", Some("x"), 'b', &three), 'b');
+        assert_eq!(
+            p.into_messages(),
+            [
+                "t: must be \"csv\" or \"parquet\" (got \"Parquet\")",
+                "m: must be \"stop\", \"slide\" or \"pass\" (got \"x\")",
+            ]
+        );
+    }
+
+    #[test]
     fn a_rect_names_the_corner_at_fault() {
         let mut p = Problems::new();
         assert_eq!(p.rect("r", &[vec![0.0, 0.0], vec![f64::NAN, 1.0]]), None);
