@@ -175,6 +175,11 @@ impl PageWriter for MemoryPages {
     }
 }
 
+/// A failed write of the Parquet file at `path`, as the commands report it.
+pub(crate) fn write_error(path: &std::path::Path, e: ParquetError) -> crate::error::Error {
+    crate::error::Error::Runtime(format!("cannot write '{}': {e}", path.display()))
+}
+
 fn poisoned() -> ParquetError {
     ParquetError::General("a column chunk's lock was poisoned".into())
 }

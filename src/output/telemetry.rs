@@ -10,7 +10,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::dir::temp_name;
-use super::parquet::{Column, Kind, Table, Values};
+use super::parquet::{write_error, Column, Kind, Table, Values};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::stream::Observer;
@@ -326,10 +326,6 @@ impl ParquetRows {
         let tmp = self.tmp.clone();
         self.writer.close().map_err(|e| write_error(&tmp, e))
     }
-}
-
-fn write_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Runtime(format!("cannot write '{}': {e}", path.display()))
 }
 
 impl Observer for Telemetry {

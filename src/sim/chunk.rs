@@ -59,7 +59,7 @@ pub(super) fn move_body(
     r: &mut Robot,
     (v, w): (f64, f64),
 ) {
-    let safe = DVec2::new(kin.x[k], kin.y[k]);
+    let safe = kin.position(k);
     robot::advance(
         &p.turn,
         (&mut kin.x[k], &mut kin.y[k], &mut kin.theta[k]),
@@ -88,7 +88,7 @@ pub(super) fn move_body(
     if !p.physics.obstacles.solid() || r.halted() {
         return;
     }
-    let z = DVec2::new(kin.x[k], kin.y[k]);
+    let z = kin.position(k);
     let near = p.index.near(z);
     if near.is_empty() {
         return;
@@ -120,9 +120,10 @@ pub(super) fn decide_chunk(
     }
     let no_obstacles = p.obstacles.is_empty();
     if s.quiet_ok
-        && chunk.iter().enumerate().all(|(k, r)| {
-            r.quiet() && (no_obstacles || p.index.near(DVec2::new(kin.x[k], kin.y[k])).is_empty())
-        })
+        && chunk
+            .iter()
+            .enumerate()
+            .all(|(k, r)| r.quiet() && (no_obstacles || p.index.near(kin.position(k)).is_empty()))
     {
         return form_chunk(s, first, &kin, ctl, chunk.len());
     }
@@ -131,8 +132,8 @@ pub(super) fn decide_chunk(
     for (k, r) in chunk.iter_mut().enumerate() {
         let i = first + k;
         out.new_crashes += usize::from(r.flags & NEW_CRASH != 0);
-        let z = DVec2::new(kin.x[k], kin.y[k]);
-        let u = DVec2::new(kin.cos[k], kin.sin[k]);
+        let z = kin.position(k);
+        let u = kin.heading(k);
         let th = kin.theta[k];
         let law = law_of(s, i, z, u);
         (ctl.slot_x[k], ctl.slot_y[k]) = (law.slot.x, law.slot.y);

@@ -142,7 +142,9 @@ pub(crate) fn neighbours_grid_from(
         all_pairs(xs, ys, r, out);
         return;
     }
-    let (cols, rows) = bucket(xs, ys, r, scratch);
+    // In cell order, the k-th list is that of robot sorted[k]; in index order, of k.
+    let in_cell_order = n >= cell_order_from;
+    let (cols, rows) = bucket(xs, ys, r, in_cell_order, scratch);
     let GridScratch {
         cell_of,
         cell_start,
@@ -158,8 +160,6 @@ pub(crate) fn neighbours_grid_from(
     // and are concatenated in order, so the result is the same for any thread count.
     let (cell_of, cell_start, sorted, sorted_cell, sxy) =
         (&*cell_of, &*cell_start, &*sorted, &*sorted_cell, &*sxy);
-    // In cell order, the k-th list is that of robot sorted[k]; in index order, of k.
-    let in_cell_order = n >= cell_order_from;
     let scan = |range: std::ops::Range<usize>, list: &mut Vec<u32>, ends: &mut Vec<usize>| {
         for k in range {
             // In cell order, robot i's cell and position are read where the scan is
@@ -224,10 +224,17 @@ fn all_pairs(xs: &[f64], ys: &[f64], r: f64, out: &mut Neighbours) {
 
 /// Puts the robots into the cells of a grid over their bounding box: the scratch's
 /// `cell_of` (each robot's cell), `cell_start` (where each cell's robots begin in cell
-/// order), `sorted` and `sorted_cell` (the robots in cell order, by a stable counting
-/// sort, and their cells) and `sxy` (their positions in cell order, so candidates are
-/// read from memory in sequence). Returns the grid's columns and rows.
-fn bucket(xs: &[f64], ys: &[f64], r: f64, scratch: &mut GridScratch) -> (usize, usize) {
+/// order), `sorted` (the robots in cell order, by a stable counting sort), with
+/// `cell_order` also `sorted_cell` (their cells, for a scan in cell order), and `sxy`
+/// (their positions in cell order, so candidates are read from memory in sequence).
+/// Returns the grid's columns and rows.
+fn bucket(
+    xs: &[f64],
+    ys: &[f64],
+    r: f64,
+    cell_order: bool,
+    scratch: &mut GridScratch,
+) -> (usize, usize) {
     let n = xs.len();
     let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for i in 0..n {
@@ -266,12 +273,19 @@ fn bucket(xs: &[f64], ys: &[f64], r: f64, scratch: &mut GridScratch) -> (usize, 
     fill.clear();
     fill.extend_from_slice(&cell_start[..cells]);
     sorted_cell.clear();
-    sorted_cell.resize(n, 0);
-    for (i, &c) in cell_of.iter().enumerate() {
-        let c = c as usize;
-        sorted[fill[c] as usize] = i as u32;
-        sorted_cell[fill[c] as usize] = c as u32;
-        fill[c] += 1;
+    if cell_order {
+        sorted_cell.resize(n, 0);
+        for (i, &c) in cell_of.iter().enumerate() {
+            let c = c as usize;
+            sorted[fill[c] as usize] = i as u32;
+            sorted_cell[fill[c] as usize] = c as u32;
+            fill[c] += 1;
+        }
+    } else {
+        for (i, &c) in cell_of.iter().enumerate() {
+            sorted[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
     }
     sxy.clear();
     sxy.extend(sorted.iter().map(|&j| [xs[j as usize], ys[j as usize]]));

@@ -4,6 +4,7 @@
 //! fixed rotation and calls no trigonometric function.
 
 use crate::geometry::wrap_angle;
+use glam::DVec2;
 
 /// A robot's pose and the controls applied to it, SI units (m, rad, m/s, rad/s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -75,6 +76,18 @@ pub(crate) struct KinSlices<'a> {
 }
 
 impl KinSlices<'_> {
+    /// Robot k's position (k within the chunk), as [`super::state::Kin::position`].
+    #[inline(always)]
+    pub fn position(&self, k: usize) -> DVec2 {
+        DVec2::new(self.x[k], self.y[k])
+    }
+
+    /// Robot k's unit heading (cos θ, sin θ), as [`super::state::Kin::heading`].
+    #[inline(always)]
+    pub fn heading(&self, k: usize) -> DVec2 {
+        DVec2::new(self.cos[k], self.sin[k])
+    }
+
     /// The same chunk, borrowed again (to hand to [`rotate_chunk`] and keep).
     pub fn reborrow(&mut self) -> KinSlices<'_> {
         KinSlices {

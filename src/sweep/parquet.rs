@@ -6,7 +6,7 @@ use std::path::Path;
 use parquet::data_type::ByteArray;
 
 use crate::error::{Error, Result};
-use crate::output::parquet::{Column, Kind, Table, Values};
+use crate::output::parquet::{write_error, Column, Kind, Table, Values};
 
 use super::grid::{ColumnType, RunGrid};
 use super::row::{Outcome, Row};
@@ -22,10 +22,6 @@ pub(crate) struct ParquetRuns {
     writer: Table<std::fs::File>,
     pending: Vec<Row>,
     path: std::path::PathBuf,
-}
-
-fn pq_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Runtime(format!("cannot write '{}': {e}", path.display()))
 }
 
 /// The measured columns after the grid keys: name, type, nullable.
@@ -140,7 +136,7 @@ impl ParquetRuns {
             // Seeds, digests and measured values are nearly all distinct: a dictionary
             // would only cost memory; zstd takes the repeats.
             .set_dictionary_enabled(false);
-        let writer = Table::new(file, columns, props).map_err(|e| pq_err(path, e))?;
+        let writer = Table::new(file, columns, props).map_err(|e| write_error(path, e))?;
         Ok(ParquetRuns {
             grid: grid.clone(),
             writer,
@@ -238,11 +234,13 @@ impl ParquetRuns {
         ));
         cols.push(Owned::F64(rows.iter().map(|r| r.wall_ms).collect()));
         let batch: Vec<Values<'_>> = cols.iter().map(Owned::values).collect();
-        self.writer.write(&batch).map_err(|e| pq_err(&self.path, e))
+        self.writer
+            .write(&batch)
+            .map_err(|e| write_error(&self.path, e))
     }
 
     pub fn finish(mut self) -> Result<()> {
         self.flush()?;
-        self.writer.close().map_err(|e| pq_err(&self.path, e))
+        self.writer.close().map_err(|e| write_error(&self.path, e))
     }
 }
