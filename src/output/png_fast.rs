@@ -5,22 +5,22 @@
 //! own.
 //!
 //! Why not the `image` crate's PNG encoder (which is the `png` crate's): measured with
-//! `examples/png_cost.rs` on six 1280×720 delta_obstacle frames, three runs, medians,
-//! the 2-core development machine, packing RGBA to RGB counted for image as frames
-//! arrive in RGBA:
+//! `examples/png_cost.rs` on eight 1280×720 delta_obstacle frames (t = 3.3 s to 50 s),
+//! three runs, medians, the 2-core development machine, December 22; packing RGBA to
+//! RGB counted for image, as frames arrive in RGBA:
 //!
 //! | encoder | ms/frame | KiB/frame |
 //! |---|---|---|
-//! | this one | 1.64 | 115 |
-//! | image, fast, adaptive filter | 2.51 (+53 %) | 105 |
-//! | image, fast, Sub filter | 1.62 (−1 %) | 201 |
-//! | image, fast, Up filter | 1.46 (−11 %) | 207 |
+//! | this one | 1.29 (1.67 before equal blocks skipped their arithmetic) | 126 |
+//! | image, fast, adaptive filter | 2.29 (+78 %) | 117 |
+//! | image, fast, Sub filter | 1.52 (+18 %) | 213 |
+//! | image, fast, Up filter | 1.38 (+7 %) | 223 |
 //!
 //! The adaptive filter, the only one that compresses as well, tries all five filters on
-//! every row and is half again as slow; the single filters are as fast but write 1.75×
-//! the bytes (delta_obstacle's 1501 frames: about 300 MiB instead of 172 MiB). Either
-//! would also change every frame's bytes. So frames keep this encoder; everything else
-//! that writes or reads a PNG goes through `image` (`png_file.rs`).
+//! every row and is three quarters slower; the single filters are slower too and write
+//! 1.7× the bytes (delta_obstacle's 1501 frames: about 300 MiB instead of 185 MiB).
+//! Any of them would also change every frame's bytes. So frames keep this encoder;
+//! everything else that writes or reads a PNG goes through `image` (`png_file.rs`).
 
 use std::io::Write;
 
