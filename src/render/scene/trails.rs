@@ -63,8 +63,11 @@ pub(super) fn draw(c: &Ctx, out: &mut Vec<ShapeInstance>) {
         },
         levels: if c.lod { 4.0 } else { 24.0 },
     };
+    // One robot's points at a time, in a buffer kept across robots (a swarm frame would
+    // otherwise allocate once a robot).
+    let mut pts = Vec::with_capacity(c.trails.len());
     for i in 0..c.frame.robots.len() {
-        trail_segments(c.trails, i, c.view, &look, c.style, out);
+        trail_segments(c.trails, i, c.view, &look, c.style, &mut pts, out);
     }
 }
 
@@ -82,16 +85,19 @@ fn trail_segments(
     view: &View,
     look: &TrailLook,
     style: &Style,
+    pts: &mut Vec<glam::Vec2>,
     out: &mut Vec<ShapeInstance>,
 ) {
     let TrailLook { width: w, levels } = *look;
     let n = trails.history.len();
     let alpha_of = |s: usize| (0.55 * s as f32 / (n - 1) as f32 * levels).ceil() / levels;
-    let pts: Vec<glam::Vec2> = trails
-        .history
-        .iter()
-        .filter_map(|h| h.get(i).map(|p| view.to_px(p[0], p[1])))
-        .collect();
+    pts.clear();
+    pts.extend(
+        trails
+            .history
+            .iter()
+            .filter_map(|h| h.get(i).map(|p| view.to_px(p[0], p[1]))),
+    );
     if pts.len() < 2 {
         return;
     }
@@ -145,7 +151,15 @@ mod tests {
             width: 2.0,
             levels: 24.0,
         };
-        trail_segments(&trails, 0, &view(), &look, &Style::default(), &mut shapes);
+        trail_segments(
+            &trails,
+            0,
+            &view(),
+            &look,
+            &Style::default(),
+            &mut Vec::new(),
+            &mut shapes,
+        );
         // 300 steps along a line: one segment per alpha level at most.
         assert!(
             !shapes.is_empty() && shapes.len() <= 24,
