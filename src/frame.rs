@@ -111,7 +111,9 @@ pub struct Frame {
     pub step: u64,
     /// Every robot, in index order (robot 1 first).
     pub robots: Vec<RobotFrame>,
-    /// Current communication edges (i < j, 0-based), from the last talk.
+    /// Current communication edges (i < j, 0-based), from the last talk. Empty in the
+    /// frames of a stream none of whose observers reads them
+    /// ([`crate::stream::Observer::wants_edges`]; [`crate::sim::Sim::frame_with_edges`]).
     pub edges: Vec<(u32, u32)>,
     /// The points where each sensing robot's sensing circle meets a sensed obstacle's
     /// boundary within its field of view (the review's eqs. 13–17): (robot, point, m).

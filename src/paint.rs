@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::render::camera::{self, CameraPlan, View};
 use crate::render::scene::{self, HudInfo, Outlines, Scene, Trails};
-use crate::render::settings::LayerSet;
+use crate::render::settings::{Layer, LayerSet};
 use crate::render::style::Style;
 pub use crate::render::FrameSink;
 use crate::render::{FramePixels, Renderer};
@@ -249,6 +249,10 @@ impl FramePainter<'_> {
 impl Observer for FramePainter<'_> {
     fn frame(&mut self, k: usize, frame: &Frame) -> Result<()> {
         self.observe(k, frame, None)
+    }
+    /// Only the edges layer draws them.
+    fn wants_edges(&self) -> bool {
+        self.spec.layers.contains(Layer::Edges)
     }
 }
 

@@ -18,6 +18,12 @@ pub trait Observer {
     fn wants_talks(&self) -> bool {
         false
     }
+    /// Whether this observer reads [`Frame::edges`] (default: yes). When no observer
+    /// of a stream does, its frames are built with no edges, which a swarm's frames
+    /// are mostly made of.
+    fn wants_edges(&self) -> bool {
+        true
+    }
     /// Frame k of the schedule. Frames come in order; several frames may show the same
     /// step when fps exceeds 1 / dt (then `frame.step` repeats).
     fn frame(&mut self, _k: usize, _frame: &Frame) -> Result<()> {
@@ -64,6 +70,7 @@ impl FrameStream {
     /// the order given, and returns the summary. The first observer error stops the run.
     pub fn run(mut self, observers: &mut [&mut dyn Observer]) -> Result<Summary> {
         let talks = observers.iter().any(|o| o.wants_talks());
+        let edges = observers.iter().any(|o| o.wants_edges());
         let talk_every = self.sim.talk_every();
         let mut k = 0;
         // The frame of the current step, built when someone first needs it.
@@ -74,7 +81,7 @@ impl FrameStream {
                 built
                     .take()
                     .filter(|f| f.step == step)
-                    .unwrap_or_else(|| sim.frame())
+                    .unwrap_or_else(|| sim.frame_with_edges(edges))
             };
             if talks && step.is_multiple_of(talk_every) {
                 let f = frame(&mut built, &self.sim);

@@ -332,6 +332,9 @@ impl Observer for Telemetry {
     fn wants_frame(&self, k: usize) -> bool {
         self.every > 0 && k.is_multiple_of(self.every)
     }
+    fn wants_edges(&self) -> bool {
+        false
+    }
     fn frame(&mut self, _k: usize, frame: &Frame) -> Result<()> {
         if self.last_step == Some(frame.step) {
             return Ok(());

@@ -468,6 +468,13 @@ impl Sim {
 
     /// The snapshot of the current sample.
     pub fn frame(&self) -> Frame {
+        self.frame_with_edges(true)
+    }
+
+    /// The snapshot of the current sample, its communication edges left empty unless
+    /// `edges`: a swarm has tens of edges a robot, and most consumers (telemetry, the
+    /// plots, a render without the edges layer) never read them.
+    pub fn frame_with_edges(&self, edges: bool) -> Frame {
         let touching = self.robot_contacts();
         let touch_obstacle = self.p.body_radius + contact::TOUCH_TOL;
         let robots = (0..self.robot_count())
@@ -512,7 +519,10 @@ impl Sim {
             t: self.time(),
             step: self.step,
             robots,
-            edges: self.nb.edges().map(|(i, j)| (i as u32, j as u32)).collect(),
+            edges: match edges {
+                true => self.nb.edges().map(|(i, j)| (i as u32, j as u32)).collect(),
+                false => Vec::new(),
+            },
             crossings: self.crossings(),
             obstacles: self.p.obstacles.clone(),
             formation_error: self.stats.last_error,

@@ -85,3 +85,81 @@ fn shipped_scenarios_match_their_committed_digests() {
         );
     }
 }
+
+/// An observer that records how many edges each frame it is shown carries.
+struct EdgeCounts {
+    wants: bool,
+    seen: Vec<usize>,
+}
+
+impl formation_sim::stream::Observer for EdgeCounts {
+    fn wants_edges(&self) -> bool {
+        self.wants
+    }
+    fn frame(
+        &mut self,
+        _k: usize,
+        f: &formation_sim::frame::Frame,
+    ) -> formation_sim::error::Result<()> {
+        self.seen.push(f.edges.len());
+        Ok(())
+    }
+}
+
+#[test]
+fn frames_built_without_edges_differ_only_in_their_edges() {
+    let s = load_with("delta_obstacle", &[]);
+    let mut sim = Sim::new(&s.sim);
+    let mut with_edges = 0;
+    while !sim.done() {
+        let (full, lean) = (sim.frame(), sim.frame_with_edges(false));
+        assert!(lean.edges.is_empty(), "step {}", full.step);
+        with_edges += usize::from(!full.edges.is_empty());
+        assert_eq!(full.robots, lean.robots, "step {}", full.step);
+        assert_eq!(
+            (full.t, full.step, full.formation_error.to_bits()),
+            (lean.t, lean.step, lean.formation_error.to_bits())
+        );
+        assert_eq!(
+            full.crossings.len(),
+            lean.crossings.len(),
+            "step {}",
+            full.step
+        );
+        sim.run_to(sim.step_index() + 25);
+    }
+    assert!(
+        with_edges > 0,
+        "delta_obstacle's robots talk: some frame has edges"
+    );
+}
+
+#[test]
+fn a_stream_builds_edges_only_when_an_observer_reads_them() {
+    use formation_sim::stream::FrameStream;
+    let s = load_with("delta_obstacle", &[("sim", "duration", 5.0.into())]);
+    let run = |wants: &[bool]| -> Vec<Vec<usize>> {
+        let mut obs: Vec<EdgeCounts> = wants
+            .iter()
+            .map(|&w| EdgeCounts {
+                wants: w,
+                seen: Vec::new(),
+            })
+            .collect();
+        let mut refs: Vec<&mut dyn formation_sim::stream::Observer> = obs
+            .iter_mut()
+            .map(|o| o as &mut dyn formation_sim::stream::Observer)
+            .collect();
+        FrameStream::new(&s.sim, s.schedule())
+            .run(&mut refs)
+            .expect("the run");
+        obs.into_iter().map(|o| o.seen).collect()
+    };
+    let none = run(&[false]);
+    assert!(none[0].iter().all(|&n| n == 0), "{:?}", none[0]);
+    // One observer that reads edges: every observer's frames carry them.
+    let some = run(&[false, true]);
+    assert_eq!(some[0], some[1]);
+    assert!(some[1].iter().any(|&n| n > 0), "{:?}", some[1]);
+    assert_eq!(some[1].len(), none[0].len());
+}

@@ -69,6 +69,9 @@ impl Observer for Series {
     fn wants_talks(&self) -> bool {
         true
     }
+    fn wants_edges(&self) -> bool {
+        false
+    }
 
     fn talk(&mut self, talk: u64, f: &Frame) -> Result<()> {
         self.k.push(talk as f64);
