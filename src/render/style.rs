@@ -134,16 +134,38 @@ impl Default for Style {
     }
 }
 
+/// [`ROBOT_HEX`] in linear RGB, converted once: [`Style::robot`] is asked for every dot
+/// and trail segment of a frame (40 000 in a swarm_10k frame, three `powf` each).
+static ROBOT_LINEAR: std::sync::LazyLock<[[f32; 3]; ROBOT_HEX.len()]> =
+    std::sync::LazyLock::new(|| {
+        ROBOT_HEX.map(|hex| {
+            let [r, g, b, _] = srgb(hex, 1.0);
+            [r, g, b]
+        })
+    });
+
 impl Style {
     /// Robot i's (0-based) colour with the given alpha.
     pub fn robot(&self, i: usize, alpha: f32) -> [f32; 4] {
-        srgb(ROBOT_HEX[i % ROBOT_HEX.len()], alpha)
+        let [r, g, b] = ROBOT_LINEAR[i % ROBOT_HEX.len()];
+        [r, g, b, alpha]
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn robot_colours_are_the_palette_converted_bit_for_bit() {
+        let style = Style::default();
+        for i in 0..3 * ROBOT_HEX.len() {
+            for alpha in [0.0, 0.25, 0.55, 1.0] {
+                let (got, want) = (style.robot(i, alpha), srgb(ROBOT_HEX[i % 7], alpha));
+                assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "robot {i}");
+            }
+        }
+    }
 
     #[test]
     fn srgb_round_trips_through_the_standard_curve() {
