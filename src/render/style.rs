@@ -161,7 +161,10 @@ mod tests {
         let style = Style::default();
         for i in 0..3 * ROBOT_HEX.len() {
             for alpha in [0.0, 0.25, 0.55, 1.0] {
-                let (got, want) = (style.robot(i, alpha), srgb(ROBOT_HEX[i % 7], alpha));
+                let (got, want) = (
+                    style.robot(i, alpha),
+                    srgb(ROBOT_HEX[i % ROBOT_HEX.len()], alpha),
+                );
                 assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "robot {i}");
             }
         }

@@ -519,9 +519,10 @@ impl Sim {
             t: self.time(),
             step: self.step,
             robots,
-            edges: match edges {
-                true => self.nb.edges().map(|(i, j)| (i as u32, j as u32)).collect(),
-                false => Vec::new(),
+            edges: if edges {
+                self.nb.edges().map(|(i, j)| (i as u32, j as u32)).collect()
+            } else {
+                Vec::new()
             },
             crossings: self.crossings(),
             obstacles: self.p.obstacles.clone(),
