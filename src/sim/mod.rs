@@ -6,7 +6,9 @@
 //! per-robot work runs over fixed chunks of `CHUNK` robots, in parallel with rayon when
 //! there is more than one chunk, and the only cross-robot sums (means for the formation
 //! error) are combined chunk by chunk in order, so results are bit-identical for any
-//! number of threads. Headings advance by a fixed rotation of (cos θ, sin θ) — the
+//! number of threads. A call that steps (`step`, `run_to`, `run_to_end`) enters the
+//! pool once and runs its steps on a worker, so the passes inside fork and join among
+//! workers instead of each being handed over from outside. Headings advance by a fixed rotation of (cos θ, sin θ) — the
 //! bang-bang laws only ever turn at 0 or ±w_max — so a step calls no trigonometric
 //! function.
 //!
@@ -313,8 +315,33 @@ impl Sim {
         }
     }
 
+    /// Runs `f` on a worker thread of this sim's pool (or rayon's global one) when a
+    /// step has parallel passes (more than one chunk of robots), else right here. A
+    /// parallel pass entered from outside the pool hands its work to the pool's threads
+    /// and sleeps until they are done: about 10 µs on a 2-core machine, several times a
+    /// step. Entered from a worker, the same pass forks and joins among the workers
+    /// for about 1–2 µs. So the steps run inside the pool, entered once per call.
+    fn on_worker(&mut self, f: impl FnOnce(&mut Sim) + Send) {
+        if self.robot_count() <= CHUNK {
+            return f(self);
+        }
+        // Taken out while `f` runs: inside, `in_pool` finds none and runs its pass on
+        // the current thread, a worker of this very pool.
+        let pool = self.pool.take();
+        match &pool {
+            Some(p) => p.install(|| f(self)),
+            None => rayon::scope(|_| f(self)),
+        }
+        self.pool = pool;
+    }
+
     /// Integrates to the next sample and decides its controls. No-op once done.
     pub fn step(&mut self) {
+        self.on_worker(Sim::step_here);
+    }
+
+    /// [`Sim::step`] on the current thread.
+    fn step_here(&mut self) {
         if self.done() {
             return;
         }
@@ -376,16 +403,20 @@ impl Sim {
 
     /// Runs to t = duration.
     pub fn run_to_end(&mut self) {
-        while !self.done() {
-            self.step();
-        }
+        self.on_worker(|sim| {
+            while !sim.done() {
+                sim.step_here();
+            }
+        });
     }
 
     /// Runs until the given step (clamped to the end; stops early on a failure).
     pub fn run_to(&mut self, step: u64) {
-        while self.step < step.min(self.steps) && self.failure.is_none() {
-            self.step();
-        }
+        self.on_worker(|sim| {
+            while sim.step < step.min(sim.steps) && sim.failure.is_none() {
+                sim.step_here();
+            }
+        });
     }
 
     fn find_neighbours(&mut self) {

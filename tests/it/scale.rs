@@ -67,6 +67,34 @@ fn threads_give_the_same_bits_when_candidate_lists_are_reused() {
 }
 
 #[test]
+fn steps_run_in_one_call_give_the_bits_of_steps_run_one_by_one() {
+    // A call that runs many steps (`run_to`, `run_to_end`) enters the thread pool once
+    // and runs its steps there; `step` enters it for one step. 3000 robots (three
+    // chunks, so the steps have parallel passes), bodies, talks every 2 steps; on
+    // rayon's global pool and on a dedicated one. The state after 17 steps, after 40,
+    // and at the end, and the summary, are those of the step-by-step run.
+    let s = load_with(
+        "swarm_10k",
+        &[
+            ("formation", "count", 3000.into()),
+            ("sim", "duration", 0.6.into()),
+        ],
+    );
+    let (by_step, summary) = digests_per_step(&s.sim, 2);
+    let summary = serde_json::to_string(&summary).expect("summary serialises");
+    for mut sim in [Sim::new(&s.sim), Sim::with_threads(&s.sim, 2)] {
+        sim.run_to(17);
+        assert_eq!((sim.step_index(), sim.digest()), (17, by_step[16]));
+        sim.run_to(40);
+        assert_eq!((sim.step_index(), sim.digest()), (40, by_step[39]));
+        sim.run_to_end();
+        assert_eq!(sim.digest(), *by_step.last().expect("the run has steps"));
+        let whole = serde_json::to_string(&sim.summary()).expect("summary serialises");
+        assert_eq!(whole, summary, "the summaries differ");
+    }
+}
+
+#[test]
 fn the_thousand_robot_swarm_builds_its_formation_connected() {
     // swarm_1k's header promises it: formation error below 0.05 m before the end of
     // the run, and one connected graph throughout.
