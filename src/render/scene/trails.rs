@@ -1,8 +1,6 @@
 //! The trails layer: past robot positions ([`Trails`]) drawn as fading polylines of few
 //! flat-ended segments.
 
-use std::collections::VecDeque;
-
 use super::Ctx;
 use crate::frame::Frame;
 use crate::render::camera::View;
@@ -10,43 +8,76 @@ use crate::render::primitives::ShapeInstance;
 use crate::render::style::Style;
 
 /// Past robot positions at frame times, for the fading trails.
+///
+/// Robot-major: robot i's positions are one ring of `capacity` slots,
+/// `points[i * capacity..][..capacity]`, the oldest at slot `oldest`. Drawing reads
+/// every robot's whole trail, so each trail is one run of memory; a push writes one
+/// slot a robot. (Frame-major entries would make a swarm frame gather each robot's
+/// points from `capacity` arrays of every robot, a cache miss a point.)
 #[derive(Clone, Debug, Default)]
 pub struct Trails {
-    /// Newest last; each entry holds every robot's (x, y).
-    history: VecDeque<Vec<[f64; 2]>>,
+    points: Vec<[f64; 2]>,
+    robots: usize,
     capacity: usize,
+    oldest: usize,
+    len: usize,
 }
 
 impl Trails {
     /// Keeps `seconds` of history at `fps` frames per second.
     pub fn new(seconds: f64, fps: f64) -> Trails {
         Trails {
-            history: VecDeque::new(),
             capacity: (seconds * fps).round() as usize + 1,
+            ..Trails::default()
         }
     }
-    /// Records every robot's position in `frame`, dropping the oldest entry when full
-    /// (keeps nothing when the capacity is one frame or less).
+    /// Records every robot's position in `frame`, dropping the oldest frame when full
+    /// (keeps nothing when the capacity is one frame or less). A frame with another
+    /// number of robots than the last starts the history afresh (a run's frames all
+    /// have the same robots).
     pub fn push(&mut self, frame: &Frame) {
-        if self.capacity <= 1 {
+        let cap = self.capacity;
+        if cap <= 1 {
             return;
         }
-        let mut entry = if self.history.len() == self.capacity {
-            self.history.pop_front().unwrap_or_default()
+        let n = frame.robots.len();
+        if n != self.robots || self.points.len() != n * cap {
+            self.points.clear();
+            self.points.resize(n * cap, [0.0; 2]);
+            (self.robots, self.oldest, self.len) = (n, 0, 0);
+        }
+        let slot = if self.len == cap {
+            let slot = self.oldest;
+            self.oldest = (slot + 1) % cap;
+            slot
         } else {
-            Vec::new()
+            self.len += 1;
+            self.len - 1
         };
-        entry.clear();
-        entry.extend(frame.robots.iter().map(|r| [r.x, r.y]));
-        self.history.push_back(entry);
+        for (ring, r) in self.points.chunks_exact_mut(cap).zip(&frame.robots) {
+            ring[slot] = [r.x, r.y];
+        }
     }
     /// Number of frames held.
     pub fn len(&self) -> usize {
-        self.history.len()
+        self.len
     }
     /// Whether no frame is held.
     pub fn is_empty(&self) -> bool {
-        self.history.is_empty()
+        self.len == 0
+    }
+    /// Robot i's positions, oldest first (none for a robot the frames do not have).
+    fn of(&self, i: usize) -> impl Iterator<Item = &[f64; 2]> {
+        let ring: &[[f64; 2]] = match i < self.robots {
+            true => &self.points[i * self.capacity..(i + 1) * self.capacity],
+            false => &[],
+        };
+        // Full, the ring wraps at `oldest`: slots before it hold the newest points.
+        let (newer, older) = match self.len == self.capacity && !ring.is_empty() {
+            true => ring.split_at(self.oldest),
+            false => (&ring[..self.len.min(ring.len())], &ring[..0]),
+        };
+        older.iter().chain(newer)
     }
 }
 
@@ -55,14 +86,15 @@ pub(super) fn draw(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     if c.trails.len() < 2 {
         return;
     }
-    let look = TrailLook {
-        width: if c.lod {
+    let look = TrailLook::new(
+        if c.lod {
             1.0
         } else {
             c.style.trail_width * c.k
         },
-        levels: if c.lod { 4.0 } else { 24.0 },
-    };
+        if c.lod { 4.0 } else { 24.0 },
+        c.trails.len(),
+    );
     // One robot's points at a time, in a buffer kept across robots (a swarm frame would
     // otherwise allocate once a robot).
     let mut pts = Vec::with_capacity(c.trails.len());
@@ -71,10 +103,22 @@ pub(super) fn draw(c: &Ctx, out: &mut Vec<ShapeInstance>) {
     }
 }
 
-/// How a trail is drawn: its width, px, and how many alpha steps its fade has.
+/// How a trail is drawn: its width, px, and the alpha of each point of a trail of
+/// `n` points (the fade's steps, oldest first).
 struct TrailLook {
     width: f32,
-    levels: f32,
+    alpha: Vec<f32>,
+}
+
+impl TrailLook {
+    /// A trail `width` px wide whose fade has `levels` alpha steps, over `n` points.
+    fn new(width: f32, levels: f32, n: usize) -> TrailLook {
+        let alpha_of = |s: usize| (0.55 * s as f32 / (n - 1) as f32 * levels).ceil() / levels;
+        TrailLook {
+            width,
+            alpha: (0..n).map(alpha_of).collect(),
+        }
+    }
 }
 
 /// Robot i's trail as few flat-ended segments: points are merged while the path stays
@@ -88,25 +132,18 @@ fn trail_segments(
     pts: &mut Vec<glam::Vec2>,
     out: &mut Vec<ShapeInstance>,
 ) {
-    let TrailLook { width: w, levels } = *look;
-    let n = trails.history.len();
-    let alpha_of = |s: usize| (0.55 * s as f32 / (n - 1) as f32 * levels).ceil() / levels;
+    let (w, alpha) = (look.width, &look.alpha);
     pts.clear();
-    pts.extend(
-        trails
-            .history
-            .iter()
-            .filter_map(|h| h.get(i).map(|p| view.to_px(p[0], p[1]))),
-    );
+    pts.extend(trails.of(i).map(|p| view.to_px(p[0], p[1])));
     if pts.len() < 2 {
         return;
     }
     let mut a = 0;
     while a + 1 < pts.len() {
-        let level = alpha_of(a + 1);
+        let level = alpha[a + 1];
         let mut b = a + 1;
         // Extend while the next point keeps every skipped point near the chord.
-        while b + 1 < pts.len() && alpha_of(b + 1) == level {
+        while b + 1 < pts.len() && alpha[b + 1] == level {
             let (p, q) = (pts[a], pts[b + 1]);
             let (dx, dy) = (q.x - p.x, q.y - p.y);
             let len = (dx * dx + dy * dy).sqrt();
@@ -137,6 +174,29 @@ mod tests {
     use crate::render::scene::tests::{frame, view};
 
     #[test]
+    fn a_full_history_keeps_the_newest_frames_oldest_first() {
+        let mut f = frame();
+        let mut trails = Trails::new(0.1, 30.0); // 4 frames
+        let xs = |t: &Trails, i: usize| t.of(i).map(|p| p[0]).collect::<Vec<_>>();
+        for k in 0..10usize {
+            for (i, r) in f.robots.iter_mut().enumerate() {
+                r.x = k as f64 + 100.0 * i as f64;
+            }
+            trails.push(&f);
+            let first = k.saturating_sub(3);
+            let want: Vec<f64> = (first..=k).map(|j| j as f64).collect();
+            assert_eq!(xs(&trails, 0), want, "after frame {k}");
+            assert_eq!(trails.len(), want.len());
+        }
+        assert_eq!(xs(&trails, 1), [106.0, 107.0, 108.0, 109.0]);
+        assert!(xs(&trails, f.robots.len()).is_empty(), "no such robot");
+        // Another number of robots starts the history afresh.
+        f.robots.truncate(1);
+        trails.push(&f);
+        assert_eq!((trails.len(), xs(&trails, 0)), (1, vec![9.0]));
+    }
+
+    #[test]
     fn straight_trails_merge_into_few_segments() {
         let mut f = frame();
         let mut trails = Trails::new(10.0, 30.0);
@@ -147,10 +207,7 @@ mod tests {
             trails.push(&f);
         }
         let mut shapes = Vec::new();
-        let look = TrailLook {
-            width: 2.0,
-            levels: 24.0,
-        };
+        let look = TrailLook::new(2.0, 24.0, trails.len());
         trail_segments(
             &trails,
             0,
