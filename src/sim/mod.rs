@@ -8,9 +8,9 @@
 //! error) are combined chunk by chunk in order, so results are bit-identical for any
 //! number of threads. A call that steps (`step`, `run_to`, `run_to_end`) enters the
 //! pool once and runs its steps on a worker, so the passes inside fork and join among
-//! workers instead of each being handed over from outside. Headings advance by a fixed rotation of (cos θ, sin θ) — the
-//! bang-bang laws only ever turn at 0 or ±w_max — so a step calls no trigonometric
-//! function.
+//! workers instead of each being handed over from outside. Headings advance by a fixed
+//! rotation of (cos θ, sin θ) — the bang-bang laws only ever turn at 0 or ±w_max — so a
+//! step calls no trigonometric function.
 //!
 //! Files: `config.rs` (what a run needs), `state.rs` (the per-robot state), `step.rs`
 //! (one step: decide, the contact passes, integrate), `chunk.rs` (one chunk's
@@ -320,7 +320,8 @@ impl Sim {
     /// parallel pass entered from outside the pool hands its work to the pool's threads
     /// and sleeps until they are done: about 10 µs on a 2-core machine, several times a
     /// step. Entered from a worker, the same pass forks and joins among the workers
-    /// for about 1–2 µs. So the steps run inside the pool, entered once per call.
+    /// for about 2 µs (`examples/fork_join_cost.rs`). So the steps run inside the pool,
+    /// entered once per call.
     fn on_worker(&mut self, f: impl FnOnce(&mut Sim) + Send) {
         if self.robot_count() <= CHUNK {
             return f(self);
