@@ -9,15 +9,18 @@ use crate::render::style::Style;
 
 /// Past robot positions at frame times, for the fading trails.
 ///
-/// Robot-major: robot i's positions are one ring of `capacity` slots,
-/// `points[i * capacity..][..capacity]`, the oldest at slot `oldest`. Drawing reads
-/// every robot's whole trail, so each trail is one run of memory; a push writes one
-/// slot a robot. (Frame-major entries would make a swarm frame gather each robot's
-/// points from `capacity` arrays of every robot, a cache miss a point.)
+/// Robot-major: robot i's positions are one ring of `slots` slots,
+/// `points[i * slots..][..slots]`, the oldest at slot `oldest` once the ring is full.
+/// Drawing reads every robot's whole trail, so each trail is one run of memory; a push
+/// writes one slot a robot. (Frame-major entries would make a swarm frame gather each
+/// robot's points from an array of every robot per frame, a cache miss a point.) The
+/// rings grow, doubling, up to `capacity` as frames come: a trail longer than the run
+/// (`render.trail` may be up to 10^9 s) holds only the frames there are.
 #[derive(Clone, Debug, Default)]
 pub struct Trails {
     points: Vec<[f64; 2]>,
     robots: usize,
+    slots: usize,
     capacity: usize,
     oldest: usize,
     len: usize,
@@ -41,10 +44,12 @@ impl Trails {
             return;
         }
         let n = frame.robots.len();
-        if n != self.robots || self.points.len() != n * cap {
+        if n != self.robots {
             self.points.clear();
-            self.points.resize(n * cap, [0.0; 2]);
-            (self.robots, self.oldest, self.len) = (n, 0, 0);
+            (self.robots, self.slots, self.oldest, self.len) = (n, 0, 0, 0);
+        }
+        if self.len == self.slots && self.slots < cap {
+            self.grow();
         }
         let slot = if self.len == cap {
             let slot = self.oldest;
@@ -54,9 +59,23 @@ impl Trails {
             self.len += 1;
             self.len - 1
         };
-        for (ring, r) in self.points.chunks_exact_mut(cap).zip(&frame.robots) {
+        for (ring, r) in self.points.chunks_exact_mut(self.slots).zip(&frame.robots) {
             ring[slot] = [r.x, r.y];
         }
+    }
+    /// Doubles every robot's ring (at least 4 slots, at most `capacity`), keeping its
+    /// points. Only while the rings are not full, so their points are in order from
+    /// slot 0.
+    fn grow(&mut self) {
+        let slots = (2 * self.slots).max(4).min(self.capacity);
+        let mut points = vec![[0.0; 2]; self.robots * slots];
+        if self.slots > 0 {
+            let old = self.points.chunks_exact(self.slots);
+            for (new, old) in points.chunks_exact_mut(slots).zip(old) {
+                new[..self.len].copy_from_slice(&old[..self.len]);
+            }
+        }
+        (self.points, self.slots) = (points, slots);
     }
     /// Number of frames held.
     pub fn len(&self) -> usize {
@@ -69,7 +88,7 @@ impl Trails {
     /// Robot i's positions, oldest first (none for a robot the frames do not have).
     fn of(&self, i: usize) -> impl Iterator<Item = &[f64; 2]> {
         let ring: &[[f64; 2]] = match i < self.robots {
-            true => &self.points[i * self.capacity..(i + 1) * self.capacity],
+            true => &self.points[i * self.slots..(i + 1) * self.slots],
             false => &[],
         };
         // Full, the ring wraps at `oldest`: slots before it hold the newest points.
@@ -190,6 +209,23 @@ mod tests {
         }
         assert_eq!(xs(&trails, 1), [106.0, 107.0, 108.0, 109.0]);
         assert!(xs(&trails, f.robots.len()).is_empty(), "no such robot");
+        // A trail of 10^9 s holds the frames there are, in order, growing its rings.
+        let mut g = f.clone();
+        let mut long = Trails::new(1e9, 1000.0);
+        for k in 0..10usize {
+            g.robots[0].x = k as f64;
+            long.push(&g);
+        }
+        let want: Vec<f64> = (0..10).map(|j| j as f64).collect();
+        assert_eq!(xs(&long, 0), want);
+        // Rings grown twice (4, 8, then 10 slots), then full and wrapping.
+        let mut ten = Trails::new(0.3, 30.0);
+        for k in 0..15usize {
+            g.robots[0].x = k as f64;
+            ten.push(&g);
+        }
+        let want: Vec<f64> = (5..15).map(|j| j as f64).collect();
+        assert_eq!(xs(&ten, 0), want);
         // Another number of robots starts the history afresh.
         f.robots.truncate(1);
         trails.push(&f);
