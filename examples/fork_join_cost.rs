@@ -18,12 +18,16 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+/// The work of one chunk.
+fn work(c: &mut [f64]) {
+    for x in c.iter_mut() {
+        *x = *x * 1.000_000_1 + 1e-9;
+    }
+}
+
+/// One parallel pass over `v`.
 fn pass(v: &mut [f64]) {
-    v.par_chunks_mut(1024).for_each(|c| {
-        for x in c.iter_mut() {
-            *x = *x * 1.000_000_1 + 1e-9;
-        }
-    });
+    v.par_chunks_mut(1024).for_each(work);
 }
 
 fn main() {
@@ -52,11 +56,7 @@ fn main() {
         let inside = micros(t);
         let t = Instant::now();
         for _ in 0..reps {
-            for c in v.chunks_mut(1024) {
-                for x in c.iter_mut() {
-                    *x = *x * 1.000_000_1 + 1e-9;
-                }
-            }
+            v.chunks_mut(1024).for_each(work);
         }
         let alone = micros(t);
         println!(

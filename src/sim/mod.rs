@@ -249,18 +249,21 @@ impl Sim {
             methods: MethodState::default(),
             reference_step: false,
         };
-        sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
-        // The graph at t = 0 (no talk happens then, but it is drawn and checked).
-        sim.find_neighbours();
-        sim.stats.graph_at(0.0, graph::components(&sim.nb));
-        sim.stats.initial_spreads(sim.cons.spreads());
-        sim.stats
-            .contacts_as(cfg.physics, r.body_radius, cfg.talk_every);
-        sim.stats.faults_as(cfg.faults);
-        sim.fail_if_due();
-        sim.separation_turns();
-        sim.method_controls();
-        sim.decide(false);
+        // The set-up's passes run in the pool, as a step's do.
+        sim.on_worker(|sim| {
+            sim.mean_theta_c = sim.chunked_mean(|c, i| c.cons.theta_c[i]);
+            // The graph at t = 0 (no talk happens then, but it is drawn and checked).
+            sim.find_neighbours();
+            sim.stats.graph_at(0.0, graph::components(&sim.nb));
+            sim.stats.initial_spreads(sim.cons.spreads());
+            sim.stats
+                .contacts_as(cfg.physics, r.body_radius, cfg.talk_every);
+            sim.stats.faults_as(cfg.faults);
+            sim.fail_if_due();
+            sim.separation_turns();
+            sim.method_controls();
+            sim.decide(false);
+        });
         sim
     }
 
@@ -307,14 +310,6 @@ impl Sim {
         self.talk_every
     }
 
-    /// Runs `f` in this sim's pool (or rayon's global one).
-    fn in_pool<R: Send>(pool: &Option<rayon::ThreadPool>, f: impl FnOnce() -> R + Send) -> R {
-        match pool {
-            Some(p) => p.install(f),
-            None => f(),
-        }
-    }
-
     /// Runs `f` on a worker thread of this sim's pool (or rayon's global one) when a
     /// step has parallel passes (more than one chunk of robots), else right here. A
     /// parallel pass entered from outside the pool hands its work to the pool's threads
@@ -326,8 +321,8 @@ impl Sim {
         if self.robot_count() <= CHUNK {
             return f(self);
         }
-        // Taken out while `f` runs: inside, `in_pool` finds none and runs its pass on
-        // the current thread, a worker of this very pool.
+        // Taken out while `f` runs (`f` borrows the whole sim); its passes run in the
+        // pool of the worker they are on, this very one.
         let pool = self.pool.take();
         match &pool {
             Some(p) => p.install(|| f(self)),
@@ -385,9 +380,8 @@ impl Sim {
         self.find_neighbours();
         self.methods.talks += 1;
         let heard = self.hear();
-        let cons = &mut self.cons;
         let nb = if heard { &self.methods.heard } else { &self.nb };
-        Self::in_pool(&self.pool, || cons.update(nb));
+        self.cons.update(nb);
         self.mean_theta_c = self.chunked_mean(|c, i| c.cons.theta_c[i]);
         let t = self.time();
         let count = self
@@ -397,8 +391,7 @@ impl Sim {
         let settled = self.cons.spreads_within(self.stats.settle_tolerance());
         self.stats.consensus_at(t, settled);
         if self.robot_count() > PAIRS_EVERY_STEP_MAX {
-            let (stats, kin, nb) = (&mut self.stats, &self.kin, &self.nb);
-            Self::in_pool(&self.pool, || stats.pairs_over(&kin.x, &kin.y, nb));
+            self.stats.pairs_over(&self.kin.x, &self.kin.y, &self.nb);
         }
     }
 
@@ -421,8 +414,8 @@ impl Sim {
     }
 
     fn find_neighbours(&mut self) {
-        let (kin, range, search, nb) = (&self.kin, self.comm_range, &mut self.search, &mut self.nb);
-        Self::in_pool(&self.pool, || search.find(&kin.x, &kin.y, range, nb));
+        self.search
+            .find(&self.kin.x, &self.kin.y, self.comm_range, &mut self.nb);
     }
 
     /// Mean over robots of `f(self, i)`, summed chunk by chunk in order.

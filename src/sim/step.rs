@@ -63,13 +63,11 @@ impl Sim {
                     .map(work),
             );
         } else {
-            Self::in_pool(&self.pool, || {
-                kin.par_chunks_mut(CHUNK)
-                    .zip(robots.par_chunks_mut(CHUNK))
-                    .zip(ctl.blocks.par_iter_mut())
-                    .map(work)
-                    .collect_into_vec(&mut totals)
-            });
+            kin.par_chunks_mut(CHUNK)
+                .zip(robots.par_chunks_mut(CHUNK))
+                .zip(ctl.blocks.par_iter_mut())
+                .map(work)
+                .collect_into_vec(&mut totals);
         }
         // Formation error: means combined in chunk order, then the max deviation.
         let n = self.robot_count().max(1) as f64;
@@ -159,7 +157,7 @@ impl Sim {
         let stop = self.p.physics.robots == ContactModel::Stop;
         // Disjoint borrows: the scratch is used in place, not moved out and back (it is
         // large, and a 5-robot sweep steps millions of times).
-        let (p, pool, step) = (&self.p, &self.pool, self.step);
+        let (p, step) = (&self.p, self.step);
         let (kin, robots, stats, b) = (
             &mut self.kin,
             &mut self.robots,
@@ -172,11 +170,7 @@ impl Sim {
         // found nothing to push moved nothing), so the put-back need not search again.
         let mut settled = false;
         for _pass in 0..contact::MAX_PASSES {
-            {
-                let kin = &*kin;
-                let (search, pairs) = (&mut b.search, &mut b.pairs);
-                Self::in_pool(pool, || search.find(&kin.x, &kin.y, 2.0 * r, pairs));
-            }
+            b.search.find(&kin.x, &kin.y, 2.0 * r, &mut b.pairs);
             if b.pairs.list.is_empty() {
                 settled = true;
                 break;
@@ -239,7 +233,7 @@ impl Sim {
                 }
             }
         }
-        Self::put_back_unparted(pool, 2.0 * r, settled, kin, b);
+        Self::put_back_unparted(2.0 * r, settled, kin, b);
     }
 
     /// The last resort of the robot correction: every robot of a pair the passes left
@@ -250,7 +244,6 @@ impl Sim {
     /// is where it is needed. `contact` is 2R; with `searched`, `b.pairs` already holds
     /// the pairs within it at the current positions.
     fn put_back_unparted(
-        pool: &Option<rayon::ThreadPool>,
         contact: f64,
         searched: bool,
         kin: &mut super::state::Kin,
@@ -266,9 +259,7 @@ impl Sim {
         let mut searched = searched;
         loop {
             if !std::mem::take(&mut searched) {
-                let kin = &*kin;
-                let (search, pairs) = (&mut b.search, &mut b.pairs);
-                Self::in_pool(pool, || search.find(&kin.x, &kin.y, contact, pairs));
+                b.search.find(&kin.x, &kin.y, contact, &mut b.pairs);
             }
             b.back.clear();
             for (i, j) in b.pairs.edges() {
@@ -297,11 +288,9 @@ impl Sim {
             return;
         };
         let n = self.robot_count();
-        let (kin, pool, b) = (&self.kin, &self.pool, &mut self.bodies);
-        {
-            let (search, pairs) = (&mut b.sep_search, &mut b.sep_pairs);
-            Self::in_pool(pool, || search.find(&kin.x, &kin.y, spec.range, pairs));
-        }
+        let (kin, b) = (&self.kin, &mut self.bodies);
+        b.sep_search
+            .find(&kin.x, &kin.y, spec.range, &mut b.sep_pairs);
         b.reactions.clear();
         b.reactions.extend((0..n).map(|i| {
             let others = b.sep_pairs.of(i).iter().map(|&j| kin.position(j as usize));
@@ -341,13 +330,11 @@ impl Sim {
             dev(0)
         } else {
             // max is exact in any order.
-            Self::in_pool(&self.pool, || {
-                (0..n)
-                    .into_par_iter()
-                    .step_by(CHUNK)
-                    .map(dev)
-                    .reduce(|| 0.0, f64::max)
-            })
+            (0..n)
+                .into_par_iter()
+                .step_by(CHUNK)
+                .map(dev)
+                .reduce(|| 0.0, f64::max)
         }
     }
 
@@ -368,12 +355,10 @@ impl Sim {
                     .zip(ctl.blocks.iter())
                     .for_each(work);
             } else {
-                let kin = &mut self.kin;
-                Self::in_pool(&self.pool, || {
-                    kin.par_chunks_mut(CHUNK)
-                        .zip(ctl.blocks.par_iter())
-                        .for_each(work)
-                });
+                self.kin
+                    .par_chunks_mut(CHUNK)
+                    .zip(ctl.blocks.par_iter())
+                    .for_each(work);
             }
             return;
         }
@@ -394,13 +379,11 @@ impl Sim {
                 .zip(ctl.blocks.iter())
                 .for_each(work);
         } else {
-            let kin = &mut self.kin;
-            Self::in_pool(&self.pool, || {
-                kin.par_chunks_mut(CHUNK)
-                    .zip(robots.par_chunks_mut(CHUNK))
-                    .zip(ctl.blocks.par_iter())
-                    .for_each(work)
-            });
+            self.kin
+                .par_chunks_mut(CHUNK)
+                .zip(robots.par_chunks_mut(CHUNK))
+                .zip(ctl.blocks.par_iter())
+                .for_each(work);
         }
     }
 }

@@ -209,23 +209,20 @@ mod tests {
         }
         assert_eq!(xs(&trails, 1), [106.0, 107.0, 108.0, 109.0]);
         assert!(xs(&trails, f.robots.len()).is_empty(), "no such robot");
+        // Robot 0's trail after `frames` frames at x = 0, 1, 2, …
+        let after = |mut t: Trails, frames: usize| {
+            let mut g = f.clone();
+            for k in 0..frames {
+                g.robots[0].x = k as f64;
+                t.push(&g);
+            }
+            xs(&t, 0)
+        };
+        let upto = |a: usize, b: usize| (a..b).map(|j| j as f64).collect::<Vec<_>>();
         // A trail of 10^9 s holds the frames there are, in order, growing its rings.
-        let mut g = f.clone();
-        let mut long = Trails::new(1e9, 1000.0);
-        for k in 0..10usize {
-            g.robots[0].x = k as f64;
-            long.push(&g);
-        }
-        let want: Vec<f64> = (0..10).map(|j| j as f64).collect();
-        assert_eq!(xs(&long, 0), want);
+        assert_eq!(after(Trails::new(1e9, 1000.0), 10), upto(0, 10));
         // Rings grown twice (4, 8, then 10 slots), then full and wrapping.
-        let mut ten = Trails::new(0.3, 30.0);
-        for k in 0..15usize {
-            g.robots[0].x = k as f64;
-            ten.push(&g);
-        }
-        let want: Vec<f64> = (5..15).map(|j| j as f64).collect();
-        assert_eq!(xs(&ten, 0), want);
+        assert_eq!(after(Trails::new(0.3, 30.0), 15), upto(5, 15));
         // Another number of robots starts the history afresh.
         f.robots.truncate(1);
         trails.push(&f);
